@@ -1,0 +1,1 @@
+"""Side-effect-free robot behaviours (avoid, follow, guard) driven by lidar scans."""

@@ -1,0 +1,269 @@
+"""The LD19-family wire protocol: frame layouts, the models that share it, CRC-8 and the encoder.
+
+Everything here is pure data and pure functions: no I/O, no state. Units on the wire are the sensor's raw
+units (degrees per second, 0.01 degree, milliseconds, millimetres); conversion to SI happens in ``ld19.scan``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Final
+
+import numpy as np
+
+__all__ = [
+    "DEVICE_INFO_LEN",
+    "HEADER",
+    "HEALTH_LEN",
+    "MODELS",
+    "PACKET_DTYPE",
+    "PACKET_LEN",
+    "POINTS_PER_PACKET",
+    "TIMESTAMP_MODULO",
+    "VER_LEN",
+    "WIRE_DTYPE",
+    "DeviceInfo",
+    "Health",
+    "Model",
+    "crc8",
+    "encode_device_info",
+    "encode_health",
+    "encode_packet",
+    "get_model",
+]
+
+HEADER: Final = 0x54
+VER_LEN: Final = 0x2C  # top 3 bits reserved (=1), low 5 bits = 12 points per packet
+HEALTH_TYPE: Final = 0xE0
+DEVICE_INFO_TYPE: Final = 0x0F
+
+POINTS_PER_PACKET: Final = 12
+PACKET_LEN: Final = 47
+HEALTH_LEN: Final = 4
+DEVICE_INFO_LEN: Final = 23
+
+ANGLE_MODULO: Final = 36000  # start/end angles are in 0.01 degree, 0..35999
+TIMESTAMP_MODULO: Final = 30000  # the device clock counts milliseconds modulo 30000
+
+#: Frame length for each known second byte after the 0x54 header.
+FRAME_LENGTHS: Final = MappingProxyType(
+    {VER_LEN: PACKET_LEN, HEALTH_TYPE: HEALTH_LEN, DEVICE_INFO_TYPE: DEVICE_INFO_LEN}
+)
+
+#: One decoded measurement packet, in raw units (see the module docstring).
+PACKET_DTYPE: Final = np.dtype(
+    [
+        ("speed", "<u2"),
+        ("start_angle", "<u2"),
+        ("end_angle", "<u2"),
+        ("timestamp", "<u2"),
+        ("distance", "<u2", (POINTS_PER_PACKET,)),
+        ("intensity", "u1", (POINTS_PER_PACKET,)),
+    ]
+)
+
+#: The 47 bytes of a measurement packet exactly as they travel on the wire.
+WIRE_DTYPE: Final = np.dtype(
+    [
+        ("header", "u1"),
+        ("ver_len", "u1"),
+        ("speed", "<u2"),
+        ("start_angle", "<u2"),
+        ("points", [("distance", "<u2"), ("intensity", "u1")], (POINTS_PER_PACKET,)),
+        ("end_angle", "<u2"),
+        ("timestamp", "<u2"),
+        ("crc", "u1"),
+    ]
+)
+assert WIRE_DTYPE.itemsize == PACKET_LEN
+
+
+@dataclass(frozen=True, slots=True)
+class Model:
+    """A sensor that speaks the LD19 packet protocol.
+
+    ``samples_per_second`` is the ranging rate (points per second, fixed by the device); ``baud`` is the UART rate
+    (8N1), or ``None`` where the vendor does not publish it; ``scan_hz`` is the supported rotation range in Hz.
+    """
+
+    name: str
+    ranging: str
+    baud: int | None
+    samples_per_second: int
+    scan_hz: tuple[float, float] = (5.0, 13.0)
+    range_m: tuple[float, float] = (0.02, 12.0)
+
+    @property
+    def packets_per_second(self) -> float:
+        """Measurement packets per second at the nominal ranging rate."""
+        return self.samples_per_second / POINTS_PER_PACKET
+
+    @property
+    def link_load(self) -> float | None:
+        """Fraction of the UART's capacity the packet stream uses (10 bits per byte on 8N1), if the baud is known."""
+        if self.baud is None:
+            return None
+        return self.packets_per_second * PACKET_LEN * 10 / self.baud
+
+
+MODELS: Final = MappingProxyType(
+    {
+        m.name: m
+        for m in (
+            Model("LD06", "DTOF", 230400, 4500),
+            Model("LD19", "DTOF", 230400, 4500),
+            Model("STL-27L", "DTOF", 921600, 21600, range_m=(0.03, 25.0)),
+            Model("STL-06P", "DTOF", None, 5000),
+            Model("STL-26", "DTOF", None, 5000),
+            Model("LD14P", "triangulation", 230400, 4000, range_m=(0.1, 8.0)),
+            Model("LD14", "triangulation", 115200, 2300, range_m=(0.1, 8.0)),
+        )
+    }
+)
+
+
+def get_model(model: str | Model) -> Model:
+    """Return the :class:`Model` named ``model`` (case-insensitive), or ``model`` itself if it is one."""
+    if isinstance(model, Model):
+        return model
+    for name, m in MODELS.items():
+        if name.lower() == str(model).lower():
+            return m
+    raise ValueError(f"unknown lidar model {model!r}: expected one of {', '.join(MODELS)} (or an ld19.Model)")
+
+
+def _make_crc_table(poly: int = 0x4D) -> bytes:
+    table = bytearray(256)
+    for byte in range(256):
+        crc = byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ poly) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+        table[byte] = crc
+    return bytes(table)
+
+
+#: CRC-8 table: width 8, poly 0x4D, init 0, no reflection, xorout 0 (immutable).
+CRC_TABLE: Final = _make_crc_table()
+
+
+def crc8(data: bytes | bytearray | memoryview) -> int:
+    """CRC-8 of ``data`` as the LD19 computes it (poly 0x4D, init 0). A whole good frame has CRC 0."""
+    crc = 0
+    table = CRC_TABLE
+    for b in bytes(data):
+        crc = table[crc ^ b]
+    return crc
+
+
+def _check_int(name: str, value: object, lo: int, hi: int, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{name} must be an integer ({what}), got {type(value).__name__}")
+    if not lo <= int(value) <= hi:
+        raise ValueError(f"{name}={value} is out of range: expected {lo}..{hi} ({what})")
+    return int(value)
+
+
+def _check_points(name: str, values: Sequence[int] | np.ndarray, hi: int, what: str) -> list[int]:
+    seq = list(values)
+    if len(seq) != POINTS_PER_PACKET:
+        raise ValueError(f"{name} must hold exactly {POINTS_PER_PACKET} values, got {len(seq)}")
+    return [_check_int(f"{name}[{i}]", v, 0, hi, what) for i, v in enumerate(seq)]
+
+
+def encode_packet(
+    *,
+    speed: int,
+    start_angle: int,
+    end_angle: int,
+    timestamp: int,
+    distances: Sequence[int] | np.ndarray,
+    intensities: Sequence[int] | np.ndarray,
+) -> bytes:
+    """Encode one 47-byte measurement packet, CRC included, from raw units.
+
+    ``speed`` in degrees per second (0..65535), ``start_angle``/``end_angle`` in 0.01 degree (0..35999, native
+    clockwise frame), ``timestamp`` in milliseconds (0..29999), 12 ``distances`` in mm (0..65535, 0 = no return)
+    and 12 ``intensities`` (0..255). Out-of-range values raise ``ValueError`` naming the field.
+    """
+    header = [
+        HEADER,
+        VER_LEN,
+        *_le16(_check_int("speed", speed, 0, 0xFFFF, "degrees per second")),
+        *_le16(_check_int("start_angle", start_angle, 0, ANGLE_MODULO - 1, "0.01 degree")),
+    ]
+    dist = _check_points("distances", distances, 0xFFFF, "millimetres")
+    inten = _check_points("intensities", intensities, 0xFF, "intensity")
+    body = bytearray(header)
+    for d, i in zip(dist, inten, strict=True):
+        body += bytes((d & 0xFF, d >> 8, i))
+    body += bytes(_le16(_check_int("end_angle", end_angle, 0, ANGLE_MODULO - 1, "0.01 degree")))
+    body += bytes(_le16(_check_int("timestamp", timestamp, 0, TIMESTAMP_MODULO - 1, "milliseconds")))
+    body.append(crc8(body))
+    return bytes(body)
+
+
+def _le16(value: int) -> tuple[int, int]:
+    return value & 0xFF, value >> 8
+
+
+@dataclass(frozen=True, slots=True)
+class Health:
+    """A health frame of newer firmware (``54 E0 code crc``). ``code`` bit 0: motor stall; bit 1: window occluded."""
+
+    code: int
+
+    @property
+    def motor_stall(self) -> bool:
+        return bool(self.code & 0x01)
+
+    @property
+    def window_occluded(self) -> bool:
+        return bool(self.code & 0x02)
+
+    @classmethod
+    def from_bytes(cls, frame: bytes) -> Health:
+        """Parse a 4-byte health frame whose CRC has already been checked."""
+        return cls(code=frame[2])
+
+
+@dataclass(frozen=True, slots=True)
+class DeviceInfo:
+    """A device-info frame of newer firmware (23 bytes: ``54 0F`` speed, versions, serial number, CRC)."""
+
+    speed: int
+    product_version: int
+    serial_number: int
+    hw_version: int
+    fw_version: int
+
+    @classmethod
+    def from_bytes(cls, frame: bytes) -> DeviceInfo:
+        """Parse a 23-byte device-info frame whose CRC has already been checked."""
+        speed = int.from_bytes(frame[2:4], "little")
+        product = int.from_bytes(frame[4:6], "little")
+        sn_high = int.from_bytes(frame[6:10], "little")
+        sn_low = int.from_bytes(frame[10:14], "little")
+        hw = int.from_bytes(frame[14:18], "little")
+        fw = int.from_bytes(frame[18:22], "little")
+        return cls(speed, product, (sn_high << 32) | sn_low, hw, fw)
+
+
+def encode_health(code: int) -> bytes:
+    """Encode a 4-byte health frame (``code`` 0..255)."""
+    body = bytes((HEADER, HEALTH_TYPE, _check_int("code", code, 0, 0xFF, "health code")))
+    return body + bytes((crc8(body),))
+
+
+def encode_device_info(info: DeviceInfo) -> bytes:
+    """Encode a 23-byte device-info frame."""
+    body = bytearray((HEADER, DEVICE_INFO_TYPE))
+    body += _check_int("speed", info.speed, 0, 0xFFFF, "degrees per second").to_bytes(2, "little")
+    body += _check_int("product_version", info.product_version, 0, 0xFFFF, "u16").to_bytes(2, "little")
+    sn = _check_int("serial_number", info.serial_number, 0, (1 << 64) - 1, "u64")
+    body += (sn >> 32).to_bytes(4, "little") + (sn & 0xFFFFFFFF).to_bytes(4, "little")
+    body += _check_int("hw_version", info.hw_version, 0, 0xFFFFFFFF, "u32").to_bytes(4, "little")
+    body += _check_int("fw_version", info.fw_version, 0, 0xFFFFFFFF, "u32").to_bytes(4, "little")
+    body.append(crc8(body))
+    return bytes(body)
