@@ -29,12 +29,10 @@ from .protocol import (
     WIRE_DTYPE,
 )
 
-try:  # crcmod's C helper makes the per-frame CRC of the byte loop cheap
-    import crcmod
+import crcmod
 
-    _crc8 = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
-except ImportError:  # pragma: no cover - crcmod-plus is a declared dependency
-    from .protocol import crc8 as _crc8
+# crcmod's C helper makes the per-frame CRC of the byte loop cheap (same parameters as protocol.crc8).
+_crc8 = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
 
 _TABLE = np.frombuffer(CRC_TABLE, dtype=np.uint8)
 _VECTOR_MIN = 8 * PACKET_LEN  # below this, the byte loop is faster than numpy's fixed costs
@@ -159,7 +157,11 @@ class PureCore:
         incomplete: list[np.ndarray] = []
         if arr[-1] == HEADER:
             incomplete.append(np.array([n - 1]))
-        for type_byte, length in ((VER_LEN, PACKET_LEN), (HEALTH_TYPE, HEALTH_LEN), (DEVICE_INFO_TYPE, DEVICE_INFO_LEN)):
+        for type_byte, length in (
+            (VER_LEN, PACKET_LEN),
+            (HEALTH_TYPE, HEALTH_LEN),
+            (DEVICE_INFO_TYPE, DEVICE_INFO_LEN),
+        ):
             cand = np.flatnonzero(is_header & (second == type_byte))
             whole = cand[cand + length <= n]
             incomplete.append(cand[len(whole) :])
@@ -189,8 +191,8 @@ class PureCore:
         stop = n
         tail = np.sort(np.concatenate(incomplete))
         if len(tail):
-            k = np.searchsorted(valid, tail, side="right") - 1
-            covered = (k >= 0) & (tail < ends[np.maximum(k, 0)]) if len(valid) else np.zeros(len(tail), dtype=bool)
+            owner = np.searchsorted(valid, tail, side="right") - 1
+            covered = (owner >= 0) & (tail < ends[np.maximum(owner, 0)]) if len(valid) else np.zeros(len(tail), bool)
             free = tail[~covered]
             if len(free):
                 stop = int(free[0])
@@ -200,8 +202,8 @@ class PureCore:
         bad = np.concatenate(failed) if failed else np.empty(0, dtype=np.int64)
         bad = bad[bad < stop]
         if len(bad) and len(valid):
-            k = np.searchsorted(valid, bad, side="right") - 1
-            inside = (k >= 0) & (bad < ends[np.maximum(k, 0)])
+            owner = np.searchsorted(valid, bad, side="right") - 1
+            inside = (owner >= 0) & (bad < ends[np.maximum(owner, 0)])
             bad = bad[~inside]
         self.crc_errors += len(bad)
 

@@ -1,0 +1,78 @@
+"""An independent reference decoder for the tests: naive, slow and written differently on purpose.
+
+It walks the stream one index at a time, checks CRCs bit by bit and parses fields with ``struct``; it shares no
+code with ``ld19`` (not even the CRC table), so agreement with it is evidence, not tautology.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+
+FRAME_LENGTH = {0x2C: 47, 0xE0: 4, 0x0F: 23}
+
+
+def bitwise_crc8(data: bytes) -> int:
+    """CRC-8, poly x^8 + x^6 + x^3 + x^2 + 1 (0x4D), MSB first, computed one bit at a time."""
+    crc = 0
+    for byte in data:
+        for bit in range(7, -1, -1):
+            top = ((crc >> 7) & 1) ^ ((byte >> bit) & 1)
+            crc = (crc << 1) & 0xFF
+            if top:
+                crc ^= 0x4D
+    return crc
+
+
+def parse_packet(frame: bytes) -> tuple[int, int, int, int, tuple[int, ...], tuple[int, ...]]:
+    """(speed, start_angle, end_angle, timestamp, distances, intensities) of a 47-byte frame."""
+    speed, start = struct.unpack_from("<HH", frame, 2)
+    points = [struct.unpack_from("<HB", frame, 6 + 3 * i) for i in range(12)]
+    end, stamp = struct.unpack_from("<HH", frame, 42)
+    return speed, start, end, stamp, tuple(p[0] for p in points), tuple(p[1] for p in points)
+
+
+@dataclass
+class OracleResult:
+    packets: list[tuple[int, int, int, int, tuple[int, ...], tuple[int, ...]]] = field(default_factory=list)
+    packet_offsets: list[int] = field(default_factory=list)
+    other_frames: list[bytes] = field(default_factory=list)
+    other_offsets: list[int] = field(default_factory=list)
+    crc_errors: int = 0
+    bytes_skipped: int = 0
+    pending: bytes = b""
+
+
+def oracle_decode(stream: bytes) -> OracleResult:
+    """Decode ``stream`` as if it were fed in one piece."""
+    res = OracleResult()
+    i = 0
+    while i < len(stream):
+        if stream[i] != 0x54:
+            res.bytes_skipped += 1
+            i += 1
+            continue
+        if i + 1 == len(stream):
+            break
+        length = FRAME_LENGTH.get(stream[i + 1])
+        if length is None:
+            res.bytes_skipped += 1
+            i += 1
+            continue
+        if i + length > len(stream):
+            break
+        frame = stream[i : i + length]
+        if bitwise_crc8(frame) != 0:
+            res.crc_errors += 1
+            res.bytes_skipped += 1
+            i += 1
+            continue
+        if length == 47:
+            res.packets.append(parse_packet(frame))
+            res.packet_offsets.append(i)
+        else:
+            res.other_frames.append(frame)
+            res.other_offsets.append(i)
+        i += length
+    res.pending = stream[i:]
+    return res
