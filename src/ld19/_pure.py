@@ -13,6 +13,7 @@ evaluates every candidate position at once and then applies the same greedy rule
 
 from __future__ import annotations
 
+import crcmod
 import numpy as np
 
 from .protocol import (
@@ -28,8 +29,6 @@ from .protocol import (
     VER_LEN,
     WIRE_DTYPE,
 )
-
-import crcmod
 
 # crcmod's C helper makes the per-frame CRC of the byte loop cheap (same parameters as protocol.crc8).
 _crc8 = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)

@@ -1,0 +1,71 @@
+"""Byte logs: round trip, raw captures, and clear errors for damaged files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ld19.io import Chunk, LogFormatError, LogWriter, read_log, read_log_bytes, read_log_model
+
+reads = st.lists(st.tuples(st.floats(0, 1e6, allow_nan=False), st.binary(max_size=600)), max_size=20)
+
+
+@given(reads)
+def test_round_trip(tmp_path_factory: pytest.TempPathFactory, records: list[tuple[float, bytes]]) -> None:
+    path = tmp_path_factory.mktemp("log") / "a.ld19"
+    with LogWriter(path, model="STL-27L") as log:
+        for t, data in records:
+            log.write(data, t)
+    assert list(read_log(path)) == [Chunk(t, d) for t, d in records]
+    assert read_log_bytes(path) == b"".join(d for _, d in records)
+    assert read_log_model(path) == "STL-27L"
+
+
+def test_raw_capture_is_read_as_bytes_without_times(tmp_path: Path) -> None:
+    path = tmp_path / "capture.bin"
+    data = bytes(range(256)) * 1000  # larger than one raw block
+    path.write_bytes(data)
+    chunks = list(read_log(path))
+    assert all(c.host_time is None for c in chunks)
+    assert len(chunks) > 1
+    assert b"".join(c.data for c in chunks) == data
+    assert read_log_model(path) is None
+
+
+def test_empty_raw_capture(tmp_path: Path) -> None:
+    path = tmp_path / "empty.bin"
+    path.write_bytes(b"")
+    assert list(read_log(path)) == []
+
+
+def test_truncated_log_names_the_offset(tmp_path: Path) -> None:
+    path = tmp_path / "cut.ld19"
+    with LogWriter(path) as log:
+        log.write(b"x" * 100, 1.0)
+        log.write(b"y" * 100, 2.0)
+    whole = path.read_bytes()
+    path.write_bytes(whole[:-10])
+    with pytest.raises(LogFormatError, match=r"record at byte 132 holds 90 of 100 bytes \(the file was cut short\)"):
+        list(read_log(path))
+    path.write_bytes(whole[: 20 + 112 + 5])
+    with pytest.raises(LogFormatError, match="truncated record header at byte 132"):
+        list(read_log(path))
+
+
+def test_unknown_version_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "future.ld19"
+    with LogWriter(path):
+        pass
+    raw = bytearray(path.read_bytes())
+    raw[8] = 9
+    path.write_bytes(bytes(raw))
+    with pytest.raises(LogFormatError, match="format version 9 is not supported"):
+        list(read_log(path))
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError):
+        list(read_log(tmp_path / "nope.bin"))
