@@ -1,1 +1,36 @@
-"""Side-effect-free robot behaviours (avoid, follow, guard) driven by lidar scans."""
+"""Side-effect-free robot behaviours (avoid, follow, guard) driven by lidar scans.
+
+Each behaviour is a pure function ``twist, state = behaviour(scan, state, now=t, params=Params(...))``: ``scan`` is
+any object with ``ranges`` (m) and ``angle_increment`` (rad), optionally ``angle_min`` (rad, default 0); ``state``
+is ``None`` on entering the behaviour, else the immutable state the previous call returned; ``now`` is in seconds
+on any monotonic clock (nothing reads a clock). The returned :class:`Twist` is the command to execute now.
+They reproduce the seed robot's ``lidar_controller`` modes 1-3 exactly (see ``shared/reference/behaviours.md``).
+"""
+
+from . import pid, window
+from .avoid import AvoidState, avoid
+from .follow import FollowState, follow
+from .guard import GuardState, guard
+from .params import Params
+from .pid import Gains, PIDState
+from .twist import STOP, Twist
+from .window import ScanLike, SeedScan, seed_view
+
+__all__ = [
+    "STOP",
+    "AvoidState",
+    "FollowState",
+    "Gains",
+    "GuardState",
+    "PIDState",
+    "Params",
+    "ScanLike",
+    "SeedScan",
+    "Twist",
+    "avoid",
+    "follow",
+    "guard",
+    "pid",
+    "seed_view",
+    "window",
+]
