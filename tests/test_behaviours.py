@@ -12,7 +12,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from behaviours import STOP, AvoidState, FollowState, GuardState, Params, PIDState, Twist, avoid, follow, guard
+from behaviours import STOP, AvoidState, FollowState, Gains, GuardState, Params, PIDState, Twist, avoid, follow, guard
 from behaviours.avoid import BOTH_BLOCKED, CLEAR, LEFT_BLOCKED, RIGHT_BLOCKED
 
 INC = math.radians(1.0)
@@ -162,10 +162,10 @@ def test_follow_zeroes_small_commands() -> None:
     twist, st = follow(scan({0: 0.32}), None, now=0.0)
     assert twist.linear_x == 0.0 and st.dist.output == pytest.approx(0.034, abs=1e-15)
     # yaw gain 0.05 at 6 deg: z = 0.05 * 0.1047 = 0.00524 < 0.008 -> 0
-    twist, st = follow(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=(0.05, 0.0, 0.0)))
+    twist, st = follow(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=Gains(0.05, 0.0, 0.0)))
     assert twist.angular_z == 0.0 and st.yaw.output == pytest.approx(0.05 * math.radians(6), abs=1e-15)
     # gain 0.08 at 6 deg: 0.00838 stays
-    twist, _ = follow(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=(0.08, 0.0, 0.0)))
+    twist, _ = follow(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=Gains(0.08, 0.0, 0.0)))
     assert twist.angular_z == pytest.approx(0.08 * math.radians(6), abs=1e-15)
 
 
@@ -245,7 +245,7 @@ def test_guard_deadband_and_nothing_within_threshold_stop() -> None:
 def test_guard_clamp_and_zeroing() -> None:
     twist, _ = guard(scan({40: 0.5}), None, now=0.0, params=Params(speed=0.1))
     assert twist == Twist(0.0, 0.6000000000000001)
-    twist, _ = guard(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=(0.05, 0.0, 0.0)))
+    twist, _ = guard(scan({6: 0.5}), None, now=0.0, params=Params(yaw_gains=Gains(0.05, 0.0, 0.0)))
     assert twist == Twist(0.0, 0.0)
 
 

@@ -59,7 +59,7 @@ def test_ints_and_gain_tuples_are_normalised_and_replace_revalidates() -> None:
     p = Params(threshold=1, yaw_gains=(2, 0, 1))  # type: ignore[arg-type]
     assert type(p.threshold) is float and p.yaw_gains == Gains(2.0, 0.0, 1.0)
     assert isinstance(p.yaw_gains, Gains)
-    with pytest.raises(ValueError, match="^speed"):
+    with pytest.raises(ValueError, match=r"^speed"):
         dataclasses.replace(p, speed=-0.1)
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.speed = 1.0  # type: ignore[misc]

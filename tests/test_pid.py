@@ -15,8 +15,9 @@ YAW = Gains(1.6, 0.0, 0.16)
 def test_first_update_has_dt_zero_so_no_derivative_and_no_integral() -> None:
     s = pid.update(FRESH, 0.5, now=100.0, gains=Gains(1.6, 1.0, 0.16))
     # error = -0.5; P = 1.6 * -0.5 = -0.8; I += -0.5 * 0 = 0; D = 0 (dt = 0)
-    assert s == PIDState(last_time=100.0, last_error=-0.5, integral=0.0, p_term=-0.8, i_term=0.0, d_term=0.0,
-                         output=-0.8)
+    assert s == PIDState(
+        last_time=100.0, last_error=-0.5, integral=0.0, p_term=-0.8, i_term=0.0, d_term=0.0, output=-0.8
+    )
 
 
 def test_second_update_p_plus_d() -> None:
