@@ -1,0 +1,78 @@
+"""Build script for the optional C decoder core (``ld19._native``); everything else is in pyproject.toml.
+
+By default the extension is optional: if it does not compile, a warning is printed and ld19 installs with the
+pure-Python backend. Set ``LD19_REQUIRE_C=1`` to make a failed compile fail the build (CI does).
+``LD19_CFLAGS`` adds compiler flags (e.g. sanitizers for ``.ci/memcheck``).
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import sys
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+REQUIRE_C = os.environ.get("LD19_REQUIRE_C", "") not in ("", "0")
+
+
+def _numpy_include() -> str:
+    import numpy
+
+    return numpy.get_include()
+
+
+class OptionalBuildExt(build_ext):
+    """build_ext that degrades to a warning when the C extension cannot be built (unless LD19_REQUIRE_C=1)."""
+
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        try:
+            self.include_dirs.append(_numpy_include())
+        except ImportError:
+            if REQUIRE_C:
+                raise
+            # Leave the include out: the compile fails below and is reported as a warning.
+
+    def run(self) -> None:
+        try:
+            super().run()
+        except Exception as exc:
+            self._fail(exc)
+
+    def build_extension(self, ext: Extension) -> None:
+        try:
+            super().build_extension(ext)
+        except Exception as exc:
+            self._fail(exc)
+
+    def _fail(self, exc: Exception) -> None:
+        if REQUIRE_C:
+            raise
+        bar = "*" * 78
+        print(
+            f"\n{bar}\nWARNING: the ld19 C decoder (ld19._native) could not be built:\n  {exc!r}\n"
+            "ld19 is installed with the pure-Python decoder only (slower, same results).\n"
+            "Install a C compiler and the Python headers and reinstall to get it; set LD19_REQUIRE_C=1 to make "
+            f"this an error.\n{bar}\n",
+            file=sys.stderr,
+        )
+
+
+extra_compile_args = ["-O3", "-Wall", "-Wextra"] if os.name != "nt" else ["/O2"]
+extra_compile_args += shlex.split(os.environ.get("LD19_CFLAGS", ""))
+extra_link_args = shlex.split(os.environ.get("LD19_LDFLAGS", ""))
+
+setup(
+    ext_modules=[
+        Extension(
+            "ld19._native",
+            sources=["src/ld19/_native.c"],
+            extra_compile_args=extra_compile_args,
+            extra_link_args=extra_link_args,
+            optional=not REQUIRE_C,
+        )
+    ],
+    cmdclass={"build_ext": OptionalBuildExt},
+)
