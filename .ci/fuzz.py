@@ -1,0 +1,164 @@
+"""Differential fuzzer: ld19._native.NativeCore against ld19._pure.PureCore on mutated streams, for a fixed time.
+
+Run by .ci/fuzz (under AddressSanitizer); can be run alone: ``python .ci/fuzz.py --seconds 10 --seed 1``.
+Each case is a stream (frames, garbage biased toward the bytes the scanner looks at, then random mutations:
+bit flips, special bytes written or inserted, deletions, duplicated ranges, truncation), cut into chunks in one of
+several ways and wrapped as bytes, bytearray or memoryview. After every chunk both cores must return the same
+packets and agree on counters, pending bytes and last health/info frames; the whole stream decoded at once must
+give the same packets as the chunked feed. A failing case is written to --crash-dir as JSON for --replay.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ld19._native import NativeCore
+from ld19._pure import PureCore
+from ld19.protocol import crc8
+
+SPECIAL = np.array([0x54, 0x2C, 0xE0, 0x0F], dtype=np.uint8)
+COUNTERS = ("bytes_fed", "packets", "crc_errors", "bytes_skipped", "health_frames", "info_frames")
+WRAPPERS: dict[str, Callable[[bytes], bytes | bytearray | memoryview]] = {
+    "bytes": bytes,
+    "bytearray": bytearray,
+    "memoryview": memoryview,
+}
+FIXED_SIZES = (1, 2, 3, 4, 5, 22, 23, 24, 46, 47, 48, 93, 94, 255, 375, 376, 377, 4096, 8191, 8192, 20000)
+
+
+def frame(rng: np.random.Generator) -> bytes:
+    kind = rng.integers(0, 10)
+    if kind < 7:
+        body = b"\x54\x2c" + rng.bytes(44)
+    elif kind < 9:
+        body = bytes((0x54, 0xE0, int(rng.integers(0, 256))))
+    else:
+        body = b"\x54\x0f" + rng.bytes(20)
+    return body + bytes((crc8(body),))
+
+
+def special_garbage(rng: np.random.Generator, size: int) -> bytes:
+    pick = rng.random(size) < 0.5
+    return np.where(pick, rng.choice(SPECIAL, size=size), rng.integers(0, 256, size=size)).astype(np.uint8).tobytes()
+
+
+def make_stream(rng: np.random.Generator) -> bytes:
+    segments = int(rng.integers(300, 2000)) if rng.random() < 0.05 else int(rng.integers(0, 40))
+    parts: list[bytes] = []
+    for _ in range(segments):
+        r = rng.random()
+        if r < 0.6:
+            parts.append(frame(rng))
+        elif r < 0.8:
+            parts.append(special_garbage(rng, int(rng.integers(1, 60))))
+        elif r < 0.9:
+            parts.append(rng.bytes(int(rng.integers(1, 100))))
+        else:
+            f = frame(rng)
+            parts.append(f[: int(rng.integers(1, len(f)))])
+    buf = bytearray(b"".join(parts))
+    for _ in range(int(rng.integers(0, 8))):
+        if not buf:
+            break
+        op = rng.integers(0, 6)
+        i = int(rng.integers(0, len(buf)))
+        if op == 0:
+            buf[i] ^= 1 << int(rng.integers(0, 8))
+        elif op == 1:
+            buf[i] = int(rng.choice(SPECIAL))
+        elif op == 2:
+            buf[i:i] = special_garbage(rng, int(rng.integers(1, 4)))
+        elif op == 3:
+            del buf[i : i + int(rng.integers(1, 48))]
+        elif op == 4:
+            buf[i:i] = buf[i : i + int(rng.integers(1, 100))]
+        else:
+            del buf[i:]
+    return bytes(buf)
+
+
+def make_chunks(rng: np.random.Generator, n: int) -> list[int]:
+    """Chunk sizes summing to n (zeros allowed)."""
+    how = rng.integers(0, 5)
+    if how == 0 or n == 0:
+        sizes = [n]
+    elif how == 1:
+        k = int(rng.choice(FIXED_SIZES))
+        sizes = [k] * (n // k) + ([n % k] if n % k else [])
+    elif how == 2 and n < 3000:
+        sizes = [1] * n
+    else:
+        cuts = np.sort(rng.integers(0, n + 1, size=int(rng.integers(1, 30))))
+        sizes = np.diff(np.concatenate(([0], cuts, [n]))).tolist()
+    if rng.random() < 0.3:
+        sizes.insert(int(rng.integers(0, len(sizes) + 1)), 0)
+    return [int(s) for s in sizes]
+
+
+def check(data: bytes, sizes: list[int], wrap: str) -> str | None:
+    """Run one case; return a description of the first difference, or None."""
+    c, p = NativeCore(), PureCore()
+    to = WRAPPERS[wrap]
+    pos = 0
+    got = []
+    for k, size in enumerate(sizes):
+        chunk = data[pos : pos + size]
+        pos += size
+        oc, op = c.feed(to(chunk)), p.feed(to(chunk))
+        if oc.dtype != op.dtype or not np.array_equal(oc, op):
+            return f"chunk {k}: packets differ ({len(oc)} C, {len(op)} pure)"
+        for name in COUNTERS:
+            if getattr(c, name) != getattr(p, name):
+                return f"chunk {k}: {name} {getattr(c, name)} (C) != {getattr(p, name)} (pure)"
+        if c.pending != p.pending or c.last_health != p.last_health or c.last_info != p.last_info:
+            return f"chunk {k}: pending/last_health/last_info differ"
+        got.append(oc)
+    whole = NativeCore().feed(data)
+    if not np.array_equal(np.concatenate(got) if got else whole[:0], whole):
+        return "chunked feed and whole-buffer decode differ"
+    return None
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--crash-dir", type=Path, default=Path(".fuzz-crashes"))
+    ap.add_argument("--replay", type=Path, help="re-run one saved failing case")
+    args = ap.parse_args()
+
+    if args.replay:
+        case = json.loads(args.replay.read_text())
+        problem = check(bytes.fromhex(case["data"]), case["sizes"], case["wrap"])
+        print(problem or "replay: no difference")
+        return 1 if problem else 0
+
+    rng = np.random.default_rng(args.seed)
+    deadline = time.monotonic() + args.seconds
+    cases = total = 0
+    while time.monotonic() < deadline:
+        data = make_stream(rng)
+        sizes = make_chunks(rng, len(data))
+        wrap = str(rng.choice(sorted(WRAPPERS)))
+        problem = check(data, sizes, wrap)
+        cases += 1
+        total += len(data)
+        if problem:
+            args.crash_dir.mkdir(parents=True, exist_ok=True)
+            path = args.crash_dir / f"case-{args.seed}-{cases}.json"
+            path.write_text(json.dumps({"data": data.hex(), "sizes": sizes, "wrap": wrap, "problem": problem}))
+            print(f"fuzz: FAILED after {cases} cases (seed {args.seed}): {problem}\n  saved to {path}", file=sys.stderr)
+            return 1
+    print(f"fuzz: OK, {cases} cases, {total / 1e6:.1f} MB in {args.seconds:.0f} s (seed {args.seed})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
