@@ -22,6 +22,8 @@ from ld19.protocol import PACKET_DTYPE, crc8
 if "c" not in ld19.BACKENDS:  # pragma: no cover - CI builds the extension (LD19_REQUIRE_C=1, test_backends.py)
     pytest.skip("the C extension is not built: nothing to compare", allow_module_level=True)
 
+import itertools
+
 from ld19._native import NativeCore
 
 COUNTERS = ("bytes_fed", "packets", "crc_errors", "bytes_skipped", "health_frames", "info_frames")
@@ -84,7 +86,7 @@ def chunked(draw: st.DrawFn, data: bytes) -> list[bytes]:
     """Cut ``data`` at random points (empty chunks included)."""
     cuts = sorted(draw(st.lists(st.integers(0, len(data)), max_size=12)))
     bounds = [0, *cuts, len(data)]
-    return [data[a:b] for a, b in zip(bounds, bounds[1:], strict=False)]
+    return [data[a:b] for a, b in itertools.pairwise(bounds)]
 
 
 def rng_stream(seed: int, segments: int) -> bytes:
@@ -108,9 +110,11 @@ def rng_stream(seed: int, segments: int) -> bytes:
         elif kind == 5:  # garbage biased toward special bytes
             size = int(rng.integers(1, 80))
             pick = rng.integers(0, 2, size=size).astype(bool)
-            out += np.where(pick, rng.choice(SPECIAL, size=size), rng.integers(0, 256, size=size)).astype(
-                np.uint8
-            ).tobytes()
+            out += (
+                np.where(pick, rng.choice(SPECIAL, size=size), rng.integers(0, 256, size=size))
+                .astype(np.uint8)
+                .tobytes()
+            )
         elif kind == 6:  # uniform garbage
             out += rng.bytes(int(rng.integers(1, 200)))
         else:  # a run of 54 bytes then a frame
@@ -190,7 +194,7 @@ def test_huge_chunks_and_empty_chunks(seed: int, segments: int, data: st.DataObj
     cuts = sorted(data.draw(st.lists(st.integers(0, len(raw)), max_size=6)))
     bounds = [0, *cuts, len(raw)]
     chunks: list[bytes] = []
-    for a, b in zip(bounds, bounds[1:], strict=False):
+    for a, b in itertools.pairwise(bounds):
         chunks += [raw[a:b], b""]
     wrap = data.draw(st.sampled_from(sorted(WRAPPERS)))
     c, _, _ = run_both(chunks, wrap)

@@ -42,7 +42,7 @@ def _load_native() -> type[_Core] | None:
         from ._native import NativeCore
     except ImportError:
         return None
-    return NativeCore  # type: ignore[no-any-return]
+    return NativeCore
 
 
 _NATIVE: Final = _load_native()
