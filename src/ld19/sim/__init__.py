@@ -1,0 +1,33 @@
+"""A virtual LD19: simulated worlds, ray casting, the exact sensor byte stream, and a pseudo-terminal device.
+
+Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): use ``import ld19.sim``.
+
+- :mod:`ld19.sim.world`: 2-D worlds of segments and circles (REP-103 frame, metres), built-in and random rooms.
+- :mod:`ld19.sim.raycast`: distance and incidence of many rays (numba kernel or numpy).
+- :mod:`ld19.sim.sensor`: :class:`VirtualLD19`, a sans-I/O generator of the sensor's bytes in device time.
+- :mod:`ld19.sim.encode`: vectorised packet encoding, byte-identical to ``ld19.encode_packet``.
+- :mod:`ld19.sim.pty`: :class:`PtyLidar`, the virtual sensor behind a Linux pseudo-terminal at the real baud rate.
+"""
+
+from __future__ import annotations
+
+from .encode import crc8_rows, encode_packets
+from .raycast import Hits, cast_rays
+from .sensor import Truth, VirtualLD19
+from .world import ROOMS, Pose, Target, World, circular_room, random_room, room
+
+__all__ = [
+    "ROOMS",
+    "Hits",
+    "Pose",
+    "Target",
+    "Truth",
+    "VirtualLD19",
+    "World",
+    "cast_rays",
+    "circular_room",
+    "crc8_rows",
+    "encode_packets",
+    "random_room",
+    "room",
+]
