@@ -18,7 +18,7 @@ from typing import Any, Final, Literal, NamedTuple
 
 import numpy as np
 
-__all__ = ["Hits", "cast_rays", "numba_kernel"]
+__all__ = ["Hits", "cast_rays", "numba_kernel", "warm_up"]
 
 #: Hits closer than this (m) to the origin are ignored, so a ray leaving a surface does not hit it again.
 EPS: Final = 1e-9
@@ -89,10 +89,18 @@ def _kernel_source(
 
 @cache
 def numba_kernel() -> Callable[..., Any]:
-    """The compiled ray-casting kernel (compiled, or loaded from numba's cache, on the first call)."""
+    """The numba-jitted ray-casting kernel, compiled (or loaded from numba's on-disk cache) on its first call.
+
+    The kernel is built once per process (``functools.cache``): :func:`warm_up` forces the compilation.
+    """
     import numba
 
     return numba.njit(cache=True, nogil=True, fastmath=False)(_kernel_source)
+
+
+def warm_up() -> None:
+    """Compile or load the numba kernel now (about 1.5 s the first time, 0.5 s from the cache), not mid-stream."""
+    numba_kernel()(0.0, 0.0, np.zeros(1), np.zeros((1, 4)), np.ones((1, 3)))
 
 
 def _cast_numpy(

@@ -1,0 +1,246 @@
+"""The virtual LD19 behind a Linux pseudo-terminal, streamed at the real baud rate, for testing serial adapters.
+
+>>> with PtyLidar(VirtualLD19(room("default"))) as dev:        # doctest: +SKIP
+...     port = serial.Serial(dev.path, 230400, timeout=0.1)
+...     data = port.read(4096)
+
+This is the I/O edge of the simulator: a background thread reads the monotonic clock, advances the sensor's device
+time to match the wall time elapsed and writes its bytes to the pty master no faster than the line allows
+(``baud / 10`` bytes per second: 8N1 is 10 bits per byte). Writes are non-blocking: when nobody reads and the pty's
+buffer is full, bytes are lost, as with a real UART. The pty is in raw mode, so bytes pass unchanged.
+
+``path`` is a symlink (stable across :meth:`PtyLidar.disappear` / :meth:`PtyLidar.reappear`, like a udev name) to
+the current slave device ``slave_path`` (``/dev/pts/N``). Fault modes, switchable at any time with
+:meth:`PtyLidar.set_mode`:
+
+- ``"stream"``: the sensor's bytes (the default);
+- ``"garbage"``: random bytes at ``garbage_bytes_per_s`` instead (what a reader at the wrong baud rate sees);
+- ``"silent"``: nothing arrives (the sensor keeps running, its bytes are discarded);
+- :meth:`PtyLidar.disappear` closes the pty and removes the symlink (the port vanishes, open handles get errors);
+  :meth:`PtyLidar.reappear` opens a new pty behind the same symlink.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+import termios
+import threading
+import time
+import tty
+from types import TracebackType
+from typing import Final, Literal
+
+import numpy as np
+
+from .raycast import warm_up
+from .sensor import VirtualLD19
+
+__all__ = ["Mode", "PtyLidar"]
+
+Mode = Literal["stream", "garbage", "silent"]
+_MODES: Final = ("stream", "garbage", "silent")
+_BAUD_CONSTANTS: Final = {
+    115200: termios.B115200,
+    230400: termios.B230400,
+    460800: getattr(termios, "B460800", termios.B230400),
+    921600: getattr(termios, "B921600", termios.B230400),
+}
+
+
+class PtyLidar:
+    """A pseudo-terminal that streams ``sensor``'s bytes at ``baud`` (default: the model's baud, else 230400).
+
+    ``link`` is the symlink path to create (default: a fresh temporary directory's ``ttyLD19``); ``tick_s`` the
+    writer's period in s; ``max_backlog_s`` how many seconds of bytes may wait for the line before the oldest are
+    dropped; ``garbage_bytes_per_s`` the rate of the ``"garbage"`` mode (default: the sensor's own byte rate) and
+    ``seed`` its random generator's seed. Use as a context manager, or call :meth:`start` and :meth:`stop`.
+    Touch ``sensor`` from other threads only while holding :attr:`lock` (or use :meth:`set_pose`).
+    """
+
+    def __init__(
+        self,
+        sensor: VirtualLD19,
+        *,
+        baud: int | None = None,
+        link: str | os.PathLike[str] | None = None,
+        tick_s: float = 0.005,
+        max_backlog_s: float = 0.5,
+        garbage_bytes_per_s: float | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.sensor = sensor
+        self.baud: int = baud if baud is not None else (sensor.model.baud or 230400)
+        self.tick_s = float(tick_s)
+        self.max_backlog_s = float(max_backlog_s)
+        byte_rate = sensor.model.packets_per_second * 47
+        self.garbage_bytes_per_s = float(byte_rate if garbage_bytes_per_s is None else garbage_bytes_per_s)
+        self._rng = np.random.default_rng(seed)
+        self._tmpdir: str | None = None
+        self._link = os.fspath(link) if link is not None else None
+        self.lock = threading.RLock()  #: guards the sensor, the fds and the mode
+        self._mode: Mode = "stream"
+        self._master: int | None = None
+        self._slave: int | None = None
+        self._slave_path: str | None = None
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.bytes_written = 0  #: bytes accepted by the pty
+        self.bytes_lost = 0  #: bytes dropped: pty buffer full, backlog overflow, or the port was absent
+
+    # -- properties -----------------------------------------------------------------------------------------------
+    @property
+    def path(self) -> str:
+        """The stable device path to open (a symlink to :attr:`slave_path`); valid after :meth:`start`."""
+        if self._link is None:
+            raise RuntimeError("the pty is not started")
+        return self._link
+
+    @property
+    def slave_path(self) -> str | None:
+        """The current ``/dev/pts/N``, or ``None`` while the device has disappeared or is stopped."""
+        return self._slave_path
+
+    @property
+    def present(self) -> bool:
+        """Whether the port currently exists."""
+        return self._master is not None
+
+    @property
+    def mode(self) -> Mode:
+        """The current streaming mode (see the module docstring)."""
+        return self._mode
+
+    # -- control --------------------------------------------------------------------------------------------------
+    def set_mode(self, mode: Mode) -> None:
+        """Switch to ``"stream"``, ``"garbage"`` or ``"silent"``."""
+        if mode not in _MODES:
+            raise ValueError(f"unknown mode {mode!r}: expected one of {', '.join(_MODES)}")
+        with self.lock:
+            self._mode = mode
+
+    def set_pose(self, x: float, y: float, yaw: float) -> None:
+        """Move the virtual sensor (m, m, rad; world frame), thread-safely."""
+        with self.lock:
+            self.sensor.set_pose(x, y, yaw)
+
+    def start(self) -> PtyLidar:
+        """Open the pty, create the symlink and start streaming; returns ``self``."""
+        if self._thread is not None:
+            raise RuntimeError("already started")
+        if self.sensor.backend == "numba":
+            warm_up()  # compile (or load) the ray caster now, not in the paced thread
+        if self._link is None:
+            self._tmpdir = tempfile.mkdtemp(prefix="ld19-sim-")
+            self._link = os.path.join(self._tmpdir, "ttyLD19")
+        self._open()
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="ld19-sim-pty", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Stop streaming, close the pty and remove the symlink (and the temporary directory made for it)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+            self._thread = None
+        with self.lock:
+            self._close()
+        if self._tmpdir is not None:
+            shutil.rmtree(self._tmpdir, ignore_errors=True)
+            self._tmpdir = None
+            self._link = None
+
+    def disappear(self) -> None:
+        """Unplug: close the pty (readers get an error or end of file) and remove the symlink."""
+        with self.lock:
+            self._close()
+
+    def reappear(self) -> None:
+        """Plug back in: open a new pty behind the same symlink (the ``/dev/pts/N`` may differ)."""
+        with self.lock:
+            if self._master is None:
+                self._open()
+
+    def __enter__(self) -> PtyLidar:
+        return self.start()
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.stop()
+
+    # -- internals ------------------------------------------------------------------------------------------------
+    def _open(self) -> None:
+        master, slave = os.openpty()
+        tty.setraw(slave, termios.TCSANOW)
+        attrs = termios.tcgetattr(slave)
+        speed = _BAUD_CONSTANTS.get(self.baud, termios.B230400)
+        attrs[4] = attrs[5] = speed
+        termios.tcsetattr(slave, termios.TCSANOW, attrs)
+        os.set_blocking(master, False)
+        self._master, self._slave = master, slave
+        self._slave_path = os.ttyname(slave)
+        link = self.path
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(link)
+        os.symlink(self._slave_path, link)
+
+    def _close(self) -> None:
+        if self._link is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._link)
+        for fd in (self._master, self._slave):
+            if fd is not None:
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+        self._master = self._slave = self._slave_path = None
+
+    def _run(self) -> None:
+        line_rate = self.baud / 10.0  # bytes per second on 8N1
+        start = time.monotonic()
+        with self.lock:
+            device0 = self.sensor.time
+        last = start
+        budget = 0.0
+        backlog = bytearray()
+        max_backlog = int(self.max_backlog_s * line_rate)
+        while not self._stop.wait(self.tick_s):
+            now = time.monotonic()
+            elapsed = now - last
+            last = now
+            with self.lock:
+                data = self.sensor.advance(max(device0 + (now - start) - self.sensor.time, 0.0))
+                mode = self._mode
+                master = self._master
+                if mode == "garbage":
+                    data = self._rng.integers(0, 256, int(round(elapsed * self.garbage_bytes_per_s)), np.uint8)
+                    data = data.tobytes()
+                elif mode == "silent":
+                    data = b""
+                if master is None:
+                    self.bytes_lost += len(backlog) + len(data)
+                    backlog.clear()
+                    budget = 0.0
+                    continue
+                backlog += data
+                if len(backlog) > max_backlog:
+                    self.bytes_lost += len(backlog) - max_backlog
+                    del backlog[: len(backlog) - max_backlog]
+                budget = min(budget + elapsed * line_rate, 2 * self.tick_s * line_rate + 64)
+                n = min(len(backlog), int(budget))
+                if n == 0:
+                    continue
+                try:
+                    written = os.write(master, backlog[:n])
+                except (BlockingIOError, OSError):
+                    written = 0
+                    self.bytes_lost += n  # the pty buffer is full: nobody reads, the bytes are lost
+                else:
+                    self.bytes_written += written
+                    self.bytes_lost += n - written
+                del backlog[:n]
+                budget -= n
