@@ -206,6 +206,7 @@ class PtyLidar:
             device0 = self.sensor.time
         last = start
         budget = 0.0
+        garbage = 0.0  # fractional garbage bytes carried between ticks
         backlog = bytearray()
         max_backlog = int(self.max_backlog_s * line_rate)
         while not self._stop.wait(self.tick_s):
@@ -217,8 +218,10 @@ class PtyLidar:
                 mode = self._mode
                 master = self._master
                 if mode == "garbage":
-                    data = self._rng.integers(0, 256, int(round(elapsed * self.garbage_bytes_per_s)), np.uint8)
-                    data = data.tobytes()
+                    garbage += elapsed * self.garbage_bytes_per_s
+                    count = int(garbage)
+                    garbage -= count
+                    data = self._rng.integers(0, 256, count, dtype=np.uint8).tobytes()
                 elif mode == "silent":
                     data = b""
                 if master is None:
