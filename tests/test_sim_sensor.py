@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 import ld19
 from ld19.protocol import TIMESTAMP_MODULO, DeviceInfo
-from ld19.sim import VirtualLD19, circular_room, encode_packets, room
+from ld19.sim import VirtualLD19, circular_room, crc8_rows, encode_packets, room
 
 FS = 4500
 PPS = FS / 12  # LD19 packets per second
@@ -292,3 +292,9 @@ def test_fast_encoder_matches_on_a_simulated_stream() -> None:
     )
     assert rebuilt == data
     assert len(t.packet_index) == len(packets)
+
+
+@pytest.mark.parametrize("rows", [1, 10, 63, 64, 500])
+def test_crc8_rows_both_paths(rows: int) -> None:
+    block = np.random.default_rng(rows).integers(0, 256, (rows, 46), dtype=np.uint8)
+    assert list(crc8_rows(block)) == [ld19.crc8(row.tobytes()) for row in block]

@@ -133,7 +133,7 @@ def test_targets_move_between_casts() -> None:
 
 def test_world_validation() -> None:
     with pytest.raises(ValueError, match="reflectivity"):
-        World(segments=[[0, 0, 1, 1]], segment_reflectivity=[1.5])
+        World(segments=np.array([[0, 0, 1, 1]]), segment_reflectivity=np.array([1.5]))
     with pytest.raises(ValueError, match="radius"):
         World().add_circle(0, 0, 0)
     w = World().add_box(0, 0, 2, 1).add_circle(3, 3, 1)

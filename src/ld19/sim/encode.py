@@ -7,6 +7,7 @@ intensity 0..255). Values are not range-checked here (the simulator produces val
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Final
 
 import numpy as np
@@ -16,11 +17,25 @@ from ..protocol import CRC_TABLE, HEADER, PACKET_LEN, POINTS_PER_PACKET, VER_LEN
 __all__ = ["crc8_rows", "encode_packets"]
 
 _TABLE: Final = np.frombuffer(CRC_TABLE, dtype=np.uint8)
+_FEW_ROWS: Final = 64  # below this many rows the per-row C CRC is faster than 46 vectorised column steps
+
+try:
+    import crcmod
+
+    _crc8: Callable[[bytes], int] = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
+except ImportError:  # pragma: no cover - crcmod-plus is a declared dependency
+    from ..protocol import crc8 as _crc8
 
 
 def crc8_rows(rows: np.ndarray) -> np.ndarray:
-    """CRC-8 (poly 0x4D, init 0) of each row of a 2-D uint8 array, computed one column at a time for all rows."""
+    """CRC-8 (poly 0x4D, init 0) of each row of a 2-D uint8 array.
+
+    Many rows: one table look-up per column for all rows at once; few rows (a closed-loop step of a few packets):
+    crcmod's C routine per row, which avoids numpy's per-call overhead.
+    """
     block = np.asarray(rows, dtype=np.uint8)
+    if block.shape[0] < _FEW_ROWS:
+        return np.fromiter((_crc8(row.tobytes()) for row in block), dtype=np.uint8, count=block.shape[0])
     crc = np.zeros(block.shape[0], dtype=np.uint8)
     table = _TABLE
     for j in range(block.shape[1]):
