@@ -69,3 +69,13 @@ def test_pty_fault_modes_and_reconnect() -> None:
         assert dev.present and os.path.exists(dev.path)
         with serial.Serial(dev.path, 230400, timeout=0.02) as port2:
             assert len(ld19.decode(read_for(port2, 0.2))) > 30
+
+
+def test_bytes_sent_while_the_port_is_closed_are_discarded() -> None:
+    with PtyLidar(VirtualLD19(room("default"))) as dev:
+        time.sleep(0.25)  # nobody has the port open
+        assert dev.bytes_written == 0 and dev.bytes_lost > 2000
+        with serial.Serial(dev.path, 230400, timeout=0) as port:
+            time.sleep(0.05)
+            fresh = port.read(100_000)
+        assert 0 < len(fresh) < 0.15 * 17_625  # only what was sent since the port was opened

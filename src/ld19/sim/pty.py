@@ -6,11 +6,12 @@
 
 This is the I/O edge of the simulator: a background thread reads the monotonic clock, advances the sensor's device
 time to match the wall time elapsed and writes its bytes to the pty master no faster than the line allows
-(``baud / 10`` bytes per second: 8N1 is 10 bits per byte). Writes are non-blocking: when nobody reads and the pty's
-buffer is full, bytes are lost, as with a real UART. The pty is in raw mode, so bytes pass unchanged.
+(``baud / 10`` bytes per second: 8N1 is 10 bits per byte). Writes are non-blocking: when a reader is too slow and
+the pty's buffer is full, bytes are lost, as with a real UART. The pty is in raw mode, so bytes pass unchanged.
 
 ``path`` is a symlink (stable across :meth:`PtyLidar.disappear` / :meth:`PtyLidar.reappear`, like a udev name) to
-the current slave device ``slave_path`` (``/dev/pts/N``). Fault modes, switchable at any time with
+the current slave device ``slave_path`` (``/dev/pts/N``). As with a real port, bytes sent while no process has
+the port open are discarded (a reader opening it later sees only new bytes). Fault modes, switchable at any time with
 :meth:`PtyLidar.set_mode`:
 
 - ``"stream"``: the sensor's bytes (the default);
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import select
 import shutil
 import tempfile
 import termios
@@ -83,7 +85,7 @@ class PtyLidar:
         self.lock = threading.RLock()  #: guards the sensor, the fds and the mode
         self._mode: Mode = "stream"
         self._master: int | None = None
-        self._slave: int | None = None
+        self._poll: select.poll | None = None
         self._slave_path: str | None = None
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
@@ -182,8 +184,11 @@ class PtyLidar:
         attrs[4] = attrs[5] = speed
         termios.tcsetattr(slave, termios.TCSANOW, attrs)
         os.set_blocking(master, False)
-        self._master, self._slave = master, slave
         self._slave_path = os.ttyname(slave)
+        os.close(slave)  # the settings stay; with no slave fd of ours, a hang-up on the master means "nobody reads"
+        self._master = master
+        self._poll = select.poll()
+        self._poll.register(master, select.POLLHUP)
         link = self.path
         with contextlib.suppress(FileNotFoundError):
             os.unlink(link)
@@ -193,11 +198,11 @@ class PtyLidar:
         if self._link is not None:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self._link)
-        for fd in (self._master, self._slave):
-            if fd is not None:
-                with contextlib.suppress(OSError):
-                    os.close(fd)
-        self._master = self._slave = self._slave_path = None
+        if self._master is not None:
+            with contextlib.suppress(OSError):
+                os.close(self._master)
+        self._master = self._slave_path = None
+        self._poll = None
 
     def _run(self) -> None:
         line_rate = self.baud / 10.0  # bytes per second on 8N1
@@ -224,7 +229,7 @@ class PtyLidar:
                     data = self._rng.integers(0, 256, count, dtype=np.uint8).tobytes()
                 elif mode == "silent":
                     data = b""
-                if master is None:
+                if master is None or self._nobody_reads():
                     self.bytes_lost += len(backlog) + len(data)
                     backlog.clear()
                     budget = 0.0
@@ -247,3 +252,9 @@ class PtyLidar:
                     self.bytes_lost += n - written
                 del backlog[:n]
                 budget -= n
+
+    def _nobody_reads(self) -> bool:
+        """Whether no process has the slave open (the master reports a hang-up): a closed port discards bytes."""
+        if self._poll is None:
+            return True
+        return any(ev & select.POLLHUP for _, ev in self._poll.poll(0))
