@@ -170,7 +170,7 @@ def test_decoded_stream_matches_ground_truth() -> None:
     sensor.advance(0.2)
     t = sensor.last_truth
     assert t.range_m.ravel()[t.angle_deg.ravel() < 0.5] == pytest.approx(1.5, abs=0.01)
-    assert t.pose == (1.0, 0.0, 0.0)
+    assert (t.pose == (1.0, 0.0, 0.0)).all()
 
 
 def test_byte_damage_is_counted_as_crc_errors() -> None:
@@ -298,3 +298,33 @@ def test_fast_encoder_matches_on_a_simulated_stream() -> None:
 def test_crc8_rows_both_paths(rows: int) -> None:
     block = np.random.default_rng(rows).integers(0, 256, (rows, 46), dtype=np.uint8)
     assert list(crc8_rows(block)) == [ld19.crc8(row.tobytes()) for row in block]
+
+
+def test_mount_offset() -> None:
+    # the sensor 0.2 m ahead of the robot centre, turned to face backwards
+    sensor = VirtualLD19(room("default"), pose=(0.0, 0.0, 0.0), mount=(0.2, 0.0, math.pi))
+    assert sensor.sensor_pose == pytest.approx((0.2, 0.0, math.pi))
+    sensor.advance(0.2)
+    t = sensor.last_truth
+    front = (t.angle_deg < 0.5) | (t.angle_deg > 359.5)
+    assert t.range_m[front] == pytest.approx(2.7, abs=0.01)  # the wall at x = -2.5, seen from x = 0.2
+    left = np.abs(t.angle_deg - 270) < 0.5  # the sensor's left is the robot's right (-y): wall at y = -2
+    assert t.range_m[left] == pytest.approx(2.0, abs=0.01)
+
+
+def test_motion_within_a_call() -> None:
+    sensor = VirtualLD19(circular_room(5.0), pose=(0.0, 0.0, 0.0))
+    sensor.advance(1.0, to_pose=(1.0, 0.0, 0.0))
+    t = sensor.last_truth
+    assert sensor.pose == (1.0, 0.0, 0.0)
+    x = t.pose[:, 0]
+    np.testing.assert_allclose(x, np.clip(t.time_s, 0, 1), atol=1e-9)  # linear in time over the call
+    front = t.angle_deg < 1.0
+    # straight ahead the round wall is 5 - x away, x being where the robot was when that point was measured
+    x_point = np.clip(t.time_s[:, None] + np.arange(12) / FS, 0, 1)
+    np.testing.assert_allclose(t.range_m[front], 5.0 - x_point[front], atol=1e-3)
+    # yaw turns the short way round, across +-pi
+    sensor = VirtualLD19(circular_room(5.0), pose=(0.0, 0.0, 3.0))
+    sensor.advance(0.5, to_pose=(0.0, 0.0, -3.0))
+    yaw = sensor.last_truth.pose[:, 2]
+    assert np.all(np.diff(yaw) >= 0) and yaw[-1] == pytest.approx(2 * math.pi - 3.0, abs=0.01)

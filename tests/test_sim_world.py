@@ -142,3 +142,18 @@ def test_world_validation() -> None:
     c = w.copy()
     c.add_circle(9, 9, 1)
     assert len(w.circles) == 1
+
+
+def test_one_origin_per_ray() -> None:
+    world = room("default")
+    rng = np.random.default_rng(0)
+    origins = rng.uniform(-1.0, 1.0, (500, 2))
+    angles = rng.uniform(-math.pi, math.pi, 500)
+    circles = world.all_circles()[0]
+    a = cast_rays(origins, angles, world.segments, circles, backend="numba")
+    b = cast_rays(origins, angles, world.segments, circles, backend="numpy")
+    np.testing.assert_allclose(a.distance, b.distance, rtol=1e-12)
+    single = [cast_rays(o, np.array([ang]), world.segments, circles).distance[0] for o, ang in zip(origins, angles)]
+    np.testing.assert_allclose(a.distance, single)
+    with pytest.raises(ValueError, match="origin"):
+        cast_rays(np.zeros((3, 2)), angles, world.segments, circles)

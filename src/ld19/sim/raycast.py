@@ -1,8 +1,8 @@
 """Ray casting against segments and circles: distance to the first hit and the cosine of the incidence angle.
 
-All rays start at one origin (x, y) in metres, world frame; ray ``k`` points along the world angle ``angles[k]``
-(radians, counter-clockwise from +x). For each ray the result is the distance in m to the first surface
-(``inf`` if none), the cosine of the angle between the ray and the surface normal (1 = head-on, 0 = grazing;
+Rays start at one origin (x, y) in metres, world frame, or at one origin each; ray ``k`` points along the world
+angle ``angles[k]`` (radians, counter-clockwise from +x). For each ray the result is the distance in m to the first
+surface (``inf`` if none), the cosine of the angle between the ray and the surface normal (1 = head-on, 0 = grazing;
 0 when nothing is hit) and the index of the primitive hit (segments first, then circles; -1 when none).
 A ray starting inside a circle hits its inner wall (a round room seen from its centre).
 
@@ -35,7 +35,7 @@ class Hits(NamedTuple):
 
 
 def _kernel_source(
-    ox: float, oy: float, angles: np.ndarray, segs: np.ndarray, circles: np.ndarray
+    oxs: np.ndarray, oys: np.ndarray, angles: np.ndarray, segs: np.ndarray, circles: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = angles.shape[0]
     dist = np.full(n, np.inf)
@@ -44,6 +44,8 @@ def _kernel_source(
     ns = segs.shape[0]
     nc = circles.shape[0]
     for k in range(n):
+        ox = oxs[k]
+        oy = oys[k]
         dx = np.cos(angles[k])
         dy = np.sin(angles[k])
         best = np.inf
@@ -100,11 +102,11 @@ def numba_kernel() -> Callable[..., Any]:
 
 def warm_up() -> None:
     """Compile or load the numba kernel now (about 1.5 s the first time, 0.5 s from the cache), not mid-stream."""
-    numba_kernel()(0.0, 0.0, np.zeros(1), np.zeros((1, 4)), np.ones((1, 3)))
+    numba_kernel()(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 4)), np.ones((1, 3)))
 
 
 def _cast_numpy(
-    ox: float, oy: float, angles: np.ndarray, segs: np.ndarray, circles: np.ndarray, chunk: int = 4096
+    oxs: np.ndarray, oys: np.ndarray, angles: np.ndarray, segs: np.ndarray, circles: np.ndarray, chunk: int = 4096
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = len(angles)
     dist = np.full(n, np.inf)
@@ -113,6 +115,8 @@ def _cast_numpy(
     ns = len(segs)
     for a in range(0, n, chunk):
         ang = angles[a : a + chunk]
+        ox = oxs[a : a + chunk, None]
+        oy = oys[a : a + chunk, None]
         dx = np.cos(ang)[:, None]
         dy = np.sin(ang)[:, None]
         cands_t = []
@@ -158,7 +162,7 @@ def _cast_numpy(
 
 
 def cast_rays(
-    origin: tuple[float, float],
+    origin: tuple[float, float] | np.ndarray,
     angles: np.ndarray,
     segments: np.ndarray,
     circles: np.ndarray,
@@ -167,13 +171,21 @@ def cast_rays(
 ) -> Hits:
     """Cast rays from ``origin`` (x, y m) along world ``angles`` (rad, CCW) against segments and circles.
 
+    ``origin`` is one point for all rays, or an (N, 2) array with one origin per ray (a moving sensor).
+
     ``segments`` is (N, 4) ``x0, y0, x1, y1`` m and ``circles`` (M, 3) ``cx, cy, r`` m. See the module docstring
     for the result. ``backend="numba"`` uses the compiled kernel, ``"numpy"`` the vectorised reference.
     """
     ang = np.ascontiguousarray(angles, dtype=np.float64).reshape(-1)
     segs = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
     circ = np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3)
-    ox, oy = float(origin[0]), float(origin[1])
+    org = np.asarray(origin, dtype=np.float64)
+    if org.shape == (2,):
+        org = np.broadcast_to(org, (len(ang), 2))
+    if org.shape != (len(ang), 2):
+        raise ValueError(f"origin must be (x, y) or an array of shape ({len(ang)}, 2), got shape {org.shape}")
+    ox = np.ascontiguousarray(org[:, 0])
+    oy = np.ascontiguousarray(org[:, 1])
     if backend == "numba":
         d, c, i = numba_kernel()(ox, oy, ang, segs, circ)
     elif backend == "numpy":

@@ -6,9 +6,12 @@ point is measured at ``12p / fs`` and its bytes are emitted once its 12th sample
 Time is kept as an exact fraction, so ``advance(0.1)`` called 10 times yields the same packets as ``advance(1.0)``
 (up to the binary rounding of 0.1) and the long-run rate is exact.
 
-Geometry: the sensor sits at the robot pose (x m, y m, yaw rad; REP-103 world frame, CCW). Its native angle
-``a`` (degrees, 0 = sensor front, increasing clockwise seen from above) points along the world angle
-``yaw - radians(a)``: an object on the robot's left (+y) appears at native ~270 deg.
+Geometry: the robot pose is (x m, y m, yaw rad; REP-103 world frame, CCW); the sensor sits at ``mount`` (x m
+forward, y m left, yaw rad) in the robot frame, by default at its origin facing forward. The native angle ``a``
+(degrees, 0 = sensor front, increasing clockwise seen from above) points along the world angle
+``sensor_yaw - radians(a)``: an object on the robot's left (+y) appears at native ~270 deg. The pose is held during
+a call, or moves linearly (per point, yaw the short way round) to ``advance(dt, to_pose=...)``'s pose over the call,
+which skews a revolution as a real moving lidar does.
 
 Rotation: the motor turns at ``360 * scan_hz`` deg/s with per-packet jitter (relative ``speed_jitter``) and follows
 a change of :meth:`VirtualLD19.set_scan_hz` with a first-order lag (``motor_tau_s``). The packet's speed field is the
@@ -55,6 +58,9 @@ from .world import Pose, World
 
 __all__ = ["Truth", "VirtualLD19"]
 
+#: (start time s, end time s, start pose, end pose) of a call that moves the robot
+_Motion = tuple[float, float, Pose, Pose]
+
 _BLOCK: Final = 256  # packets per block of random draws
 _PACKET_BITS: Final = PACKET_LEN * 8
 _CHUNK: Final = 8192  # packets generated per internal step (bounds memory for long advances)
@@ -70,7 +76,8 @@ class Truth:
     ``angle_deg`` (n, 12) exact native angle of each point (deg, clockwise, [0, 360)); ``range_m`` (n, 12) ray-cast
     distance (m, inf when nothing is hit); ``distance_mm`` and ``intensity`` (n, 12) the values encoded (0 = no
     return); ``speed`` (n,) the speed field, deg/s; ``dropped`` (n,) whether the packet was lost on the link;
-    ``damaged`` (n,) whether bits of it were flipped; ``pose`` the pose used (x m, y m, yaw rad).
+    ``damaged`` (n,) whether bits of it were flipped; ``pose`` (n, 3) the robot pose (x m, y m, yaw rad) at each
+    packet's first point.
     """
 
     packet_index: np.ndarray
@@ -82,10 +89,10 @@ class Truth:
     speed: np.ndarray
     dropped: np.ndarray
     damaged: np.ndarray
-    pose: Pose
+    pose: np.ndarray
 
     @staticmethod
-    def concatenate(parts: list[Truth], pose: Pose) -> Truth:
+    def concatenate(parts: list[Truth]) -> Truth:
         """Join the truths of consecutive chunks."""
         if len(parts) == 1:
             return parts[0]
@@ -94,7 +101,8 @@ class Truth:
             e12 = np.empty((0, POINTS_PER_PACKET))
             b = np.empty(0, dtype=bool)
             i = np.empty(0, np.int64)
-            return Truth(i, e, e12, e12, e12.astype(np.uint16), e12.astype(np.uint8), i.astype(np.uint16), b, b, pose)
+            e3 = np.empty((0, 3))
+            return Truth(i, e, e12, e12, e12.astype(np.uint16), e12.astype(np.uint8), i.astype(np.uint16), b, b, e3)
         cat = np.concatenate
         return Truth(
             cat([p.packet_index for p in parts]),
@@ -106,7 +114,7 @@ class Truth:
             cat([p.speed for p in parts]),
             cat([p.dropped for p in parts]),
             cat([p.damaged for p in parts]),
-            pose,
+            cat([p.pose for p in parts]),
         )
 
 
@@ -130,6 +138,7 @@ class VirtualLD19:
     >>> sensor.last_truth.range_m.shape     # (10, 12): ground truth of the last call
 
     ``pose`` defaults to ``world.start_pose``. ``scan_hz`` must lie within the model's range (5-13 Hz).
+    ``mount`` is the sensor's pose in the robot frame (x m forward, y m left, yaw rad CCW).
     """
 
     def __init__(
@@ -137,6 +146,7 @@ class VirtualLD19:
         world: World,
         pose: Pose | None = None,
         *,
+        mount: Pose = (0.0, 0.0, 0.0),
         model: str | Model = "LD19",
         seed: int = 0,
         scan_hz: float = 10.0,
@@ -186,14 +196,23 @@ class VirtualLD19:
         self._info_sent = False
         self._block_cache: tuple[int, _Randoms] | None = None
         self.pose: Pose = world.start_pose if pose is None else _pose(pose)
-        self.last_truth: Truth = Truth.concatenate([], self.pose)
+        self.mount: Pose = _pose(mount)
+        self.last_truth: Truth = Truth.concatenate([])
         self.packets_sent = 0  #: packets put on the link (not dropped) since power-on
         self.packets_dropped = 0  #: packets lost on the link since power-on
 
     # -- controls -------------------------------------------------------------------------------------------------
     def set_pose(self, x: float, y: float, yaw: float) -> None:
-        """Move the sensor to (``x``, ``y``) m, heading ``yaw`` rad (world frame); applies to the next packets."""
+        """Move the robot to (``x``, ``y``) m, heading ``yaw`` rad (world frame); applies to the next packets."""
         self.pose = _pose((x, y, yaw))
+
+    @property
+    def sensor_pose(self) -> Pose:
+        """The sensor's own pose in the world frame (the robot pose composed with ``mount``): m, m, rad."""
+        x, y, yaw = self.pose
+        mx, my, myaw = self.mount
+        c, s = math.cos(yaw), math.sin(yaw)
+        return (x + c * mx - s * my, y + s * mx + c * my, yaw + myaw)
 
     def _check_hz(self, hz: float) -> None:
         lo, hi = self.model.scan_hz
@@ -222,27 +241,33 @@ class VirtualLD19:
         return self._next_packet
 
     # -- the stream -----------------------------------------------------------------------------------------------
-    def advance(self, dt: float | Fraction) -> bytes:
+    def advance(self, dt: float | Fraction, *, to_pose: Pose | None = None) -> bytes:
         """Advance device time by ``dt`` seconds and return the bytes the sensor sent in that interval.
 
+        With ``to_pose`` (x m, y m, yaw rad) the robot moves linearly from :attr:`pose` to it over the interval (each
+        point is measured from where the robot is at its time) and ends there; otherwise the pose is held.
         The ground truth of the packets generated is in :attr:`last_truth`.
         """
         step = Fraction(dt)
         if step < 0:
             raise ValueError("dt must be >= 0")
+        end = self.pose if to_pose is None else _pose(to_pose)
+        motion = (float(self._time), float(self._time + step), self.pose, end) if end != self.pose else None
         self._time += step
         fs = self.model.samples_per_second
         ready = (self._time.numerator * fs) // (self._time.denominator * POINTS_PER_PACKET)
-        return self._emit(int(ready))
+        data = self._emit(int(ready), motion)
+        self.pose = end
+        return data
 
-    def packets(self, n: int) -> bytes:
+    def packets(self, n: int, *, to_pose: Pose | None = None) -> bytes:
         """Advance device time to the emission of exactly ``n`` more packets and return the bytes sent."""
         if n < 0:
             raise ValueError("n must be >= 0")
         target = Fraction(POINTS_PER_PACKET * (self._next_packet + n), self.model.samples_per_second)
-        return self.advance(max(target - self._time, Fraction(0)))
+        return self.advance(max(target - self._time, Fraction(0)), to_pose=to_pose)
 
-    def _emit(self, p_end: int) -> bytes:
+    def _emit(self, p_end: int, motion: _Motion | None) -> bytes:
         # pieces of output: (emission time s, order, bytes); the order puts a packet before a frame at the same time
         pieces: list[tuple[float, int, bytes]] = []
         if self._device_info is not None and not self._info_sent:
@@ -259,7 +284,7 @@ class VirtualLD19:
         p = self._next_packet
         while p < p_end:
             q = min(p + _CHUNK, p_end)
-            raw, truth = self._generate(p, q)
+            raw, truth = self._generate(p, q, motion)
             kept = ~truth.dropped
             rows = raw[kept]
             emit_t = (truth.packet_index[kept] + 1) * emit_dt
@@ -274,7 +299,7 @@ class VirtualLD19:
             p = q
         self._next_packet = p_end
         pieces.sort(key=lambda item: item[:2])
-        self.last_truth = Truth.concatenate(truths, self.pose)
+        self.last_truth = Truth.concatenate(truths)
         return b"".join(piece for _, _, piece in pieces)
 
     # -- generation -----------------------------------------------------------------------------------------------
@@ -320,7 +345,16 @@ class VirtualLD19:
         rnd = _Randoms(cat("speed_z"), cat("noise_z"), cat("dropout_u"), cat("intensity_z"), cat("loss_u"), none)
         return rnd, np.concatenate(flips)
 
-    def _generate(self, p0: int, p1: int) -> tuple[np.ndarray, Truth]:
+    def _poses(self, t: np.ndarray, motion: _Motion | None) -> np.ndarray:
+        """Robot poses (..., 3) at device times ``t`` (s): held, or interpolated along ``motion``."""
+        if motion is None:
+            return np.broadcast_to(np.array(self.pose), (*t.shape, 3)).copy()
+        t0, t1, (x0, y0, a0), (x1, y1, a1) = motion
+        f = np.clip((t - t0) / (t1 - t0), 0.0, 1.0) if t1 > t0 else np.ones(t.shape)
+        turn = (a1 - a0 + math.pi) % (2 * math.pi) - math.pi
+        return np.stack([x0 + f * (x1 - x0), y0 + f * (y1 - y0), a0 + f * turn], axis=-1)
+
+    def _generate(self, p0: int, p1: int, motion: _Motion | None) -> tuple[np.ndarray, Truth]:
         """Wire bytes ((n, 47) uint8, damage applied) and ground truth of packets [p0, p1)."""
         n = p1 - p0
         fs = self.model.samples_per_second
@@ -335,9 +369,21 @@ class VirtualLD19:
         self._theta = float(theta0[-1] + advance[-1]) % 360.0
         theta = (theta0[:, None] + step[:, None] * np.arange(POINTS_PER_PACKET)) % 360.0
 
-        x, y, yaw = self.pose
+        origin: tuple[float, float] | np.ndarray
+        if motion is None:  # the common case: one pose for the whole call
+            sx, sy, syaw = self.sensor_pose
+            origin, world_angle = (sx, sy), syaw - np.radians(theta).ravel()
+            pose = np.broadcast_to(np.array(self.pose), (n, 3))
+        else:
+            robot = self._poses(t_first[:, None] + np.arange(POINTS_PER_PACKET) / fs, motion)  # (n, 12, 3)
+            mx, my, myaw = self.mount
+            c, s = np.cos(robot[..., 2]), np.sin(robot[..., 2])
+            origin = np.stack([robot[..., 0] + c * mx - s * my, robot[..., 1] + s * mx + c * my], axis=-1)
+            origin = origin.reshape(-1, 2)
+            world_angle = (robot[..., 2] + myaw - np.radians(theta)).ravel()
+            pose = robot[:, 0, :]
         circles, circle_refl = self.world.all_circles()
-        hits = cast_rays((x, y), yaw - np.radians(theta).ravel(), self.world.segments, circles, backend=self.backend)
+        hits = cast_rays(origin, world_angle, self.world.segments, circles, backend=self.backend)
         rng_m = hits.distance.reshape(n, POINTS_PER_PACKET)
         cos_inc = hits.cos_incidence.reshape(n, POINTS_PER_PACKET)
         refl_all = np.concatenate([self.world.segment_reflectivity, circle_refl, [0.0]])
@@ -366,7 +412,7 @@ class VirtualLD19:
             np.bitwise_xor.at(raw, (flips[:, 0], flips[:, 1]), (1 << flips[:, 2]).astype(np.uint8))
             damaged[flips[:, 0]] = True
         dropped = rnd.loss_u < self.packet_loss
-        truth = Truth(index, t_first, theta, rng_m, distance, intensity, speed, dropped, damaged, self.pose)
+        truth = Truth(index, t_first, theta, rng_m, distance, intensity, speed, dropped, damaged, np.array(pose))
         return raw, truth
 
 
