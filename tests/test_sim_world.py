@@ -153,7 +153,10 @@ def test_one_origin_per_ray() -> None:
     a = cast_rays(origins, angles, world.segments, circles, backend="numba")
     b = cast_rays(origins, angles, world.segments, circles, backend="numpy")
     np.testing.assert_allclose(a.distance, b.distance, rtol=1e-12)
-    single = [cast_rays(o, np.array([ang]), world.segments, circles).distance[0] for o, ang in zip(origins, angles)]
+    single = [
+        cast_rays(o, np.array([ang]), world.segments, circles).distance[0]
+        for o, ang in zip(origins, angles, strict=True)
+    ]
     np.testing.assert_allclose(a.distance, single)
     with pytest.raises(ValueError, match="origin"):
         cast_rays(np.zeros((3, 2)), angles, world.segments, circles)
