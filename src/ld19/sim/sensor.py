@@ -131,11 +131,13 @@ class _Randoms:
 class VirtualLD19:
     """A simulated LD19-family lidar in a :class:`~ld19.sim.world.World` (see the module docstring).
 
+    >>> from ld19.sim import VirtualLD19, room
     >>> sensor = VirtualLD19(room("default"))
     >>> data = sensor.advance(0.1)          # the bytes of the next 0.1 s of device time
     >>> sensor.set_pose(0.5, 0.0, 0.0)      # the robot moved
     >>> data += sensor.packets(10)          # exactly 10 more packets
-    >>> sensor.last_truth.range_m.shape     # (10, 12): ground truth of the last call
+    >>> sensor.last_truth.range_m.shape     # ground truth of the last call
+    (10, 12)
 
     ``pose`` defaults to ``world.start_pose``. ``scan_hz`` must lie within the model's range (5-13 Hz).
     ``mount`` is the sensor's pose in the robot frame (x m forward, y m left, yaw rad CCW).
