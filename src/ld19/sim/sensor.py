@@ -250,7 +250,7 @@ class VirtualLD19:
         point is measured from where the robot is at its time) and ends there; otherwise the pose is held.
         The ground truth of the packets generated is in :attr:`last_truth`.
         """
-        step = Fraction(dt)
+        step = dt if isinstance(dt, Fraction | int) else Fraction(float(dt))
         if step < 0:
             raise ValueError("dt must be >= 0")
         end = self.pose if to_pose is None else _pose(to_pose)
