@@ -1,0 +1,141 @@
+"""Pictures (PNG) of scans and of simulated runs, with matplotlib (the optional ``plot`` extra).
+
+Frames: scans are drawn in the robot frame (REP-103: x forward, y left, metres); runs in the world frame of the
+simulator (metres). Nothing here is imported by ``import ld19``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .scan import Scan
+    from .sim.world import World
+
+__all__ = ["plot_run", "plot_scans"]
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+    except ImportError as exc:
+        raise RuntimeError(
+            "drawing pictures needs matplotlib: pip install 'ld19[plot]' (or pip install matplotlib)"
+        ) from exc
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_scans(scans: Sequence[Scan], out: Path, *, title: str = "", max_range: float | None = None) -> Path:
+    """Draw ``scans`` top-down in the robot frame (x forward up the page, y left), coloured by intensity.
+
+    Metres on both axes, the sensor at the origin with an arrow for its forward direction. Writes ``out`` (PNG).
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 7.5), dpi=110)
+    sc = None
+    for scan in scans:
+        pts = scan.xy(valid_only=True)
+        inten = scan.intensity[scan.valid]
+        # Screen: up = robot forward (+x), left = robot left (+y).
+        sc = ax.scatter(-pts[:, 1], pts[:, 0], c=inten, s=4, cmap="viridis", vmin=0, vmax=255)
+    extent = max_range or max((float(np.nanmax(s.range)) for s in scans if s.valid.any()), default=1.0) * 1.05
+    ax.annotate("", xy=(0, 0.3 * extent / 4), xytext=(0, 0), arrowprops={"arrowstyle": "->", "color": "red"})
+    ax.plot([0], [0], "r^", markersize=8, label="sensor (arrow: forward, +x)")
+    ax.set_xlim(-extent, extent)
+    ax.set_ylim(-extent, extent)
+    ax.set_aspect("equal")
+    ax.set_xlabel("-y (m)   (robot left is to the left)")
+    ax.set_ylabel("x (m)   (robot forward is up)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    if sc is not None:
+        fig.colorbar(sc, ax=ax, shrink=0.75, label="intensity")
+    ax.set_title(title or "lidar scan, robot frame")
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+    return out
+
+
+def plot_run(
+    world: World,
+    path: np.ndarray,
+    out: Path,
+    *,
+    last_scan_xy: np.ndarray | None = None,
+    footprint_radius: float = 0.1,
+    collisions: np.ndarray | None = None,
+    targets: Sequence[tuple[float, float, float]] = (),
+    title: str = "",
+    summary: str = "",
+) -> Path:
+    """Draw a simulated run: the room, the robot's path, its final footprint and the last scan (world frame, m).
+
+    ``path`` is an (N, 3) array of poses (x m, y m, yaw rad); ``last_scan_xy`` an (M, 2) array of the last scan's
+    points already in the world frame; ``collisions`` an (K, 2) array of where the footprint touched something;
+    ``targets`` (x, y, radius) circles drawn as the targets; ``summary`` a text box in the corner.
+    """
+    plt = _pyplot()
+    from matplotlib.patches import Circle
+
+    fig, ax = plt.subplots(figsize=(9, 7.5), dpi=110)
+    seg = world.segments
+    for x0, y0, x1, y1 in seg:
+        ax.plot([x0, x1], [y0, y1], color="0.15", linewidth=2)
+    for cx, cy, r in world.circles:
+        ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="0.15"))
+    for tx, ty, tr in targets:
+        ax.add_patch(Circle((tx, ty), tr, facecolor="tab:orange", edgecolor="k", alpha=0.8, label="target"))
+    if last_scan_xy is not None and len(last_scan_xy):
+        ax.scatter(last_scan_xy[:, 0], last_scan_xy[:, 1], s=3, color="tab:red", label="last scan", zorder=3)
+    if len(path):
+        ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=1.2, label="robot path", zorder=2)
+        ax.plot(path[0, 0], path[0, 1], "o", color="tab:green", label="start", zorder=4)
+        x, y, yaw = path[-1]
+        ax.add_patch(Circle((x, y), footprint_radius, fill=False, edgecolor="tab:blue", linewidth=1.5, zorder=4))
+        ax.annotate(
+            "",
+            xy=(x + 2 * footprint_radius * math.cos(yaw), y + 2 * footprint_radius * math.sin(yaw)),
+            xytext=(x, y),
+            arrowprops={"arrowstyle": "->", "color": "tab:blue"},
+            zorder=4,
+        )
+    if collisions is not None and len(collisions):
+        ax.scatter(collisions[:, 0], collisions[:, 1], marker="x", color="k", s=30, label="collision", zorder=5)
+    if len(seg):
+        xs = np.concatenate([seg[:, 0], seg[:, 2]])
+        ys = np.concatenate([seg[:, 1], seg[:, 3]])
+        pad = 0.3
+        ax.set_xlim(xs.min() - pad, xs.max() + pad)
+        ax.set_ylim(ys.min() - pad, ys.max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), loc="upper right", fontsize=8, framealpha=0.9)
+    if summary:
+        ax.text(
+            0.01,
+            0.01,
+            summary,
+            transform=ax.transAxes,
+            fontsize=8,
+            family="monospace",
+            va="bottom",
+            bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85},
+        )
+    ax.set_title(title or f"virtual LD19 in room {world.name!r}")
+    fig.tight_layout()
+    fig.savefig(out)
+    plt.close(fig)
+    return out
