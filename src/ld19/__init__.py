@@ -19,6 +19,8 @@ from .protocol import (
     encode_packet,
     get_model,
 )
+from .scan import LaserScan, Scan, ScanAssembler, scans
+from .scan_config import ScanConfig
 
 __version__ = "0.1.0"
 
@@ -33,11 +35,16 @@ __all__ = [
     "DecoderStats",
     "DeviceInfo",
     "Health",
+    "LaserScan",
     "Model",
+    "Scan",
+    "ScanAssembler",
+    "ScanConfig",
     "crc8",
     "decode",
     "encode_device_info",
     "encode_health",
     "encode_packet",
     "get_model",
+    "scans",
 ]

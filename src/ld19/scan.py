@@ -1,0 +1,400 @@
+"""Scans: whole revolutions assembled from packets (sans-I/O), and their fixed-bin ``LaserScan`` form.
+
+>>> asm = ld19.ScanAssembler("LD19", masked_sectors=[(2.8, -2.8)], body_radius=0.15)     # doctest: +SKIP
+>>> for scan in asm.push(decoder.feed(chunk), host_time=time.monotonic()):              # doctest: +SKIP
+...     publish(scan.to_laserscan())
+
+Frames and units: ``Scan.angle`` is radians in the robot frame (REP-103: x forward, y left, counter-clockwise,
+[-pi, pi)), after the mounting (``mirrored``, ``yaw_offset``); ``Scan.native_angle`` is the sensor's own degrees
+(clockwise seen from above, 0 = sensor front, [0, 360)). Ranges are metres, times seconds. Device time is the
+sensor's millisecond clock unwrapped; each packet's timestamp is taken as the time of its first point.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import ModuleType
+from typing import Any, Final
+
+import numpy as np
+import numpy.typing as npt
+
+from .decoder import BackendName, decode
+from .filters import NEAR_FILTER, packet_geometry, point_flags, robot_angles
+from .protocol import PACKET_DTYPE, PACKET_LEN, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
+from .revolutions import ANGLE_UNITS, LastPacket, boundaries, lost_targets, packet_events
+from .scan_config import ScanConfig
+from .timing import HALF_TIMESTAMP_MODULO, HostClock
+
+__all__ = ["DEFAULT_BINS", "LaserScan", "Scan", "ScanAssembler", "scans"]
+
+#: Default ``to_laserscan`` bins: 1 degree, the LD19's rated angular resolution. A 10 Hz LD19 measures 450 points
+#: per turn (0.8 degree apart), so every 1-degree bin receives one or two points and none stays empty up to 12.5 Hz.
+DEFAULT_BINS: Final = 360
+
+_N: Final = POINTS_PER_PACKET
+_SMALL: Final = 16  # pushes of at most this many packets are screened header by header before any numpy work
+
+F64 = npt.NDArray[np.float64]
+F32 = npt.NDArray[np.float32]
+
+_kernels_module: ModuleType | None = None
+
+
+def _kernels() -> ModuleType:
+    """The numba kernels, imported (and JIT-loaded) on first use only."""
+    global _kernels_module  # a lazily filled import cache, not mutable state of any computation
+    if _kernels_module is None:
+        from . import _kernels as module
+
+        _kernels_module = module
+    return _kernels_module
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class LaserScan:
+    """A fixed-bin scan with the fields of ``sensor_msgs/LaserScan`` (SI units, robot frame).
+
+    Bin ``i`` covers ``[angle_min + i*angle_increment, angle_min + (i+1)*angle_increment)``; the bins tile the
+    half-open turn ``[angle_min, angle_min + 2*pi)`` exactly once (no duplicated 0/360 bin). ``ranges`` holds each
+    bin's minimum valid range (m) and ``intensities`` that same point's intensity; empty bins are NaN in both.
+    ``stamp`` is the scan's first point in seconds (host clock if known, else device clock); ``time_increment`` is
+    the mean time between consecutive measurements (s) and ``scan_time`` the time of one turn, ``1/frequency`` (s).
+    Because the sensor turns clockwise, bin order is not acquisition order: use ``Scan.time`` for per-point times.
+    """
+
+    stamp: float
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    time_increment: float
+    scan_time: float
+    range_min: float
+    range_max: float
+    ranges: F32
+    intensities: F32
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Scan:
+    """One revolution (or an incomplete part of one), as parallel read-only arrays in acquisition order.
+
+    Per point: ``angle`` (rad, robot frame, CCW, [-pi, pi)), ``range`` (m; NaN when ``flags`` is non-zero),
+    ``intensity`` (0..255), ``time`` (s, device clock), ``native_angle`` (degrees, sensor frame, clockwise, strictly
+    increasing within a scan), ``distance_mm`` (raw, 0 = no return) and ``flags`` (bits of ``ld19.filters``: why a
+    point is invalid). Per scan: ``start_time`` and ``duration`` (s, device clock, first to last point),
+    ``frequency`` (Hz, the sensor's measured speed averaged over the scan / 360), ``complete`` (the scan runs from
+    one crossing of 0 degrees to the next with no reset in between), ``lost_packets`` (packets missing inside it),
+    ``clock_offset`` (host minus device time in s, ``None`` without host times), ``range_min``/``range_max`` (m).
+    """
+
+    angle: F64
+    range: F64
+    intensity: npt.NDArray[np.uint8]
+    time: F64
+    native_angle: F64
+    distance_mm: npt.NDArray[np.uint16]
+    flags: npt.NDArray[np.uint8]
+    start_time: float
+    duration: float
+    frequency: float
+    complete: bool
+    lost_packets: int
+    clock_offset: float | None
+    range_min: float
+    range_max: float
+
+    def __len__(self) -> int:
+        return len(self.angle)
+
+    @property
+    def valid(self) -> npt.NDArray[np.bool_]:
+        """True where the point has a usable range (``flags == 0``)."""
+        return self.flags == 0
+
+    @property
+    def host_start_time(self) -> float | None:
+        """Host-clock time (s) of the first point, or ``None`` when no ``host_time`` was ever given."""
+        return None if self.clock_offset is None else self.start_time + self.clock_offset
+
+    @property
+    def stamp(self) -> float:
+        """Time of the first point in seconds: host clock when known, device clock otherwise."""
+        return self.start_time if self.clock_offset is None else self.start_time + self.clock_offset
+
+    def host_times(self) -> F64 | None:
+        """Per-point host-clock times (s), or ``None`` without host times."""
+        return None if self.clock_offset is None else self.time + self.clock_offset
+
+    def xy(self, valid_only: bool = False) -> F64:
+        """Points as an ``(N, 2)`` array of x, y in metres in the robot frame (x forward, y left).
+
+        Rows of invalid points are NaN (parallel to the other arrays) unless ``valid_only`` drops them.
+        """
+        out = np.empty((len(self.angle), 2))
+        np.multiply(self.range, np.cos(self.angle), out=out[:, 0])
+        np.multiply(self.range, np.sin(self.angle), out=out[:, 1])
+        return out[self.flags == 0] if valid_only else out
+
+    def to_laserscan(self, bins: int = DEFAULT_BINS, angle_min: float = -math.pi) -> LaserScan:
+        """Bin the valid points into ``bins`` equal bins over ``[angle_min, angle_min + 2*pi)`` (rad, robot frame).
+
+        ``angle_increment = 2*pi/bins`` and ``angle_max = angle_min + (bins - 1) * angle_increment``; each bin holds
+        its minimum range and the intensity of that point, NaN when empty. See :class:`LaserScan`. The default of
+        360 one-degree bins matches the LD19's rated resolution and is filled by a 10 Hz LD19 (450 points a turn).
+        """
+        if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or not 1 <= bins <= 1 << 20:
+            raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
+        if not math.isfinite(angle_min):
+            raise ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
+        ranges, intens = _kernels().bin_min(self.angle, self.range, self.intensity, float(angle_min), int(bins))
+        inc = 2 * math.pi / bins
+        n = len(self.angle)
+        return LaserScan(
+            stamp=self.stamp,
+            angle_min=float(angle_min),
+            angle_max=float(angle_min) + (bins - 1) * inc,
+            angle_increment=inc,
+            time_increment=self.duration / (n - 1) if n > 1 else 0.0,
+            scan_time=1.0 / self.frequency if self.frequency > 0 else 0.0,
+            range_min=self.range_min,
+            range_max=self.range_max,
+            ranges=ranges,
+            intensities=intens,
+        )
+
+
+class ScanAssembler:
+    """Sans-I/O assembly of decoded packets into scans, for one sensor; see the module docstring for frames.
+
+    ``model`` names the sensor (``ld19.MODELS``); ``config`` are the fields of :class:`ld19.ScanConfig`
+    (mounting, masked sectors, range/intensity limits, ``near_filter``, gap rules). ``push`` may be called with any
+    chunking: the scans (all but the host-time stamps) depend only on the packet sequence. The assembler holds at
+    most one open revolution between calls, never reads a clock and does no I/O.
+    """
+
+    __slots__ = (
+        "_cfg",
+        "_host",
+        "_last",
+        "_limit",
+        "_open_complete",
+        "_pending",
+        "_pending_n",
+        "_prev",
+        "_skip",
+        "_sps",
+        "_tx_time",
+        "config",
+        "lost_packets",
+        "model",
+        "packets",
+        "scans_emitted",
+    )
+
+    def __init__(self, model: str | Model = "LD19", **config: Any) -> None:
+        self.model: Model = get_model(model)
+        self.config: ScanConfig = ScanConfig.from_kwargs(config)
+        self._cfg = self.config.resolve(self.model)
+        self._sps = self.model.samples_per_second
+        self._limit = math.ceil(2 * self._sps / self.model.scan_hz[0])
+        self._tx_time = 0.0 if self.model.baud is None else PACKET_LEN * 10 / self.model.baud
+        self._host = HostClock(self._cfg.host_window)
+        self.packets = 0  #: packets pushed so far
+        self.scans_emitted = 0  #: scans returned so far (incomplete ones included when returned)
+        self.lost_packets = 0  #: packets detected missing inside returned scans
+        self._clear()
+
+    def _clear(self) -> None:
+        self._pending: list[np.ndarray] = []
+        self._pending_n = 0
+        self._skip = 0
+        self._prev: LastPacket | None = None
+        self._last: LastPacket | None = None
+        self._open_complete = False
+
+    @property
+    def clock_offset(self) -> float | None:
+        """Current estimate of host minus device time (s), ``None`` before any ``host_time``."""
+        return self._host.offset
+
+    @property
+    def pending_points(self) -> int:
+        """Points of the open (not yet returned) revolution."""
+        return self._pending_n * _N - self._skip
+
+    def push(self, packets: np.ndarray, host_time: float | None = None) -> list[Scan]:
+        """Add decoded packets (a ``PACKET_DTYPE`` array, oldest first); return the scans they complete, in order.
+
+        ``host_time`` is the host clock (s) when this chunk arrived; it feeds the device-to-host clock estimate
+        and gives the returned scans a ``clock_offset``.
+        """
+        if not isinstance(packets, np.ndarray) or packets.dtype != PACKET_DTYPE:
+            raise TypeError("packets must be a numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)")
+        if host_time is not None and not math.isfinite(host_time):
+            raise ValueError(f"host_time={host_time!r} must be a finite time in seconds (or None)")
+        n = len(packets)
+        if n == 0:
+            return []
+        self.packets += n
+        if (
+            n <= _SMALL
+            and self._last is not None
+            and (self._pending_n + n) * _N - self._skip <= self._limit
+            and self._quiet(packets)
+        ):
+            self._pending.append(packets.copy())
+            self._pending_n += n
+            if host_time is not None:
+                self._host_sample(host_time)
+            return []
+        return self._run(packets, host_time, final=False)
+
+    def flush(self) -> list[Scan]:
+        """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction."""
+        if not self._pending:
+            return []
+        return self._run(np.empty(0, PACKET_DTYPE), None, final=True)
+
+    def _quiet(self, packets: np.ndarray) -> bool:
+        """True when no packet of ``packets`` begins a scan (headers only; must agree with ``packet_events``)."""
+        last = self._last
+        assert last is not None
+        starts = packets["start_angle"].tolist()
+        ends = packets["end_angle"].tolist()
+        stamps = packets["timestamp"].tolist()
+        p_end, p_ts, t_ms = last.end, last.ts, last.t_ms
+        max_ms, max_units = self._cfg.max_gap_ms, self._cfg.max_gap_units
+        for s, e, ts in zip(starts, ends, stamps, strict=True):
+            step = (ts - p_ts) % TIMESTAMP_MODULO
+            if (
+                e < s
+                or s < p_end
+                or step > HALF_TIMESTAMP_MODULO
+                or step > max_ms
+                or (s - p_end) % ANGLE_UNITS > max_units
+            ):
+                return False
+            t_ms += step
+            p_end, p_ts = e, ts
+        self._last = LastPacket(starts[-1], p_end, p_ts, int(packets["speed"][-1]), t_ms)
+        return True
+
+    def _host_sample(self, host_time: float) -> float:
+        last = self._last
+        assert last is not None
+        span = (last.end - last.start) % ANGLE_UNITS
+        dt = span / (last.speed * 100.0) if last.speed > 0 else (_N - 1) / self._sps
+        return self._host.update(last.t_ms / 1000.0 + dt + self._tx_time, host_time)
+
+    def _run(self, new: np.ndarray, host_time: float | None, *, final: bool) -> list[Scan]:
+        """Re-examine the open revolution plus ``new`` and return the scans closed (vectorised over the run)."""
+        combined = np.concatenate([*self._pending, new]) if self._pending else new
+        cfg = self._cfg
+        ev = packet_events(combined, self._prev, self._sps, cfg.max_gap_ms, cfg.max_gap_units)
+        skip = self._skip
+        pos, kind = boundaries(ev, skip, self._limit, final)
+        self._last = ev.last(combined)
+        offset = self._host_sample(host_time) if host_time is not None else self._host.offset
+        if len(pos) == 0:
+            self._pending = [combined if self._pending else combined.copy()]
+            self._pending_n = len(combined)
+            return []
+
+        end = int(pos[-1])
+        k_end = -(-end // _N)
+        block = combined[:k_end]
+        native, t = packet_geometry(block, ev.t_ms[:k_end], self._sps)
+        native_deg = native[skip:end] / 100.0
+        times = t[skip:end]
+        dist = np.ascontiguousarray(block["distance"]).reshape(-1)[skip:end]
+        inten = np.ascontiguousarray(block["intensity"]).reshape(-1)[skip:end]
+        angle = robot_angles(native_deg, cfg.mirrored, cfg.yaw_offset)
+        flags, rng = point_flags(dist, inten, angle, cfg)
+
+        edges = np.concatenate(([skip], pos))
+        starts = edges[:-1] - skip
+        lengths = np.diff(edges)
+        speed = np.repeat(block["speed"].astype(np.float64), _N)[skip:end]
+        mean_speed = np.add.reduceat(speed, starts) / lengths
+        t_first = times[starts]
+        t_last = times[starts + lengths - 1]
+
+        targets, counts = lost_targets(ev, skip)
+        owner = np.searchsorted(edges, targets, side="right") - 1
+        closed = owner < len(pos)
+        lost = np.bincount(owner[closed], weights=counts[closed], minlength=len(pos)).astype(np.int64)
+        complete = np.concatenate(([self._open_complete], kind[:-1])) & kind
+
+        if cfg.near_filter:
+            near = _kernels().near_filter
+            for j in range(len(pos)):
+                a, b = int(starts[j]), int(starts[j] + lengths[j])
+                gone = near(native_deg[a:b], dist[a:b], inten[a:b], 2.0 * mean_speed[j] / self._sps)
+                flags[a:b][gone] |= NEAR_FILTER
+                rng[a:b][gone] = np.nan
+        for arr in (native_deg, times, dist, inten, angle, flags, rng):
+            arr.flags.writeable = False
+
+        out: list[Scan] = []
+        keep_all = cfg.include_incomplete
+        rmin, rmax = cfg.range_min, cfg.range_max
+        for j, (a, length, c) in enumerate(zip(starts.tolist(), lengths.tolist(), complete.tolist(), strict=True)):
+            if not (c or keep_all):
+                continue
+            b = a + length
+            out.append(
+                Scan(
+                    angle[a:b],
+                    rng[a:b],
+                    inten[a:b],
+                    times[a:b],
+                    native_deg[a:b],
+                    dist[a:b],
+                    flags[a:b],
+                    float(t_first[j]),
+                    float(t_last[j] - t_first[j]),
+                    float(mean_speed[j]) / 360.0,
+                    c,
+                    int(lost[j]),
+                    offset,
+                    rmin,
+                    rmax,
+                )
+            )
+        self.scans_emitted += len(out)
+        self.lost_packets += sum(s.lost_packets for s in out)
+
+        if final:
+            self._clear()
+            return out
+        k_open = end // _N
+        self._skip = end - k_open * _N
+        self._prev = ev.at(combined, k_open - 1) if k_open > 0 else self._prev
+        self._pending = [combined[k_open:].copy()]
+        self._pending_n = len(combined) - k_open
+        self._open_complete = bool(kind[-1])
+        return out
+
+
+def scans(
+    data: bytes | bytearray | memoryview | np.ndarray,
+    model: str | Model = "LD19",
+    *,
+    flush: bool = True,
+    backend: BackendName | None = None,
+    **config: Any,
+) -> list[Scan]:
+    """Decode a whole buffer (bytes, or an already decoded ``PACKET_DTYPE`` array) and assemble every scan in it.
+
+    ``config`` are the :class:`ld19.ScanConfig` fields; ``flush`` also returns the trailing partial revolution
+    (incomplete); ``backend`` picks the decoder backend. Angles are robot-frame radians, ranges metres, times
+    seconds of device clock (see :class:`Scan`).
+    """
+    asm = ScanAssembler(model, **config)
+    packets = data if isinstance(data, np.ndarray) else decode(data, model, backend=backend)
+    out = asm.push(packets)
+    if flush:
+        out += asm.flush()
+    return out

@@ -1,0 +1,146 @@
+"""Scan-assembly configuration: mounting, masks, range and intensity limits, filters, gap rules (validated).
+
+All angles are radians in the **robot frame** (REP-103: x forward, y left, counter-clockwise positive), all lengths
+metres, all times seconds. ``ScanConfig.resolve(model)`` checks every field and fills the model's defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, fields
+from typing import Any
+
+from .protocol import Model
+
+__all__ = ["ResolvedConfig", "ScanConfig"]
+
+
+def _real(name: str, value: object, lo: float, hi: float, what: str, *, lo_open: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        try:
+            value = float(value)  # type: ignore[arg-type]  # numpy scalars and the like
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be a real number ({what}), got {type(value).__name__}") from None
+    v = float(value)
+    if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
+        left = "(" if lo_open else "["
+        raise ValueError(f"{name}={value!r} is out of range: expected {left}{lo}, {hi}] ({what})")
+    return v
+
+
+@dataclass(frozen=True, slots=True)
+class ScanConfig:
+    """How packets become scans. Every field is optional; see :class:`ld19.ScanAssembler` for the semantics.
+
+    - ``mirrored``: the sensor is mounted upside down (its clockwise becomes counter-clockwise seen from above).
+    - ``yaw_offset``: rad, rotation of the sensor's 0 deg direction from the robot's +x axis, counter-clockwise.
+    - ``masked_sectors``: ``(start, end)`` pairs, rad, robot frame; each masks the counter-clockwise arc from
+      ``start`` to ``end`` (wrapping allowed: ``(3.0, -3.0)`` masks the 0.28 rad around the robot's back).
+    - ``body_radius``: m; returns closer than this to the sensor hit the robot itself and are flagged.
+    - ``range_min`` / ``range_max``: m; ``None`` means the model's datasheet range.
+    - ``min_intensity``: 0..255; weaker returns are flagged.
+    - ``near_filter``: apply the vendor-equivalent LD06/LD19 noise filter (filtered points are flagged).
+    - ``max_gap_time``: s; a longer silence in device time ends the scan and starts a fresh, incomplete one.
+    - ``max_gap_angle``: rad; a larger jump between packets (or any step backwards) does the same.
+    - ``include_incomplete``: also return partial revolutions (after start, gaps, resets), marked incomplete.
+    - ``host_window``: s of device time over which the host-clock offset is estimated (windowed minimum).
+    """
+
+    mirrored: bool = False
+    yaw_offset: float = 0.0
+    masked_sectors: tuple[tuple[float, float], ...] = ()
+    body_radius: float = 0.0
+    range_min: float | None = None
+    range_max: float | None = None
+    min_intensity: int = 0
+    near_filter: bool = False
+    max_gap_time: float = 0.05
+    max_gap_angle: float = math.pi / 2
+    include_incomplete: bool = True
+    host_window: float = 10.0
+
+    @classmethod
+    def from_kwargs(cls, config: dict[str, Any]) -> ScanConfig:
+        """Build from keyword arguments, rejecting unknown names with the list of valid ones."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(config) - names)
+        if unknown:
+            raise TypeError(f"unknown scan option(s) {', '.join(unknown)}: expected some of {', '.join(sorted(names))}")
+        return cls(**config)
+
+    def resolve(self, model: Model) -> ResolvedConfig:
+        """Validate every field (``ValueError``/``TypeError`` naming it) and fill the defaults of ``model``."""
+        for flag in ("mirrored", "near_filter", "include_incomplete"):
+            if not isinstance(getattr(self, flag), bool):
+                raise TypeError(f"{flag} must be a bool, got {type(getattr(self, flag)).__name__}")
+        yaw = _real("yaw_offset", self.yaw_offset, -2 * math.pi, 2 * math.pi, "radians")
+        hi_range = 1000.0
+        rmin = model.range_m[0] if self.range_min is None else _real("range_min", self.range_min, 0, hi_range, "m")
+        rmax = model.range_m[1] if self.range_max is None else _real("range_max", self.range_max, 0, hi_range, "m")
+        if rmax <= rmin:
+            raise ValueError(f"range_max={rmax} must be greater than range_min={rmin} (metres)")
+        body = _real("body_radius", self.body_radius, 0, hi_range, "metres from the sensor")
+        if isinstance(self.min_intensity, bool) or not isinstance(self.min_intensity, int):
+            raise TypeError(f"min_intensity must be an integer 0..255, got {type(self.min_intensity).__name__}")
+        if not 0 <= self.min_intensity <= 255:
+            raise ValueError(f"min_intensity={self.min_intensity} is out of range: expected 0..255")
+        gap_t = _real("max_gap_time", self.max_gap_time, 0, 15.0, "seconds of device time", lo_open=True)
+        gap_a = _real("max_gap_angle", self.max_gap_angle, 0, 2 * math.pi, "radians", lo_open=True)
+        window = _real("host_window", self.host_window, 0, 86400.0, "seconds", lo_open=True)
+        return ResolvedConfig(
+            mirrored=self.mirrored,
+            yaw_offset=yaw,
+            masked_sectors=_sectors(self.masked_sectors),
+            body_radius=body,
+            range_min=rmin,
+            range_max=rmax,
+            min_intensity=self.min_intensity,
+            near_filter=self.near_filter,
+            max_gap_ms=gap_t * 1000.0,
+            max_gap_units=math.degrees(gap_a) * 100.0,
+            include_incomplete=self.include_incomplete,
+            host_window=window,
+        )
+
+
+def _sectors(value: Iterable[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
+    try:
+        items = list(value)
+    except TypeError:
+        raise TypeError("masked_sectors must be a sequence of (start, end) pairs in radians") from None
+    out = []
+    for k, item in enumerate(items):
+        try:
+            start, end = item
+        except (TypeError, ValueError):
+            raise TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}") from None
+        s = _real(f"masked_sectors[{k}][0]", start, -2 * math.pi, 2 * math.pi, "radians, robot frame")
+        e = _real(f"masked_sectors[{k}][1]", end, -2 * math.pi, 2 * math.pi, "radians, robot frame")
+        width = (e - s) % (2 * math.pi)
+        if width == 0.0:
+            raise ValueError(f"masked_sectors[{k}]=({start}, {end}) has zero width: start and end must differ")
+        out.append((s, width))
+    return tuple(out)
+
+
+@dataclass(frozen=True, slots=True)
+class ResolvedConfig:
+    """A validated :class:`ScanConfig` in the units the assembler works in (internal).
+
+    ``masked_sectors`` holds ``(start, width)`` pairs (rad, width in (0, 2*pi)); ``max_gap_ms`` is milliseconds;
+    ``max_gap_units`` is 0.01 degree.
+    """
+
+    mirrored: bool
+    yaw_offset: float
+    masked_sectors: tuple[tuple[float, float], ...]
+    body_radius: float
+    range_min: float
+    range_max: float
+    min_intensity: int
+    near_filter: bool
+    max_gap_ms: float
+    max_gap_units: float
+    include_incomplete: bool
+    host_window: float
