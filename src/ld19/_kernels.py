@@ -23,13 +23,13 @@ def bin_min(angle, rng, intensity, angle_min, bins):  # type: ignore[no-untyped-
     intens = np.full(bins, np.nan, np.float32)
     best = np.full(bins, np.inf)
     two_pi = 2.0 * math.pi
-    scale = bins / two_pi
+    inc = two_pi / bins
     for j in range(angle.shape[0]):
         r = rng[j]
         if not math.isfinite(r):  # NaN (filtered) ranges never enter a bin
             continue
         x = (angle[j] - angle_min) % two_pi
-        b = int(x * scale)
+        b = int(x / inc)  # bin k covers [angle_min + k*inc, angle_min + (k+1)*inc)
         if b >= bins:
             b = bins - 1
         if r < best[b]:
