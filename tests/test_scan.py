@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import given
 from hypothesis import strategies as st
-from scan_synth import packets_per_turn, synth_packets, wall_distance
 
 import ld19
 from ld19.filters import NO_RETURN, OUT_OF_RANGE
+from scan_synth import packets_per_turn, synth_packets, wall_distance
 
 speeds = st.integers(min_value=1800, max_value=4680)  # 5..13 Hz
 starts = st.floats(min_value=0.0, max_value=359.99)
@@ -225,20 +225,24 @@ def test_points_sit_exactly_on_packet_ends() -> None:
 
 
 def test_stalled_motor_gives_bounded_incomplete_scans() -> None:
-    p = ld19.encode_packet(speed=0, start_angle=1000, end_angle=1000, timestamp=0, distances=[500] * 12,
-                           intensities=[100] * 12)  # fmt: skip
-    stream = [
-        ld19.encode_packet(speed=0, start_angle=1000, end_angle=1000, timestamp=(3 * k) % 30000,
-                           distances=[500] * 12, intensities=[100] * 12)  # fmt: skip
+    stream = [  # speed 0: every point at 10 degrees, forever
+        ld19.encode_packet(
+            speed=0,
+            start_angle=1000,
+            end_angle=1000,
+            timestamp=(3 * k) % 30000,
+            distances=[500] * 12,
+            intensities=[100] * 12,
+        )
         for k in range(1000)
     ]
-    assert stream[0] == p
     asm = ld19.ScanAssembler()
     out = []
     for chunk in range(0, 1000, 7):
         out += asm.push(ld19.decode(b"".join(stream[chunk : chunk + 7])))
         assert asm.pending_points <= 1800
     assert len(out) >= 5 and not any(s.complete for s in out)
+    assert all(len(s) <= 1800 for s in out)  # two turns at 5 Hz, the slowest rated speed
 
 
 @given(
@@ -250,7 +254,7 @@ def test_stalled_motor_gives_bounded_incomplete_scans() -> None:
 def test_laserscan_bins_hold_the_minimum(dist: list[int], inten: int, bins: int, angle_min: float) -> None:
     d = iter(dist)
     packets = synth_packets(38 * 3, distance=lambda a: next(d, 1000), intensity=lambda a: (int(a * 7) + inten) % 256)
-    scan = [s for s in ld19.scans(b"".join(packets)) if s.complete][0]
+    scan = next(s for s in ld19.scans(b"".join(packets)) if s.complete)
     ls = scan.to_laserscan(bins=bins, angle_min=angle_min)
     inc = 2 * math.pi / bins
     assert ls.angle_increment == pytest.approx(inc)
@@ -272,7 +276,7 @@ def test_laserscan_bins_hold_the_minimum(dist: list[int], inten: int, bins: int,
 
 
 def test_default_bins_are_filled_by_a_10hz_ld19() -> None:
-    scan = [s for s in ld19.scans(b"".join(synth_packets(120))) if s.complete][0]
+    scan = next(s for s in ld19.scans(b"".join(synth_packets(120))) if s.complete)
     ls = scan.to_laserscan()
     assert len(ls.ranges) == 360 and not np.isnan(ls.ranges).any()
     assert ls.angle_min == -math.pi and ls.angle_max == pytest.approx(math.pi - math.radians(1))

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from scan_synth import synth_packets
 
 import ld19
 from ld19.filters import BODY, LOW_INTENSITY, MASKED, NEAR_FILTER, NO_RETURN, OUT_OF_RANGE
+from scan_synth import synth_packets
 
 
 def full_scan(distance: Any = None, intensity: Any = 200, model: str = "LD19", **config: Any) -> ld19.Scan:
     data = b"".join(synth_packets(120, distance=distance, intensity=intensity))
-    return [s for s in ld19.scans(data, model=model, **config) if s.complete][0]
+    return next(s for s in ld19.scans(data, model=model, **config) if s.complete)
 
 
 def at(scan: ld19.Scan, native_deg: float) -> int:

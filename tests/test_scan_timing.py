@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from scan_synth import synth_packets
 
 import ld19
 from ld19.timing import HostClock
+from scan_synth import synth_packets
 
 TX = 47 * 10 / 230400  # one packet on the wire at 230400 baud
 PACKETS = ld19.decode(b"".join(synth_packets(375 * 3, t0=3.0)))  # 3 s of a 10 Hz LD19
@@ -30,9 +30,7 @@ def newest_point_time(k: int) -> float:
     latencies=st.lists(st.floats(min_value=0.0, max_value=0.2), min_size=8, max_size=64),
     base=st.floats(min_value=0.0, max_value=0.01),
 )
-def test_offset_estimate_ignores_late_arrivals(
-    offset: float, chunk: int, latencies: list[float], base: float
-) -> None:
+def test_offset_estimate_ignores_late_arrivals(offset: float, chunk: int, latencies: list[float], base: float) -> None:
     asm = ld19.ScanAssembler()
     stamped: list[ld19.Scan] = []
     for n, pos in enumerate(range(0, len(PACKETS), chunk)):

@@ -86,9 +86,9 @@ def point_flags(
     distance_mm: npt.NDArray[np.uint16], intensity: npt.NDArray[np.uint8], angle: F64, cfg: ResolvedConfig
 ) -> tuple[npt.NDArray[np.uint8], F64]:
     """Flag bits of each point (near filter excluded) and the range in metres (NaN where any flag is set)."""
-    r = distance_mm * 0.001
+    r = distance_mm.astype(np.float64) * 0.001
     none = distance_mm == 0
-    flags = none.astype(np.uint8)  # NO_RETURN
+    flags: npt.NDArray[np.uint8] = none.astype(np.uint8)  # NO_RETURN
     flags |= (((r < cfg.range_min) | (r > cfg.range_max)) & ~none).view(np.uint8) * np.uint8(OUT_OF_RANGE)
     if cfg.body_radius > 0:
         flags |= ((r < cfg.body_radius) & ~none).view(np.uint8) * np.uint8(BODY)

@@ -111,7 +111,8 @@ class Scan:
     @property
     def valid(self) -> npt.NDArray[np.bool_]:
         """True where the point has a usable range (``flags == 0``)."""
-        return self.flags == 0
+        valid: npt.NDArray[np.bool_] = self.flags == 0
+        return valid
 
     @property
     def host_start_time(self) -> float | None:
