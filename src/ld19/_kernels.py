@@ -15,7 +15,7 @@ from numba import njit
 __all__ = ["bin_min", "near_filter"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def bin_min(angle, rng, intensity, angle_min, bins):  # type: ignore[no-untyped-def]
     """Per bin of ``[angle_min, angle_min + 2*pi)`` (``bins`` equal bins), the minimum finite ``rng`` and the
     intensity of that same point (first point wins ties). Empty bins hold NaN. Returns float32 arrays."""
@@ -39,12 +39,12 @@ def bin_min(angle, rng, intensity, angle_min, bins):  # type: ignore[no-untyped-
     return ranges, intens
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _splits(gap, d_prev, d_next, gap_max):  # type: ignore[no-untyped-def]
     return gap > gap_max or abs(float(d_next) - float(d_prev)) > 0.03 * float(d_prev)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def near_filter(angle_deg, dist, intensity, gap_max):  # type: ignore[no-untyped-def]
     """The LD06/LD19 vendor noise filter on one revolution; returns a bool array, True = point removed.
 
@@ -94,3 +94,163 @@ def near_filter(angle_deg, dist, intensity, gap_max):  # type: ignore[no-untyped
         if (c <= 2 and mean < 220) or (c > 2 and mean <= 15):
             removed[idx[k]] = True
     return removed
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def segment(  # type: ignore[no-untyped-def]
+    start, end, ts, speed, prev, has_prev, skip, limit, final, sps, max_gap_ms, max_gap_units
+):
+    """The rules of ``ld19.revolutions`` as one sequential pass (its numpy functions are the reference).
+
+    ``start``/``end``/``ts``/``speed``: int64 packet headers; ``prev``: int64[5] (start, end, ts, speed, t_ms) of the
+    packet before, valid when ``has_prev``. Returns ``(t_ms, pos, kind, lost_pos, lost_count)``: unwrapped ms per
+    packet, scan-start point positions after ``skip`` with ``kind`` True for a wrap (False: reset), and the point
+    positions (>= ``skip``) that lost packets are charged to.
+    """
+    n = start.shape[0]
+    n_points = n * 12
+    t_ms = np.empty(n, np.int64)
+    cap = 2 * n + n_points // limit + 4
+    pos = np.empty(cap, np.int64)
+    kind = np.empty(cap, np.bool_)
+    lost_pos = np.empty(n, np.int64)
+    lost_cnt = np.empty(n, np.int64)
+    m = 0
+    nl = 0
+    seg = skip
+    if has_prev:
+        p_start, p_end, p_ts, p_speed, t = prev[0], prev[1], prev[2], prev[3], prev[4]
+    else:
+        p_start, p_end, p_ts, p_speed, t = start[0], start[0], ts[0], speed[0], ts[0]
+    for k in range(n):
+        s, e = start[k], end[k]
+        step_ms = (ts[k] - p_ts) % 30000
+        backwards = step_ms > 15000
+        if backwards or (k == 0 and not has_prev):
+            step_ms = 0
+        t += step_ms
+        t_ms[k] = t
+        gap = (s - p_end) % 36000
+        reset = backwards or step_ms > max_gap_ms or gap > max_gap_units or (k == 0 and not has_prev)
+        cross = (s < p_end) and not reset
+        p_diff = (p_end - p_start) % 36000
+        if p_diff > 0:
+            step = p_diff / 11.0
+        else:
+            step = p_speed * 100.0 / sps
+        if not reset and step > 0:
+            lost = int(math.floor((gap / step - 1.0) / 12.0 + 0.5))
+            if lost > 0:
+                target = 12 * k
+                if cross and p_end + gap / 2.0 < 36000:
+                    target -= 1
+                if target >= skip:
+                    lost_pos[nl] = target
+                    lost_cnt[nl] = lost
+                    nl += 1
+        boundary_at = -1
+        if reset or cross:
+            boundary_at = 12 * k
+        for rep in range(2):
+            if rep == 1:
+                boundary_at = -1
+                if e < s:
+                    diff = (e - s) % 36000
+                    need = (36000 - s) * 11
+                    boundary_at = 12 * k + (need + diff - 1) // diff
+                is_wrap = True
+            else:
+                is_wrap = cross and not reset
+            if boundary_at > skip:
+                while boundary_at - seg > limit:
+                    seg += limit
+                    pos[m] = seg
+                    kind[m] = False
+                    m += 1
+                pos[m] = boundary_at
+                kind[m] = is_wrap
+                m += 1
+                seg = boundary_at
+        p_start, p_end, p_ts, p_speed = s, e, ts[k], speed[k]
+    while n_points - seg > limit:
+        seg += limit
+        pos[m] = seg
+        kind[m] = False
+        m += 1
+    if final and n_points > skip:
+        pos[m] = n_points
+        kind[m] = False
+        m += 1
+    return t_ms, pos[:m], kind[:m], lost_pos[:nl], lost_cnt[:nl]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _wrap_2pi(x):  # type: ignore[no-untyped-def]
+    """``x`` folded into [0, 2*pi) for |x| < 6*pi without a float modulo (the kernels' hot path)."""
+    two_pi = 2.0 * math.pi
+    while x < 0.0:
+        x += two_pi
+    while x >= two_pi:
+        x -= two_pi
+    return x
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def points(  # type: ignore[no-untyped-def]
+    start, end, speed, t_ms, dist, inten, first, stop, sps, mirrored, shift, sectors, rmin, rmax, body, min_int
+):
+    """Per-point arrays for the flattened points ``first:stop`` of a run, in one pass.
+
+    Same formulas as the numpy reference in ``ld19.filters`` (``packet_geometry``, ``robot_angles`` with
+    ``shift = (yaw_offset + pi) mod 2*pi``, ``point_flags``); returns ``(native_deg, time, angle, range, flags)``.
+    ``dist``/``inten`` are the run's flattened per-point arrays; ``sectors`` is a float64 ``(k, 2)`` array of
+    (start, width) in radians.
+    """
+    n = stop - first
+    native = np.empty(n)
+    time = np.empty(n)
+    angle = np.empty(n)
+    rng = np.empty(n)
+    flags = np.zeros(n, np.uint8)
+    deg = math.pi / 180.0
+    n_sec = sectors.shape[0]
+    for k in range(first // 12, (stop + 11) // 12):
+        s = float(start[k])
+        diff = float(end[k]) - s
+        if diff < 0.0:
+            diff += 36000.0
+        sp = float(speed[k])
+        t0 = t_ms[k] / 1000.0
+        for i in range(12):
+            g = 12 * k + i
+            if g < first or g >= stop:
+                continue
+            j = g - first
+            off = diff * i / 11.0
+            a = s + off
+            if a >= 36000.0:
+                a -= 36000.0
+            nd = a / 100.0
+            native[j] = nd
+            time[j] = t0 + (off / (sp * 100.0) if sp > 0 else i / sps)
+            rad = nd * deg
+            th = _wrap_2pi(shift + rad if mirrored else shift - rad) - math.pi
+            angle[j] = th
+            d = dist[g]
+            r = d * 0.001
+            f = 0
+            if d == 0:
+                f = 1
+            else:
+                if r < rmin or r > rmax:
+                    f |= 2
+                if r < body:
+                    f |= 16
+            if inten[g] < min_int:
+                f |= 8
+            for q in range(n_sec):
+                if _wrap_2pi(th - sectors[q, 0]) <= sectors[q, 1]:
+                    f |= 4
+            flags[j] = f
+            rng[j] = r if f == 0 else np.nan
+    return native, time, angle, rng, flags

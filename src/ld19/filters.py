@@ -73,12 +73,17 @@ def packet_geometry(packets: np.ndarray, t_ms: npt.NDArray[np.int64], samples_pe
 
 
 def robot_angles(native_deg: F64, mirrored: bool, yaw_offset: float) -> F64:
-    """Robot-frame angles (rad, CCW, [-pi, pi)) of native angles in degrees (clockwise, 0 = sensor front)."""
+    """Robot-frame angles (rad, CCW, [-pi, pi)) of native angles in degrees (clockwise, 0 = sensor front).
+
+    Computed as ``fold(shift -/+ radians(native)) - pi`` with ``shift = (yaw_offset + pi) mod 2*pi`` and ``fold``
+    into [0, 2*pi) by adding or subtracting 2*pi (the formula of the numba kernel ``_kernels.points``).
+    """
+    shift = (yaw_offset + math.pi) % _TWO_PI
     rad = np.radians(native_deg)
-    a = (rad if mirrored else -rad) + (yaw_offset + math.pi)
-    a %= _TWO_PI
+    a = shift + rad if mirrored else shift - rad
+    a[a < 0] += _TWO_PI
+    a[a >= _TWO_PI] -= _TWO_PI
     a -= math.pi
-    a[a >= math.pi] -= _TWO_PI
     return a
 
 

@@ -18,7 +18,7 @@ Rules (all in the native frame, angles in 0.01 degree, on the packet sequence al
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final
+from typing import Final, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -35,8 +35,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 
-@dataclass(frozen=True, slots=True)
-class LastPacket:
+class LastPacket(NamedTuple):
     """The header of the packet before a run, with its unwrapped device time ``t_ms`` (ms)."""
 
     start: int

@@ -21,9 +21,9 @@ import numpy as np
 import numpy.typing as npt
 
 from .decoder import BackendName, decode
-from .filters import NEAR_FILTER, packet_geometry, point_flags, robot_angles
+from .filters import NEAR_FILTER
 from .protocol import PACKET_DTYPE, PACKET_LEN, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
-from .revolutions import ANGLE_UNITS, LastPacket, boundaries, lost_targets, packet_events
+from .revolutions import ANGLE_UNITS, LastPacket
 from .scan_config import ScanConfig
 from .timing import HALF_TIMESTAMP_MODULO, HostClock
 
@@ -176,15 +176,16 @@ class ScanAssembler:
     """
 
     __slots__ = (
+        "_buf",
         "_cfg",
         "_host",
         "_last",
         "_limit",
         "_open_complete",
-        "_pending",
         "_pending_n",
         "_prev",
         "_skip",
+        "_sectors",
         "_sps",
         "_tx_time",
         "config",
@@ -199,6 +200,7 @@ class ScanAssembler:
         self.config: ScanConfig = ScanConfig.from_kwargs(config)
         self._cfg = self.config.resolve(self.model)
         self._sps = self.model.samples_per_second
+        self._sectors = np.array(self._cfg.masked_sectors, np.float64).reshape(-1, 2)
         self._limit = math.ceil(2 * self._sps / self.model.scan_hz[0])
         self._tx_time = 0.0 if self.model.baud is None else PACKET_LEN * 10 / self.model.baud
         self._host = HostClock(self._cfg.host_window)
@@ -208,7 +210,8 @@ class ScanAssembler:
         self._clear()
 
     def _clear(self) -> None:
-        self._pending: list[np.ndarray] = []
+        # The open revolution's packets live in _buf[:_pending_n]; the first _skip points were already returned.
+        self._buf = np.empty(self._limit // _N + 2 * _SMALL, PACKET_DTYPE)
         self._pending_n = 0
         self._skip = 0
         self._prev: LastPacket | None = None
@@ -245,8 +248,14 @@ class ScanAssembler:
             and (self._pending_n + n) * _N - self._skip <= self._limit
             and self._quiet(packets)
         ):
-            self._pending.append(packets.copy())
-            self._pending_n += n
+            pn = self._pending_n
+            if pn + n > len(self._buf):
+                self._buf = np.concatenate((self._buf, np.empty(len(self._buf), PACKET_DTYPE)))
+            if n == 1:
+                self._buf[pn] = packets[0]  # a record copy is ~10x cheaper than a one-row slice assignment
+            else:
+                self._buf[pn : pn + n] = packets
+            self._pending_n = pn + n
             if host_time is not None:
                 self._host_sample(host_time)
             return []
@@ -254,7 +263,7 @@ class ScanAssembler:
 
     def flush(self) -> list[Scan]:
         """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction."""
-        if not self._pending:
+        if not self._pending_n:
             return []
         return self._run(np.empty(0, PACKET_DTYPE), None, final=True)
 
@@ -291,28 +300,60 @@ class ScanAssembler:
 
     def _run(self, new: np.ndarray, host_time: float | None, *, final: bool) -> list[Scan]:
         """Re-examine the open revolution plus ``new`` and return the scans closed (vectorised over the run)."""
-        combined = np.concatenate([*self._pending, new]) if self._pending else new
+        pn = self._pending_n
+        if pn:
+            combined = np.empty(pn + len(new), PACKET_DTYPE)
+            combined[:pn] = self._buf[:pn]
+            combined[pn:] = new
+        else:
+            combined = new
         cfg = self._cfg
-        ev = packet_events(combined, self._prev, self._sps, cfg.max_gap_ms, cfg.max_gap_units)
         skip = self._skip
-        pos, kind = boundaries(ev, skip, self._limit, final)
-        self._last = ev.last(combined)
+        prev = self._prev
+        t_ms, pos, kind, targets, counts = _kernels().segment(
+            combined["start_angle"].astype(np.int64),
+            combined["end_angle"].astype(np.int64),
+            combined["timestamp"].astype(np.int64),
+            combined["speed"].astype(np.int64),
+            np.array(prev if prev is not None else (0, 0, 0, 0, 0), np.int64),
+            prev is not None,
+            skip,
+            self._limit,
+            final,
+            self._sps,
+            cfg.max_gap_ms,
+            cfg.max_gap_units,
+        )
+        self._last = _header(combined, len(combined) - 1, t_ms)
         offset = self._host_sample(host_time) if host_time is not None else self._host.offset
         if len(pos) == 0:
-            self._pending = [combined if self._pending else combined.copy()]
-            self._pending_n = len(combined)
+            self._keep(combined, 0)
             return []
 
         end = int(pos[-1])
         k_end = -(-end // _N)
         block = combined[:k_end]
-        native, t = packet_geometry(block, ev.t_ms[:k_end], self._sps)
-        native_deg = native[skip:end] / 100.0
-        times = t[skip:end]
-        dist = np.ascontiguousarray(block["distance"]).reshape(-1)[skip:end]
-        inten = np.ascontiguousarray(block["intensity"]).reshape(-1)[skip:end]
-        angle = robot_angles(native_deg, cfg.mirrored, cfg.yaw_offset)
-        flags, rng = point_flags(dist, inten, angle, cfg)
+        dist = np.ascontiguousarray(block["distance"]).reshape(-1)
+        inten = np.ascontiguousarray(block["intensity"]).reshape(-1)
+        native_deg, times, angle, rng, flags = _kernels().points(
+            block["start_angle"],
+            block["end_angle"],
+            block["speed"],
+            t_ms,
+            dist,
+            inten,
+            skip,
+            end,
+            self._sps,
+            cfg.mirrored,
+            (cfg.yaw_offset + math.pi) % (2 * math.pi),
+            self._sectors,
+            cfg.range_min,
+            cfg.range_max,
+            cfg.body_radius,
+            cfg.min_intensity,
+        )
+        dist, inten = dist[skip:end], inten[skip:end]
 
         edges = np.concatenate(([skip], pos))
         starts = edges[:-1] - skip
@@ -322,7 +363,6 @@ class ScanAssembler:
         t_first = times[starts]
         t_last = times[starts + lengths - 1]
 
-        targets, counts = lost_targets(ev, skip)
         owner = np.searchsorted(edges, targets, side="right") - 1
         closed = owner < len(pos)
         lost = np.bincount(owner[closed], weights=counts[closed], minlength=len(pos)).astype(np.int64)
@@ -372,11 +412,23 @@ class ScanAssembler:
             return out
         k_open = end // _N
         self._skip = end - k_open * _N
-        self._prev = ev.at(combined, k_open - 1) if k_open > 0 else self._prev
-        self._pending = [combined[k_open:].copy()]
-        self._pending_n = len(combined) - k_open
+        self._prev = _header(combined, k_open - 1, t_ms) if k_open > 0 else prev
+        self._keep(combined, k_open)
         self._open_complete = bool(kind[-1])
         return out
+
+    def _keep(self, combined: np.ndarray, first: int) -> None:
+        """Make ``combined[first:]`` the open revolution's packets."""
+        n = len(combined) - first
+        if n > len(self._buf):
+            self._buf = np.empty(n + 2 * _SMALL, PACKET_DTYPE)
+        self._buf[:n] = combined[first:]
+        self._pending_n = n
+
+
+def _header(packets: np.ndarray, k: int, t_ms: npt.NDArray[np.int64]) -> LastPacket:
+    p = packets[k]
+    return LastPacket(int(p["start_angle"]), int(p["end_angle"]), int(p["timestamp"]), int(p["speed"]), int(t_ms[k]))
 
 
 def scans(
