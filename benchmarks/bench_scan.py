@@ -160,7 +160,7 @@ def test_push_one_packet_with_laserscans(benchmark: Any, packets: np.ndarray) ->
 def test_room_geometry_is_what_the_benchmark_claims() -> None:
     """Sanity: the benchmark room reads back as the rectangle it was built from."""
     scans = [s for s in ld19.scans(encode_stream(400)) if s.complete]
-    xy = scans[0].xy(valid_only=True) + [0.5, -1.0]
+    xy = scans[0].xy(valid_only=True) + np.array([0.5, -1.0])
     on_wall = np.minimum(np.abs(np.abs(xy[:, 0]) - 2), np.abs(np.abs(xy[:, 1]) - 3))
     assert on_wall.max() < 0.001
     assert math.isclose(scans[0].frequency, 10.0)

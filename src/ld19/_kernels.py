@@ -134,12 +134,9 @@ def segment(  # type: ignore[no-untyped-def]
         reset = backwards or step_ms > max_gap_ms or gap > max_gap_units or (k == 0 and not has_prev)
         cross = (s < p_end) and not reset
         p_diff = (p_end - p_start) % 36000
-        if p_diff > 0:
-            step = p_diff / 11.0
-        else:
-            step = p_speed * 100.0 / sps
+        step = p_diff / 11.0 if p_diff > 0 else p_speed * 100.0 / sps
         if not reset and step > 0:
-            lost = int(math.floor((gap / step - 1.0) / 12.0 + 0.5))
+            lost = math.floor((gap / step - 1.0) / 12.0 + 0.5)
             if lost > 0:
                 target = 12 * k
                 if cross and p_end + gap / 2.0 < 36000:
