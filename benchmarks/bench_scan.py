@@ -130,7 +130,7 @@ def test_push_one_packet_at_a_time(benchmark: Any, packets: np.ndarray) -> None:
         return n
 
     n = benchmark.pedantic(run, rounds=5, iterations=1)
-    assert n == 1000
+    assert n == 999  # 1000 turns from a reset at 0 deg: the first is incomplete, the last stays open
     per_packet = benchmark.stats.stats.mean / N_PACKETS
     benchmark.extra_info["us_per_packet"] = per_packet * 1e6
     benchmark.extra_info["packets_per_second"] = 1 / per_packet

@@ -216,6 +216,15 @@ def test_first_partial_revolution_is_incomplete_and_can_be_dropped() -> None:
     assert_same_scans(only, scans[1:3])
 
 
+def test_a_point_landing_exactly_on_zero_starts_the_next_scan() -> None:
+    # At 3600 deg/s points are 0.8 deg apart from 0: packet 37 spans 355.2..364.0 and its point 6 is exactly 360.
+    scans = ld19.scans(b"".join(synth_packets(200)))
+    for s in scans[1:]:
+        assert s.native_angle[0] == 0.0
+    for s in scans[:-1]:
+        assert s.native_angle[-1] == 359.2
+
+
 def test_points_sit_exactly_on_packet_ends() -> None:
     packets = ld19.decode(b"".join(synth_packets(80, speed=3333, start_deg=1.234)))
     scans = ld19.scans(packets)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["bin_min", "near_filter"]
+__all__ = ["bin_min", "near_filter", "points", "segment"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -217,19 +217,20 @@ def points(  # type: ignore[no-untyped-def]
         if diff < 0.0:
             diff += 36000.0
         sp = float(speed[k])
+        inv = 1.0 / (sp * 100.0) if sp > 0 else 0.0
         t0 = t_ms[k] / 1000.0
         for i in range(12):
             g = 12 * k + i
             if g < first or g >= stop:
                 continue
             j = g - first
-            off = diff * i / 11.0
+            off = diff * i / 11.0  # exact when it lands on 36000 - start: the wrap agrees with ``segment``
             a = s + off
             if a >= 36000.0:
                 a -= 36000.0
             nd = a / 100.0
             native[j] = nd
-            time[j] = t0 + (off / (sp * 100.0) if sp > 0 else i / sps)
+            time[j] = t0 + (off * inv if sp > 0 else i / sps)
             rad = nd * deg
             th = _wrap_2pi(shift + rad if mirrored else shift - rad) - math.pi
             angle[j] = th

@@ -63,7 +63,7 @@ def packet_geometry(packets: np.ndarray, t_ms: npt.NDArray[np.int64], samples_pe
     end = packets["end_angle"].astype(np.float64)
     speed = packets["speed"].astype(np.float64)
     diff = (end - start) % 36000.0
-    off = diff[:, None] * _I / (POINTS_PER_PACKET - 1)
+    off = diff[:, None] * _I / (POINTS_PER_PACKET - 1)  # product first: exact where a point lands on 0 deg
     ang = start[:, None] + off
     ang[ang >= 36000.0] -= 36000.0
     with np.errstate(divide="ignore", invalid="ignore"):
