@@ -28,7 +28,9 @@ def bin_min(angle, rng, intensity, angle_min, bins):  # type: ignore[no-untyped-
         r = rng[j]
         if not math.isfinite(r):  # NaN (filtered) ranges never enter a bin
             continue
-        x = (angle[j] - angle_min) % two_pi
+        x = angle[j] - angle_min
+        if x < 0.0 or x >= two_pi:  # only when angle_min is not -pi (Scan angles lie in [-pi, pi))
+            x %= two_pi
         b = int(x / inc)  # bin k covers [angle_min + k*inc, angle_min + (k+1)*inc)
         if b >= bins:
             b = bins - 1
@@ -210,6 +212,7 @@ def points(  # type: ignore[no-untyped-def]
     rng = np.empty(n)
     flags = np.zeros(n, np.uint8)
     deg = math.pi / 180.0
+    two_pi = 2.0 * math.pi
     n_sec = sectors.shape[0]
     for k in range(first // 12, (stop + 11) // 12):
         s = float(start[k])
@@ -219,10 +222,9 @@ def points(  # type: ignore[no-untyped-def]
         sp = float(speed[k])
         inv = 1.0 / (sp * 100.0) if sp > 0 else 0.0
         t0 = t_ms[k] / 1000.0
-        for i in range(12):
-            g = 12 * k + i
-            if g < first or g >= stop:
-                continue
+        base = 12 * k
+        for i in range(max(first - base, 0), min(stop - base, 12)):
+            g = base + i
             j = g - first
             off = diff * i / 11.0  # exact when it lands on 36000 - start: the wrap agrees with ``segment``
             a = s + off
@@ -232,7 +234,17 @@ def points(  # type: ignore[no-untyped-def]
             native[j] = nd
             time[j] = t0 + (off * inv if sp > 0 else i / sps)
             rad = nd * deg
-            th = _wrap_2pi(shift + rad if mirrored else shift - rad) - math.pi
+            if mirrored:
+                th = shift + rad  # in [0, 4*pi)
+                if th >= two_pi:
+                    th -= two_pi
+            else:
+                th = shift - rad  # in (-2*pi, 2*pi)
+                if th < 0.0:
+                    th += two_pi
+                    if th >= two_pi:  # -tiny + 2*pi rounded up
+                        th -= two_pi
+            th -= math.pi
             angle[j] = th
             d = dist[g]
             r = d * 0.001

@@ -358,8 +358,12 @@ class ScanAssembler:
         edges = np.concatenate(([skip], pos))
         starts = edges[:-1] - skip
         lengths = np.diff(edges)
-        speed = np.repeat(block["speed"].astype(np.float64), _N)[skip:end]
-        mean_speed = np.add.reduceat(speed, starts) / lengths
+        # Mean speed over each scan's points: prefix sums of the per-point speed, evaluated at the scan edges only.
+        speed = block["speed"].astype(np.float64)
+        prefix = np.concatenate(([0.0], np.cumsum(speed * _N)))
+        k_edge, i_edge = np.divmod(edges, _N)
+        at_edge = prefix[k_edge] + i_edge * np.append(speed, 0.0)[k_edge]
+        mean_speed = np.diff(at_edge) / lengths
         t_first = times[starts]
         t_last = times[starts + lengths - 1]
 
