@@ -96,6 +96,17 @@ def test_host_clock_basics() -> None:
     assert clock.offset is None
 
 
+def test_flush_forgets_the_clocks() -> None:
+    asm = ld19.ScanAssembler()
+    asm.push(PACKETS[:100], host_time=50.0)
+    assert asm.clock_offset is not None
+    (tail,) = asm.flush()
+    assert not tail.complete and asm.clock_offset is None and asm.pending_points == 0
+    assert asm.flush() == []
+    again = asm.push(PACKETS[:100])
+    assert again[0].start_time == ld19.scans(PACKETS[:100])[0].start_time
+
+
 def test_host_time_must_be_finite() -> None:
     with pytest.raises(ValueError, match="host_time"):
         ld19.ScanAssembler().push(PACKETS[:3], host_time=math.nan)

@@ -262,10 +262,14 @@ class ScanAssembler:
         return self._run(packets, host_time, final=False)
 
     def flush(self) -> list[Scan]:
-        """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction."""
-        if not self._pending_n:
-            return []
-        return self._run(np.empty(0, PACKET_DTYPE), None, final=True)
+        """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction.
+
+        The device clock is unwrapped anew from the next packet, so the host-clock estimate is forgotten too.
+        """
+        out = self._run(np.empty(0, PACKET_DTYPE), None, final=True) if self._pending_n else []
+        self._clear()
+        self._host.reset()
+        return out
 
     def _quiet(self, packets: np.ndarray) -> bool:
         """True when no packet of ``packets`` begins a scan (headers only; must agree with ``packet_events``)."""
