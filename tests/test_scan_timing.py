@@ -113,5 +113,5 @@ def test_host_time_must_be_finite() -> None:
 
 
 def test_import_ld19_does_not_import_numba() -> None:
-    code = "import sys, ld19; ld19.ScanAssembler; assert 'numba' not in sys.modules and 'ld19._kernels' not in sys.modules"
+    code = "import sys, ld19; ld19.ScanAssembler; assert not {'numba', 'ld19._kernels'} & set(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True)
