@@ -242,31 +242,32 @@ class ScanAssembler:
         if n == 0:
             return []
         self.packets += n
-        if (
-            n <= _SMALL
-            and self._last is not None
-            and (self._pending_n + n) * _N - self._skip <= self._limit
-            and self._quiet(packets)
-        ):
-            pn = self._pending_n
-            if pn + n > len(self._buf):
-                self._buf = np.concatenate((self._buf, np.empty(len(self._buf), PACKET_DTYPE)))
-            if n == 1:
-                self._buf[pn] = packets[0]  # a record copy is ~10x cheaper than a one-row slice assignment
-            else:
-                self._buf[pn : pn + n] = packets
-            self._pending_n = pn + n
-            if host_time is not None:
-                self._host_sample(host_time)
-            return []
-        return self._run(packets, host_time, final=False)
+        pn = self._pending_n
+        if n > _SMALL or pn + n > len(self._buf):  # a big chunk: one vectorised pass over pending + chunk
+            combined = packets
+            if pn:
+                combined = np.empty(pn + n, PACKET_DTYPE)
+                combined[:pn] = self._buf[:pn]
+                combined[pn:] = packets
+            return self._run(combined, host_time, final=False)
+        quiet = self._last is not None and (pn + n) * _N - self._skip <= self._limit and self._quiet(packets)
+        if n == 1:
+            self._buf[pn] = packets[0]  # a record copy is ~10x cheaper than a one-row slice assignment
+        else:
+            self._buf[pn : pn + n] = packets
+        if not quiet:
+            return self._run(self._buf[: pn + n], host_time, final=False)
+        self._pending_n = pn + n
+        if host_time is not None:
+            self._host_sample(host_time)
+        return []
 
     def flush(self) -> list[Scan]:
         """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction.
 
         The device clock is unwrapped anew from the next packet, so the host-clock estimate is forgotten too.
         """
-        out = self._run(np.empty(0, PACKET_DTYPE), None, final=True) if self._pending_n else []
+        out = self._run(self._buf[: self._pending_n], None, final=True) if self._pending_n else []
         self._clear()
         self._host.reset()
         return out
@@ -302,15 +303,9 @@ class ScanAssembler:
         dt = span / (last.speed * 100.0) if last.speed > 0 else (_N - 1) / self._sps
         return self._host.update(last.t_ms / 1000.0 + dt + self._tx_time, host_time)
 
-    def _run(self, new: np.ndarray, host_time: float | None, *, final: bool) -> list[Scan]:
-        """Re-examine the open revolution plus ``new`` and return the scans closed (vectorised over the run)."""
-        pn = self._pending_n
-        if pn:
-            combined = np.empty(pn + len(new), PACKET_DTYPE)
-            combined[:pn] = self._buf[:pn]
-            combined[pn:] = new
-        else:
-            combined = new
+    def _run(self, combined: np.ndarray, host_time: float | None, *, final: bool) -> list[Scan]:
+        """Examine the open revolution's packets followed by the new ones (``combined``, possibly a view of the
+        pending buffer) and return the scans closed, vectorised over the run."""
         cfg = self._cfg
         skip = self._skip
         prev = self._prev
@@ -426,11 +421,12 @@ class ScanAssembler:
         return out
 
     def _keep(self, combined: np.ndarray, first: int) -> None:
-        """Make ``combined[first:]`` the open revolution's packets."""
+        """Make ``combined[first:]`` the open revolution's packets (``combined`` may be a view of the buffer)."""
         n = len(combined) - first
-        if n > len(self._buf):
+        if n + _SMALL > len(self._buf):
             self._buf = np.empty(n + 2 * _SMALL, PACKET_DTYPE)
-        self._buf[:n] = combined[first:]
+        if first or combined.base is not self._buf:
+            self._buf[:n] = combined[first:].copy() if combined.base is self._buf else combined[first:]
         self._pending_n = n
 
 
