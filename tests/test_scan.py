@@ -306,3 +306,15 @@ def test_scan_arrays_are_read_only_and_push_checks_its_input() -> None:
     with pytest.raises(TypeError, match="PACKET_DTYPE"):
         ld19.ScanAssembler().push(np.zeros(3))  # type: ignore[arg-type]
     assert ld19.ScanAssembler().push(np.empty(0, ld19.PACKET_DTYPE)) == []
+
+
+def test_returned_scans_never_alias_internal_buffers() -> None:
+    a = synth_packets(1, distance=lambda a: 800)
+    b = synth_packets(60, t0=5.0, start_deg=90, distance=lambda a: 3000)
+    packets = ld19.decode(b"".join(a + b))
+    asm = ld19.ScanAssembler()
+    first = asm.push(packets[:1]) + asm.push(packets[1:2])  # a one-packet scan, closed by a reset
+    assert len(first) == 1 and len(first[0]) == 12
+    for k in range(2, len(packets)):
+        asm.push(packets[k : k + 1])
+    assert np.all(first[0].distance_mm == 800) and np.all(first[0].range == 0.8)

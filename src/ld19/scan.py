@@ -332,8 +332,9 @@ class ScanAssembler:
         end = int(pos[-1])
         k_end = -(-end // _N)
         block = combined[:k_end]
-        dist = np.ascontiguousarray(block["distance"]).reshape(-1)
-        inten = np.ascontiguousarray(block["intensity"]).reshape(-1)
+        # Always copies (a one-packet block counts as contiguous): scans must never alias the pending buffer.
+        dist = np.array(block["distance"]).reshape(-1)
+        inten = np.array(block["intensity"]).reshape(-1)
         native_deg, times, angle, rng, flags = _kernels().points(
             block["start_angle"],
             block["end_angle"],
