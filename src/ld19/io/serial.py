@@ -1,0 +1,365 @@
+"""The serial adapter: a real (or virtual) LD19 on a tty, read with pyserial into scans.
+
+This is the only ld19 module that opens hardware. It reads bytes, stamps each read with the host clock, and hands
+them to the sans-I/O :class:`~ld19.Decoder` and :class:`~ld19.ScanAssembler`. Failures are reported as
+:class:`LidarError` subclasses that say what is wrong and what to try.
+"""
+
+from __future__ import annotations
+
+import errno
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from types import TracebackType
+from typing import TYPE_CHECKING, Any
+
+from ..decoder import Decoder
+from ..protocol import MODELS, Model, get_model
+
+if TYPE_CHECKING:
+    from ..scan import Scan, ScanAssembler
+
+__all__ = [
+    "BackgroundLidar",
+    "Lidar",
+    "LidarDisconnectedError",
+    "LidarError",
+    "NoDataError",
+    "NoPacketsError",
+    "PortNotFoundError",
+    "PortPermissionError",
+    "open",
+    "open_serial",
+]
+
+
+class LidarError(RuntimeError):
+    """Base class of the serial adapter's errors."""
+
+
+class PortNotFoundError(LidarError):
+    """The serial port does not exist."""
+
+
+class PortPermissionError(LidarError):
+    """The serial port exists but this user may not open it."""
+
+
+class NoDataError(LidarError):
+    """The port opened but no byte arrived in time."""
+
+
+class NoPacketsError(LidarError):
+    """Bytes arrive but none form a valid packet (wrong baud rate, wrong model, or noise on the line)."""
+
+
+class LidarDisconnectedError(LidarError):
+    """The port went away and did not come back within the reconnect timeout."""
+
+
+@dataclass(frozen=True, slots=True)
+class LinkStats:
+    """Counters of a :class:`Lidar`: reads, reconnects, scans produced, and (background) scans dropped."""
+
+    reads: int
+    reconnects: int
+    scans: int
+    dropped_scans: int
+
+
+def _list_ports() -> str:
+    try:
+        from serial.tools import list_ports
+
+        names = sorted(p.device for p in list_ports.comports())
+    except Exception:  # pragma: no cover - listing is a courtesy in an error message
+        names = []
+    return ", ".join(names) if names else "none found"
+
+
+def open_serial(port: str, baudrate: int, timeout: float) -> Any:
+    """Open ``port`` with pyserial (8N1, ``timeout`` s per read); failures become a clear :class:`LidarError`."""
+    import serial
+
+    try:
+        return serial.Serial(port, baudrate=baudrate, timeout=timeout)
+    except serial.SerialException as exc:
+        code = getattr(exc, "errno", None)
+        if code == errno.ENOENT:
+            raise PortNotFoundError(
+                f"serial port {port} does not exist (ports present: {_list_ports()}): is the lidar's USB adapter "
+                "plugged in, and is the path right?"
+            ) from exc
+        if code in (errno.EACCES, errno.EPERM):
+            raise PortPermissionError(
+                f"permission denied opening {port}: add your user to the port's group "
+                "(usually: sudo usermod -aG dialout $USER, then log in again) or run with access to the device"
+            ) from exc
+        raise LidarError(f"could not open {port}: {exc}") from exc
+
+
+class Lidar:
+    """An LD19-family lidar on a serial port, read in the caller's thread.
+
+    ``port``: the device path (``/dev/ttyUSB0``, a pty path from ``ld19 emulate``...); ``model``: a name from
+    ``ld19.MODELS``; ``baudrate`` defaults to the model's. ``no_data_timeout`` (s): how long silence is tolerated
+    before :class:`NoDataError`; ``sync_bytes``: how many bytes may arrive without one valid packet before
+    :class:`NoPacketsError`. ``reconnect``: when the port disappears, retry opening it for up to
+    ``reconnect_timeout`` seconds (the scan in progress is then discarded, and the next one starts incomplete).
+    Other keyword arguments configure the :class:`~ld19.ScanAssembler` (mounting, masks, filters...).
+    ``clock`` gives the host time that stamps each read (seconds; default ``time.monotonic``).
+    """
+
+    def __init__(
+        self,
+        port: str,
+        model: str | Model = "LD19",
+        *,
+        baudrate: int | None = None,
+        no_data_timeout: float = 2.0,
+        sync_bytes: int = 4096,
+        reconnect: bool = True,
+        reconnect_timeout: float = 10.0,
+        read_timeout: float = 0.05,
+        clock: Callable[[], float] = time.monotonic,
+        **scan_config: Any,
+    ) -> None:
+        from ..scan import ScanAssembler
+
+        self.port = port
+        self.model = get_model(model)
+        baud = baudrate if baudrate is not None else self.model.baud
+        if baud is None:
+            raise ValueError(f"the {self.model.name} has no published baud rate: pass baudrate=...")
+        if no_data_timeout <= 0 or reconnect_timeout < 0 or read_timeout <= 0 or sync_bytes < 47:
+            raise ValueError(
+                "no_data_timeout and read_timeout must be > 0 s, reconnect_timeout >= 0 s and sync_bytes >= 47"
+            )
+        self.baudrate: int = baud
+        self.no_data_timeout = no_data_timeout
+        self.sync_bytes = sync_bytes
+        self.reconnect = reconnect
+        self.reconnect_timeout = reconnect_timeout
+        self.read_timeout = read_timeout
+        self._clock = clock
+        self._scan_config = scan_config
+        self.decoder = Decoder(self.model)
+        self.assembler: ScanAssembler = ScanAssembler(self.model, **scan_config)
+        self._serial: Any = None
+        self._reads = 0
+        self._reconnects = 0
+        self._scans = 0
+        self._last_byte_time = 0.0
+        self._bytes_since_packet = 0
+        self.open()
+
+    # -- connection ------------------------------------------------------------------------------------------
+    def open(self) -> None:
+        """Open the port (done by the constructor; call again after :meth:`close` to reuse the object)."""
+        if self._serial is None:
+            self._serial = open_serial(self.port, self.baudrate, self.read_timeout)
+            self._last_byte_time = self._clock()
+
+    def close(self) -> None:
+        """Close the port. Safe to call twice."""
+        if self._serial is not None:
+            try:
+                self._serial.close()
+            finally:
+                self._serial = None
+
+    @property
+    def closed(self) -> bool:
+        return self._serial is None
+
+    def __enter__(self) -> Lidar:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def _reopen(self, cause: BaseException) -> None:
+        from ..scan import ScanAssembler
+
+        self.close()
+        if not self.reconnect:
+            raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from cause
+        deadline = self._clock() + self.reconnect_timeout
+        while True:
+            try:
+                self.open()
+                break
+            except (PortNotFoundError, LidarError):
+                if self._clock() >= deadline:
+                    raise LidarDisconnectedError(
+                        f"{self.port} went away ({cause}) and did not come back within {self.reconnect_timeout} s"
+                    ) from cause
+                time.sleep(0.05)
+        self._reconnects += 1
+        # Bytes from before the break do not continue the same revolution: start clean.
+        self.decoder = Decoder(self.model)
+        self.assembler = ScanAssembler(self.model, **self._scan_config)
+
+    # -- reading ---------------------------------------------------------------------------------------------
+    def read_scans(self) -> list[Scan]:
+        """Read what the port has (waiting at most ``read_timeout``) and return the scans it completes."""
+        import serial
+
+        if self._serial is None:
+            raise LidarError(f"{self.port} is closed: call open() first")
+        try:
+            waiting = self._serial.in_waiting
+            data = self._serial.read(waiting if waiting > 0 else 1)
+            if data and self._serial.in_waiting:
+                data += self._serial.read(self._serial.in_waiting)
+        except (serial.SerialException, OSError) as exc:
+            self._reopen(exc)
+            return []
+        now = self._clock()
+        self._reads += 1
+        if not data:
+            if now - self._last_byte_time > self.no_data_timeout:
+                raise NoDataError(
+                    f"no bytes from {self.port} in {self.no_data_timeout:g} s: is the lidar powered, and its TX "
+                    "wired to the adapter's RX (and grounds joined)?"
+                )
+            return []
+        self._last_byte_time = now
+        packets_before = self.decoder.stats.packets
+        packets = self.decoder.feed(data)
+        if self.decoder.stats.packets > packets_before:
+            self._bytes_since_packet = 0
+        else:
+            self._bytes_since_packet += len(data)
+            if self._bytes_since_packet > self.sync_bytes:
+                hint = ", ".join(f"{m.name} {m.baud}" for m in MODELS.values() if m.baud)
+                raise NoPacketsError(
+                    f"{self._bytes_since_packet} bytes arrived from {self.port} at {self.baudrate} baud but none "
+                    f"formed a valid {self.model.name} packet: wrong baud rate or model? The {self.model.name} "
+                    f"sends at {self.model.baud} baud ({hint})"
+                )
+        scans = self.assembler.push(packets, host_time=now)
+        self._scans += len(scans)
+        return scans
+
+    def __iter__(self) -> Iterator[Scan]:
+        """Scans as they complete, forever (until an error or :meth:`close`)."""
+        while self._serial is not None:
+            yield from self.read_scans()
+
+    def latest(self) -> Scan | None:
+        """Non-blocking: consume every byte waiting and return the newest scan it completes, or ``None``."""
+        if self._serial is None:
+            raise LidarError(f"{self.port} is closed: call open() first")
+        newest: Scan | None = None
+        while True:
+            scans = self.read_scans()
+            if scans:
+                newest = scans[-1]
+            if self._serial is None or not self._serial.in_waiting:
+                return newest
+
+    @property
+    def stats(self) -> LinkStats:
+        return LinkStats(self._reads, self._reconnects, self._scans, 0)
+
+
+class BackgroundLidar:
+    """A :class:`Lidar` read by a background thread, so a slow consumer never lags behind the sensor.
+
+    At most ``keep`` scans wait (default 1: the newest); older ones are dropped and counted in
+    ``stats.dropped_scans``. An error in the thread is raised in the consumer's next call.
+    """
+
+    def __init__(self, port: str, model: str | Model = "LD19", *, keep: int = 1, **kwargs: Any) -> None:
+        if keep < 1:
+            raise ValueError(f"keep={keep}: at least one scan must be kept")
+        self.lidar = Lidar(port, model, **kwargs)
+        self._queue: deque[Scan] = deque()
+        self._keep = keep
+        self._dropped = 0
+        self._error: BaseException | None = None
+        self._cond = threading.Condition()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f"ld19-{port}", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.is_set():
+                scans = self.lidar.read_scans()
+                if scans:
+                    with self._cond:
+                        for scan in scans:
+                            if len(self._queue) == self._keep:
+                                self._queue.popleft()
+                                self._dropped += 1
+                            self._queue.append(scan)
+                        self._cond.notify_all()
+        except BaseException as exc:  # handed to the consumer
+            with self._cond:
+                self._error = exc
+                self._cond.notify_all()
+
+    def _raise_error(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+    def get(self, timeout: float | None = None) -> Scan | None:
+        """The oldest waiting scan, waiting up to ``timeout`` seconds (``None``: forever) for one to arrive."""
+        with self._cond:
+            self._cond.wait_for(lambda: self._queue or self._error is not None, timeout)
+            if self._queue:
+                return self._queue.popleft()
+            self._raise_error()
+            return None
+
+    def latest(self) -> Scan | None:
+        """Non-blocking: the newest scan not yet taken (the rest are dropped and counted), or ``None``."""
+        with self._cond:
+            if not self._queue:
+                self._raise_error()
+                return None
+            newest = self._queue.pop()
+            self._dropped += len(self._queue)
+            self._queue.clear()
+            return newest
+
+    def __iter__(self) -> Iterator[Scan]:
+        while not self._stop.is_set():
+            scan = self.get(timeout=0.5)
+            if scan is not None:
+                yield scan
+
+    @property
+    def stats(self) -> LinkStats:
+        s = self.lidar.stats
+        return LinkStats(s.reads, s.reconnects, s.scans, self._dropped)
+
+    def close(self) -> None:
+        """Stop the thread and close the port."""
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self.lidar.close()
+
+    def __enter__(self) -> BackgroundLidar:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+
+def open(port: str, model: str | Model = "LD19", *, background: bool = False, **kwargs: Any) -> Lidar | BackgroundLidar:
+    """Open a lidar on ``port``: a :class:`Lidar` (read in your thread) or, with ``background=True``, a
+    :class:`BackgroundLidar`. Keyword arguments are those of :class:`Lidar` (and ``keep`` for the background one).
+    """
+    if background:
+        return BackgroundLidar(port, model, **kwargs)
+    return Lidar(port, model, **kwargs)

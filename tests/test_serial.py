@@ -1,0 +1,162 @@
+"""The serial adapter through a real tty: the virtual LD19 behind a pseudo-terminal, read with pyserial."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Iterator
+
+import pytest
+
+import ld19
+from ld19.io.serial import (
+    BackgroundLidar,
+    Lidar,
+    LidarDisconnectedError,
+    NoDataError,
+    NoPacketsError,
+    PortNotFoundError,
+    PortPermissionError,
+)
+from ld19.sim import VirtualLD19, room
+from ld19.sim.pty import PtyLidar
+
+
+@pytest.fixture
+def device() -> Iterator[PtyLidar]:
+    with PtyLidar(VirtualLD19(room("default"), scan_hz=10.0)) as dev:
+        yield dev
+
+
+def complete_scans(lidar: Lidar, n: int, timeout: float = 5.0) -> list[ld19.Scan]:
+    out: list[ld19.Scan] = []
+    end = time.monotonic() + timeout
+    while len(out) < n and time.monotonic() < end:
+        out += [s for s in lidar.read_scans() if s.complete]
+    return out
+
+
+def test_scans_from_a_real_tty(device: PtyLidar) -> None:
+    with Lidar(device.path) as lidar:
+        assert lidar.baudrate == 230400
+        scans = complete_scans(lidar, 3)
+        assert len(scans) == 3
+        for scan in scans:
+            assert 9.5 < scan.frequency < 10.5
+            assert 420 < len(scan) < 480  # 4500 samples/s at 10 Hz
+            assert scan.clock_offset is not None  # stamped with the host clock
+            assert scan.valid.mean() > 0.9  # the default room is within range everywhere
+        assert lidar.decoder.stats.crc_errors == 0
+    assert lidar.closed
+
+
+def test_iterating_and_latest(device: PtyLidar) -> None:
+    with Lidar(device.path) as lidar:
+        first = next(s for s in lidar if s.complete)
+        assert first.complete
+        time.sleep(0.35)  # three revolutions wait in the port
+        t0 = time.monotonic()
+        newest = lidar.latest()
+        assert time.monotonic() - t0 < 0.2  # it does not wait for more
+        assert newest is not None and newest.start_time > first.start_time + 0.2
+        assert lidar.latest() is None or lidar.latest() is not newest
+
+
+def test_port_missing_is_named(tmp_path: os.PathLike[str]) -> None:
+    with pytest.raises(PortNotFoundError, match=r"serial port .*ttyNOPE does not exist .*plugged in"):
+        Lidar(os.path.join(tmp_path, "ttyNOPE"))
+
+
+def test_permission_denied_is_explained(device: PtyLidar) -> None:
+    assert device.slave_path is not None
+    os.chmod(device.slave_path, 0)
+    if os.geteuid() != 0:
+        with pytest.raises(PortPermissionError, match=r"permission denied opening .*dialout"):
+            Lidar(device.path)
+        return
+    # Root opens anything: run the check in a child without the capabilities that bypass file permissions.
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from ld19.io.serial import Lidar, PortPermissionError
+        try:
+            Lidar({device.path!r})
+        except PortPermissionError as exc:
+            print(exc)
+            sys.exit(0)
+        sys.exit(1)
+        """
+    )
+    drop = ["setpriv", "--bounding-set=-dac_override,-dac_read_search", "--"]
+    out = subprocess.run([*drop, sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "permission denied opening" in out.stdout and "dialout" in out.stdout
+
+
+def test_silence_is_reported(device: PtyLidar) -> None:
+    device.set_mode("silent")
+    with Lidar(device.path, no_data_timeout=0.4) as lidar:
+        t0 = time.monotonic()
+        with pytest.raises(NoDataError, match=r"no bytes from .* in 0.4 s: is the lidar powered, and its TX"):
+            while True:
+                lidar.read_scans()
+        assert 0.35 < time.monotonic() - t0 < 2.0
+
+
+def test_bytes_without_packets_suggest_the_baud_rate(device: PtyLidar) -> None:
+    device.set_mode("garbage")
+    with (
+        Lidar(device.path) as lidar,
+        pytest.raises(NoPacketsError, match=r"at 230400 baud but none formed a valid LD19 packet: wrong baud rate"),
+    ):
+        while True:
+            lidar.read_scans()
+    assert lidar.decoder.stats.packets == 0
+
+
+def test_reconnects_after_the_port_comes_back(device: PtyLidar) -> None:
+    with Lidar(device.path, reconnect_timeout=5.0) as lidar:
+        assert complete_scans(lidar, 1)
+        device.disappear()
+        time.sleep(0.3)
+        device.reappear()
+        scans = complete_scans(lidar, 2)
+        assert len(scans) == 2
+        assert lidar.stats.reconnects == 1
+
+
+def test_gives_up_when_the_port_stays_away(device: PtyLidar) -> None:
+    with Lidar(device.path, reconnect_timeout=0.3) as lidar:
+        assert complete_scans(lidar, 1)
+        device.disappear()
+        with pytest.raises(LidarDisconnectedError, match=r"did not come back within 0\.3 s"):
+            for _ in range(200):
+                lidar.read_scans()
+
+
+def test_background_reader_never_lags(device: PtyLidar) -> None:
+    with BackgroundLidar(device.path) as lidar:
+        first = lidar.get(timeout=3.0)
+        assert first is not None
+        time.sleep(0.6)  # a slow consumer: about six scans complete meanwhile
+        newest = lidar.get(timeout=1.0)
+        assert newest is not None
+        assert newest.start_time - first.start_time > 0.4  # not the next one in line: the newest
+        assert lidar.stats.dropped_scans >= 3
+        assert lidar.latest() is None or lidar.stats.dropped_scans >= 3
+
+
+def test_background_reader_hands_errors_to_the_consumer(device: PtyLidar) -> None:
+    device.set_mode("silent")
+    with BackgroundLidar(device.path, no_data_timeout=0.3) as lidar, pytest.raises(NoDataError):
+        lidar.get(timeout=3.0)
+
+
+def test_invalid_options() -> None:
+    with pytest.raises(ValueError, match="no_data_timeout and read_timeout must be > 0 s"):
+        Lidar("/dev/null", no_data_timeout=0)
+    with pytest.raises(ValueError, match="the STL-26 has no published baud rate: pass baudrate"):
+        Lidar("/dev/null", "STL-26")
