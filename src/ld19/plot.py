@@ -44,15 +44,15 @@ def plot_scans(scans: Sequence[Scan], out: Path, *, title: str = "", max_range: 
     for scan in scans:
         pts = scan.xy(valid_only=True)
         inten = scan.intensity[scan.valid]
-        # Screen: up = robot forward (+x), left = robot left (+y).
-        sc = ax.scatter(-pts[:, 1], pts[:, 0], c=inten, s=4, cmap="viridis", vmin=0, vmax=255)
+        # Screen: up = robot forward (+x), left = robot left (+y, with the horizontal axis inverted below).
+        sc = ax.scatter(pts[:, 1], pts[:, 0], c=inten, s=4, cmap="viridis", vmin=0, vmax=255)
     extent = max_range or max((float(np.nanmax(s.range)) for s in scans if s.valid.any()), default=1.0) * 1.05
     ax.annotate("", xy=(0, 0.3 * extent / 4), xytext=(0, 0), arrowprops={"arrowstyle": "->", "color": "red"})
     ax.plot([0], [0], "r^", markersize=8, label="sensor (arrow: forward, +x)")
-    ax.set_xlim(-extent, extent)
+    ax.set_xlim(extent, -extent)  # inverted: +y (the robot's left) on the left of the page
     ax.set_ylim(-extent, extent)
     ax.set_aspect("equal")
-    ax.set_xlabel("-y (m)   (robot left is to the left)")
+    ax.set_xlabel("y (m)   (robot left, +y, to the left)")
     ax.set_ylabel("x (m)   (robot forward is up)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize=8)
