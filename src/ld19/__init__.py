@@ -7,28 +7,49 @@ package). Only the adapters in ``ld19.io`` touch hardware.
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
-from .decoder import BACKEND, BACKENDS, Decoder, DecoderStats, decode
-from .protocol import (
-    MODELS,
-    PACKET_DTYPE,
-    PACKET_LEN,
-    POINTS_PER_PACKET,
-    DeviceInfo,
-    Health,
-    Model,
-    crc8,
-    encode_device_info,
-    encode_health,
-    encode_packet,
-    get_model,
-)
-
 if TYPE_CHECKING:
+    from .decoder import BACKEND, BACKENDS, Decoder, DecoderStats, decode
+    from .protocol import (
+        MODELS,
+        PACKET_DTYPE,
+        PACKET_LEN,
+        POINTS_PER_PACKET,
+        DeviceInfo,
+        Health,
+        Model,
+        crc8,
+        encode_device_info,
+        encode_health,
+        encode_packet,
+        get_model,
+    )
     from .scan import LaserScan, Scan, ScanAssembler, scans
     from .scan_config import ScanConfig
 
-#: Exports loaded on first access (scan assembly costs ~20 ms of import time that decoding alone does not need).
-_LAZY = {"LaserScan": "scan", "Scan": "scan", "ScanAssembler": "scan", "scans": "scan", "ScanConfig": "scan_config"}
+# Every export is loaded on first access (PEP 562), so ``import ld19`` costs a few milliseconds and pulls in
+# neither numpy nor numba: a robot process pays for what it uses, when it first uses it.
+_DECODER = ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode")
+_PROTOCOL = (
+    "MODELS",
+    "PACKET_DTYPE",
+    "PACKET_LEN",
+    "POINTS_PER_PACKET",
+    "DeviceInfo",
+    "Health",
+    "Model",
+    "crc8",
+    "encode_device_info",
+    "encode_health",
+    "encode_packet",
+    "get_model",
+)
+_SCAN = ("LaserScan", "Scan", "ScanAssembler", "scans")
+_LAZY = {
+    **dict.fromkeys(_DECODER, "decoder"),
+    **dict.fromkeys(_PROTOCOL, "protocol"),
+    **dict.fromkeys(_SCAN, "scan"),
+    "ScanConfig": "scan_config",
+}
 
 
 def __getattr__(name: str) -> Any:
@@ -36,6 +57,10 @@ def __getattr__(name: str) -> Any:
     if module is None:
         raise AttributeError(f"module 'ld19' has no attribute {name!r}")
     return getattr(import_module(f".{module}", __name__), name)
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
 
 
 __version__ = "0.1.0"

@@ -1,0 +1,7 @@
+"""``python -m ld19``: the same as the ``ld19`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,230 @@
+"""The ``ld19`` command (also ``python -m ld19``): demo, live status, record, replay, plot and emulate.
+
+Every subcommand has ``--help``. Errors from the lidar or from files are printed as one clear line and give exit
+status 2; ``Ctrl-C`` ends the long-running ones cleanly (status 130 is not used: stopping is the normal end).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from . import __version__
+from .protocol import MODELS
+
+if TYPE_CHECKING:
+    from .decoder import Decoder
+    from .scan import Scan
+
+__all__ = ["main"]
+
+
+def _progress(done: float, total: float, label: str, *, width: int = 30) -> None:
+    """A one-line progress bar on stderr (only when stderr is a terminal or ``LD19_PROGRESS=1``)."""
+    frac = 0.0 if total <= 0 else min(1.0, done / total)
+    filled = int(frac * width)
+    sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}%")
+    if frac >= 1.0:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def _add_model(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", default="LD19", choices=list(MODELS), help="sensor model (default: LD19)")
+
+
+def _add_port_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("port", help="serial port of the lidar, e.g. /dev/ttyUSB0 (or a path from `ld19 emulate`)")
+    _add_model(p)
+    p.add_argument("--baud", type=int, default=None, help="baud rate (default: the model's, 230400 for the LD19)")
+    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
+
+
+def _cmd_scan(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .io.serial import Lidar
+
+    deadline = None if args.seconds is None else time.monotonic() + args.seconds
+    last_print = 0.0
+    with Lidar(args.port, args.model, baudrate=args.baud) as lidar:
+        print(f"reading {args.model} on {args.port} at {lidar.baudrate} baud (Ctrl-C to stop)")
+        try:
+            while deadline is None or time.monotonic() < deadline:
+                for scan in lidar.read_scans():
+                    now = time.monotonic()
+                    if now - last_print < 0.25 or not scan.complete:
+                        continue
+                    last_print = now
+                    valid = scan.valid
+                    nearest = float(np.min(scan.range[valid])) if valid.any() else math.nan
+                    bearing = float(np.degrees(scan.angle[valid][np.argmin(scan.range[valid])])) if valid.any() else 0
+                    s = lidar.decoder.stats
+                    print(
+                        f"{scan.frequency:5.2f} Hz  {len(scan):4d} points ({int(valid.sum()):4d} valid)  "
+                        f"lost packets {scan.lost_packets}  CRC errors {s.crc_errors}  "
+                        f"nearest {nearest:5.2f} m at {bearing:+6.1f} deg",
+                        flush=True,
+                    )
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    import serial
+
+    from .io.logs import LogWriter
+    from .io.serial import open_serial
+
+    model = MODELS[args.model]
+    baud = args.baud or model.baud
+    if baud is None:
+        raise SystemExit(f"ld19: the {model.name} has no published baud rate: pass --baud")
+    deadline = None if args.seconds is None else time.monotonic() + args.seconds
+    port = open_serial(args.port, baud, 0.05)
+    try:
+        with LogWriter(args.file, model=model.name) as log:
+            print(f"recording {args.port} at {baud} baud to {args.file} (Ctrl-C to stop)", file=sys.stderr)
+            try:
+                while deadline is None or time.monotonic() < deadline:
+                    data = port.read(max(1, port.in_waiting))
+                    if data:
+                        log.write(data, time.monotonic())
+            except KeyboardInterrupt:
+                pass
+            except (serial.SerialException, OSError) as exc:
+                print(f"ld19: {args.port} went away ({exc}); the log so far is kept", file=sys.stderr)
+            print(f"wrote {log.bytes_written} bytes in {log.records} reads to {args.file}", file=sys.stderr)
+    finally:
+        port.close()
+    return 0
+
+
+def _load_scans(path: str, model: str, complete_only: bool = True) -> tuple[list[Scan], Decoder]:
+    """Decode a log into scans; a model stored in an ld19 log wins over the default ``--model``."""
+    from .decoder import Decoder
+    from .io.logs import read_log, read_log_model
+    from .scan import ScanAssembler
+
+    stored = read_log_model(path)
+    dec = Decoder(stored if stored is not None and stored in MODELS and model == "LD19" else model)
+    asm = ScanAssembler(dec.model)
+    out: list[Scan] = []
+    for chunk in read_log(path):
+        out += asm.push(dec.feed(chunk.data), host_time=chunk.host_time)
+    out += asm.flush()
+    return ([s for s in out if s.complete] if complete_only else out), dec
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    scans, dec = _load_scans(args.file, args.model, complete_only=False)
+    complete = [s for s in scans if s.complete]
+    stats = dec.stats
+    if args.verbose:
+        for k, s in enumerate(scans):
+            print(
+                f"scan {k:5d}  t={s.start_time:9.3f} s  {s.frequency:5.2f} Hz  {len(s):4d} points  "
+                f"lost {s.lost_packets}  {'complete' if s.complete else 'partial'}"
+            )
+    freq = float(np.median([s.frequency for s in complete])) if complete else math.nan
+    print(
+        f"{args.file}: {stats.bytes_fed} bytes, {stats.packets} packets, {stats.crc_errors} CRC errors, "
+        f"{stats.bytes_skipped} bytes skipped; {len(complete)} complete scans ({len(scans) - len(complete)} partial), "
+        f"median {freq:.2f} Hz, {sum(s.lost_packets for s in scans)} packets lost"
+    )
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .plot import plot_scans
+
+    scans, _ = _load_scans(args.file, args.model)
+    if not scans:
+        raise SystemExit(f"ld19: {args.file} holds no complete scan (is it a capture of an LD19-family lidar?)")
+    chosen = scans[args.scan] if args.scan is not None else scans[-1]
+    plot_scans([chosen], Path(args.out), title=f"{Path(args.file).name}: scan at t = {chosen.start_time:.2f} s")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _cmd_emulate(args: argparse.Namespace) -> int:
+    from .sim import VirtualLD19, room
+    from .sim.pty import PtyLidar
+
+    world = room(args.room)
+    sensor = VirtualLD19(world, model=args.model, scan_hz=args.hz, seed=args.seed)
+    with PtyLidar(sensor, link=args.link) as pty:
+        print(pty.path, flush=True)
+        print(
+            f"virtual {args.model} in room {args.room!r} at {args.hz:g} Hz on {pty.path} -> {pty.slave_path} "
+            "(Ctrl-C to stop)",
+            file=sys.stderr,
+        )
+        try:
+            if args.seconds is None:
+                while True:
+                    time.sleep(3600)
+            time.sleep(args.seconds)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``ld19`` command."""
+    parser = argparse.ArgumentParser(prog="ld19", description=__doc__.split("\n")[0] if __doc__ else None)
+    parser.add_argument("--version", action="version", version=f"ld19 {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("scan", help="live status of a real sensor on a serial port")
+    _add_port_options(p)
+    p.set_defaults(func=_cmd_scan)
+
+    p = sub.add_parser("record", help="record the bytes of a serial port, with arrival times, to a log")
+    _add_port_options(p)
+    p.add_argument("file", help="log file to write (ld19 log format; `ld19 replay` reads it)")
+    p.set_defaults(func=_cmd_record)
+
+    p = sub.add_parser("replay", help="decode a log (ld19 log or raw .bin capture) into scans and summarise")
+    p.add_argument("file", help="log file or raw capture")
+    _add_model(p)
+    p.add_argument("-v", "--verbose", action="store_true", help="print one line per scan")
+    p.set_defaults(func=_cmd_replay)
+
+    p = sub.add_parser("plot", help="draw a scan of a log as a top-down picture (PNG)")
+    p.add_argument("file", help="log file or raw capture")
+    _add_model(p)
+    p.add_argument("--out", default="scan.png", help="PNG to write (default: scan.png)")
+    p.add_argument("--scan", type=int, default=None, help="index of the complete scan to draw (default: the last)")
+    p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("emulate", help="run the virtual LD19 on a pseudo-terminal and print its path")
+    _add_model(p)
+    p.add_argument("--room", default="default", help="built-in room (default: default)")
+    p.add_argument("--hz", type=float, default=10.0, help="rotation rate, 5..13 Hz (default: 10)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--link", default=None, help="path of the symlink to create (default: a temporary ttyLD19)")
+    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: Ctrl-C)")
+    p.set_defaults(func=_cmd_emulate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``ld19`` command with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    from .io.logs import LogFormatError
+    from .io.serial import LidarError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (LidarError, LogFormatError, FileNotFoundError, ValueError) as exc:
+        print(f"ld19: {exc}", file=sys.stderr)
+        return 2
