@@ -23,7 +23,7 @@ if TYPE_CHECKING:
         encode_packet,
         get_model,
     )
-    from .scan import LaserScan, Scan, ScanAssembler, scans
+    from .scan import LaserScan, LaserScans, Scan, ScanAssembler, laserscans, scans
     from .scan_config import ScanConfig
 
 # Every export is loaded on first access (PEP 562), so ``import ld19`` costs a few milliseconds and pulls in
@@ -43,7 +43,7 @@ _PROTOCOL = (
     "encode_packet",
     "get_model",
 )
-_SCAN = ("LaserScan", "Scan", "ScanAssembler", "scans")
+_SCAN = ("LaserScan", "LaserScans", "Scan", "ScanAssembler", "laserscans", "scans")
 _LAZY = {
     **dict.fromkeys(_DECODER, "decoder"),
     **dict.fromkeys(_PROTOCOL, "protocol"),
@@ -77,6 +77,7 @@ __all__ = [
     "DeviceInfo",
     "Health",
     "LaserScan",
+    "LaserScans",
     "Model",
     "Scan",
     "ScanAssembler",
@@ -87,5 +88,6 @@ __all__ = [
     "encode_health",
     "encode_packet",
     "get_model",
+    "laserscans",
     "scans",
 ]

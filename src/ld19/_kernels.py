@@ -12,32 +12,37 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["bin_min", "near_filter", "points", "segment"]
+__all__ = ["bin_min_many", "near_filter", "points", "segment"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def bin_min(angle, rng, intensity, angle_min, bins):  # type: ignore[no-untyped-def]
-    """Per bin of ``[angle_min, angle_min + 2*pi)`` (``bins`` equal bins), the minimum finite ``rng`` and the
-    intensity of that same point (first point wins ties). Empty bins hold NaN. Returns float32 arrays."""
-    ranges = np.full(bins, np.nan, np.float32)
-    intens = np.full(bins, np.nan, np.float32)
-    best = np.full(bins, np.inf)
+def bin_min_many(angle, rng, intensity, starts, lengths, angle_min, bins):  # type: ignore[no-untyped-def]
+    """Fixed-bin LaserScan minimum of many scans at once; scan ``s`` is ``[starts[s], starts[s] + lengths[s])``
+    of the point arrays. Per bin of ``[angle_min, angle_min + 2*pi)`` (``bins`` equal bins): the minimum finite
+    range and the intensity of that same point (first point wins ties); empty bins hold NaN. Returns ``(n, bins)``
+    float32 ranges and intensities."""
+    n = starts.shape[0]
+    ranges = np.full((n, bins), np.nan, np.float32)
+    intens = np.full((n, bins), np.nan, np.float32)
+    best = np.empty(bins)
     two_pi = 2.0 * math.pi
     inc = two_pi / bins
-    for j in range(angle.shape[0]):
-        r = rng[j]
-        if not math.isfinite(r):  # NaN (filtered) ranges never enter a bin
-            continue
-        x = angle[j] - angle_min
-        if x < 0.0 or x >= two_pi:  # only when angle_min is not -pi (Scan angles lie in [-pi, pi))
-            x %= two_pi
-        b = int(x / inc)  # bin k covers [angle_min + k*inc, angle_min + (k+1)*inc)
-        if b >= bins:
-            b = bins - 1
-        if r < best[b]:
-            best[b] = r
-            ranges[b] = r
-            intens[b] = intensity[j]
+    for s in range(n):
+        best[:] = np.inf
+        for j in range(starts[s], starts[s] + lengths[s]):
+            r = rng[j]
+            if not math.isfinite(r):  # NaN (filtered) ranges never enter a bin
+                continue
+            x = angle[j] - angle_min
+            if x < 0.0 or x >= two_pi:  # only when angle_min is not -pi (Scan angles lie in [-pi, pi))
+                x %= two_pi
+            b = int(x / inc)  # bin k covers [angle_min + k*inc, angle_min + (k+1)*inc)
+            if b >= bins:
+                b = bins - 1
+            if r < best[b]:
+                best[b] = r
+                ranges[s, b] = r
+                intens[s, b] = intensity[j]
     return ranges, intens
 
 

@@ -13,6 +13,7 @@ sensor's millisecond clock unwrapped; each packet's timestamp is taken as the ti
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Final
@@ -27,7 +28,7 @@ from .revolutions import ANGLE_UNITS, LastPacket
 from .scan_config import ScanConfig
 from .timing import HALF_TIMESTAMP_MODULO, HostClock
 
-__all__ = ["DEFAULT_BINS", "LaserScan", "Scan", "ScanAssembler", "scans"]
+__all__ = ["DEFAULT_BINS", "LaserScan", "LaserScans", "Scan", "ScanAssembler", "laserscans", "scans"]
 
 #: Default ``to_laserscan`` bins: 1 degree, the LD19's rated angular resolution. A 10 Hz LD19 measures 450 points
 #: per turn (0.8 degree apart), so every 1-degree bin receives one or two points and none stays empty up to 12.5 Hz.
@@ -145,11 +146,12 @@ class Scan:
         its minimum range and the intensity of that point, NaN when empty. See :class:`LaserScan`. The default of
         360 one-degree bins matches the LD19's rated resolution and is filled by a 10 Hz LD19 (450 points a turn).
         """
-        if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or not 1 <= bins <= 1 << 20:
-            raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
-        if not math.isfinite(angle_min):
-            raise ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
-        ranges, intens = _kernels().bin_min(self.angle, self.range, self.intensity, float(angle_min), int(bins))
+        _check_bins(bins, angle_min)
+        one = np.zeros(1, np.int64)
+        ranges2, intens2 = _kernels().bin_min_many(
+            self.angle, self.range, self.intensity, one, one + len(self.angle), float(angle_min), int(bins)
+        )
+        ranges, intens = ranges2[0], intens2[0]
         inc = 2 * math.pi / bins
         n = len(self.angle)
         return LaserScan(
@@ -164,6 +166,155 @@ class Scan:
             ranges=ranges,
             intensities=intens,
         )
+
+
+def _check_bins(bins: int, angle_min: float) -> None:
+    if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or not 1 <= bins <= 1 << 20:
+        raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
+    if not math.isfinite(angle_min):
+        raise ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class LaserScans:
+    """Many fixed-bin scans as 2-D arrays, one row per scan (see :class:`LaserScan` for the meaning of fields).
+
+    ``ranges`` and ``intensities`` are ``(n, bins)`` float32; ``stamp``, ``time_increment`` and ``scan_time`` are
+    ``(n,)`` float64 seconds; the angle fields and range limits are shared. ``scans[i]`` is row ``i`` as a
+    :class:`LaserScan` (its arrays are views of the rows); iterating yields them in order.
+    """
+
+    stamp: F64
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    time_increment: F64
+    scan_time: F64
+    range_min: float
+    range_max: float
+    ranges: npt.NDArray[np.float32]
+    intensities: npt.NDArray[np.float32]
+
+    def __len__(self) -> int:
+        return len(self.stamp)
+
+    def __getitem__(self, i: int) -> LaserScan:
+        return LaserScan(
+            float(self.stamp[i]),
+            self.angle_min,
+            self.angle_max,
+            self.angle_increment,
+            float(self.time_increment[i]),
+            float(self.scan_time[i]),
+            self.range_min,
+            self.range_max,
+            self.ranges[i],
+            self.intensities[i],
+        )
+
+    def __iter__(self) -> Iterator[LaserScan]:
+        return (self[i] for i in range(len(self)))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Run:
+    """The scans closed by one assembly pass: parallel point arrays and, per scan, its slice and summary."""
+
+    angle: F64
+    range: F64
+    intensity: npt.NDArray[np.uint8]
+    time: F64
+    native_angle: F64
+    distance_mm: npt.NDArray[np.uint16]
+    flags: npt.NDArray[np.uint8]
+    starts: npt.NDArray[np.int64]
+    lengths: npt.NDArray[np.int64]
+    start_time: F64
+    duration: F64
+    frequency: F64
+    complete: npt.NDArray[np.bool_]
+    lost: npt.NDArray[np.int64]
+    clock_offset: float | None
+    range_min: float
+    range_max: float
+
+    def scans(self) -> list[Scan]:
+        out = []
+        rmin, rmax, offset = self.range_min, self.range_max, self.clock_offset
+        rows = zip(
+            self.starts.tolist(),
+            self.lengths.tolist(),
+            self.start_time.tolist(),
+            self.duration.tolist(),
+            self.frequency.tolist(),
+            self.complete.tolist(),
+            self.lost.tolist(),
+            strict=True,
+        )
+        for a, length, t0, duration, freq, complete, lost in rows:
+            b = a + length
+            out.append(
+                Scan(
+                    self.angle[a:b],
+                    self.range[a:b],
+                    self.intensity[a:b],
+                    self.time[a:b],
+                    self.native_angle[a:b],
+                    self.distance_mm[a:b],
+                    self.flags[a:b],
+                    t0,
+                    duration,
+                    freq,
+                    complete,
+                    lost,
+                    offset,
+                    rmin,
+                    rmax,
+                )
+            )
+        return out
+
+    def laserscans(self, bins: int, angle_min: float, complete_only: bool) -> LaserScans:
+        pick = self.complete if complete_only else np.ones(len(self.starts), bool)
+        starts, lengths = self.starts[pick], self.lengths[pick]
+        ranges, intens = _kernels().bin_min_many(
+            self.angle, self.range, self.intensity, starts, lengths, float(angle_min), int(bins)
+        )
+        stamp = self.start_time[pick] + (0.0 if self.clock_offset is None else self.clock_offset)
+        duration, freq = self.duration[pick], self.frequency[pick]
+        inc = 2 * math.pi / bins
+        with np.errstate(divide="ignore", invalid="ignore"):
+            time_increment = np.where(lengths > 1, duration / np.maximum(lengths - 1, 1), 0.0)
+            scan_time = np.where(freq > 0, 1.0 / freq, 0.0)
+        return LaserScans(
+            stamp,
+            float(angle_min),
+            float(angle_min) + (bins - 1) * inc,
+            inc,
+            time_increment,
+            scan_time,
+            self.range_min,
+            self.range_max,
+            ranges,
+            intens,
+        )
+
+
+def _no_laserscans(bins: int, angle_min: float, range_min: float, range_max: float) -> LaserScans:
+    inc = 2 * math.pi / bins
+    empty = np.empty(0)
+    return LaserScans(
+        empty,
+        float(angle_min),
+        float(angle_min) + (bins - 1) * inc,
+        inc,
+        empty,
+        empty,
+        range_min,
+        range_max,
+        np.empty((0, bins), np.float32),
+        np.empty((0, bins), np.float32),
+    )
 
 
 class ScanAssembler:
@@ -234,13 +385,36 @@ class ScanAssembler:
         ``host_time`` is the host clock (s) when this chunk arrived; it feeds the device-to-host clock estimate
         and gives the returned scans a ``clock_offset``.
         """
+        run = self._push(packets, host_time)
+        return [] if run is None else run.scans()
+
+    def push_laserscans(
+        self,
+        packets: np.ndarray,
+        host_time: float | None = None,
+        *,
+        bins: int = DEFAULT_BINS,
+        angle_min: float = -math.pi,
+        complete_only: bool = True,
+    ) -> LaserScans:
+        """Like :meth:`push`, but return the closed scans directly as fixed-bin :class:`LaserScans` (one row per
+        scan, binned in one pass: the fast path for logs and bulk export). ``complete_only`` leaves out the
+        incomplete ones; ``bins`` and ``angle_min`` are those of :meth:`Scan.to_laserscan`.
+        """
+        _check_bins(bins, angle_min)
+        run = self._push(packets, host_time)
+        if run is None:
+            return _no_laserscans(bins, angle_min, self._cfg.range_min, self._cfg.range_max)
+        return run.laserscans(bins, angle_min, complete_only)
+
+    def _push(self, packets: np.ndarray, host_time: float | None) -> _Run | None:
         if not isinstance(packets, np.ndarray) or packets.dtype != PACKET_DTYPE:
             raise TypeError("packets must be a numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)")
         if host_time is not None and not math.isfinite(host_time):
             raise ValueError(f"host_time={host_time!r} must be a finite time in seconds (or None)")
         n = len(packets)
         if n == 0:
-            return []
+            return None
         self.packets += n
         pn = self._pending_n
         if n > _SMALL or pn + n > len(self._buf):  # a big chunk: one vectorised pass over pending + chunk
@@ -249,18 +423,18 @@ class ScanAssembler:
                 combined = np.empty(pn + n, PACKET_DTYPE)
                 combined[:pn] = self._buf[:pn]
                 combined[pn:] = packets
-            return self._run(combined, host_time, final=False)
+            return self._assemble(combined, host_time, final=False)
         quiet = self._last is not None and (pn + n) * _N - self._skip <= self._limit and self._quiet(packets)
         if n == 1:
             self._buf[pn] = packets[0]  # a record copy is ~10x cheaper than a one-row slice assignment
         else:
             self._buf[pn : pn + n] = packets
         if not quiet:
-            return self._run(self._buf[: pn + n], host_time, final=False)
+            return self._assemble(self._buf[: pn + n], host_time, final=False)
         self._pending_n = pn + n
         if host_time is not None:
             self._host_sample(host_time)
-        return []
+        return None
 
     def flush(self) -> list[Scan]:
         """Return the open revolution as an incomplete scan (if any) and start afresh, as at construction.
@@ -304,8 +478,13 @@ class ScanAssembler:
         return self._host.update(last.t_ms / 1000.0 + dt + self._tx_time, host_time)
 
     def _run(self, combined: np.ndarray, host_time: float | None, *, final: bool) -> list[Scan]:
+        """The scans closed by ``combined`` (see :meth:`_assemble`), as :class:`Scan` objects."""
+        run = self._assemble(combined, host_time, final=final)
+        return [] if run is None else run.scans()
+
+    def _assemble(self, combined: np.ndarray, host_time: float | None, *, final: bool) -> _Run | None:
         """Examine the open revolution's packets followed by the new ones (``combined``, possibly a view of the
-        pending buffer) and return the scans closed, vectorised over the run."""
+        pending buffer) and return the scans closed as parallel arrays, vectorised over the run."""
         cfg = self._cfg
         skip = self._skip
         prev = self._prev
@@ -327,7 +506,7 @@ class ScanAssembler:
         offset = self._host_sample(host_time) if host_time is not None else self._host.offset
         if len(pos) == 0:
             self._keep(combined, 0)
-            return []
+            return None
 
         end = int(pos[-1])
         k_end = -(-end // _N)
@@ -382,44 +561,38 @@ class ScanAssembler:
         for arr in (native_deg, times, dist, inten, angle, flags, rng):
             arr.flags.writeable = False
 
-        out: list[Scan] = []
-        keep_all = cfg.include_incomplete
-        rmin, rmax = cfg.range_min, cfg.range_max
-        for j, (a, length, c) in enumerate(zip(starts.tolist(), lengths.tolist(), complete.tolist(), strict=True)):
-            if not (c or keep_all):
-                continue
-            b = a + length
-            out.append(
-                Scan(
-                    angle[a:b],
-                    rng[a:b],
-                    inten[a:b],
-                    times[a:b],
-                    native_deg[a:b],
-                    dist[a:b],
-                    flags[a:b],
-                    float(t_first[j]),
-                    float(t_last[j] - t_first[j]),
-                    float(mean_speed[j]) / 360.0,
-                    c,
-                    int(lost[j]),
-                    offset,
-                    rmin,
-                    rmax,
-                )
-            )
-        self.scans_emitted += len(out)
-        self.lost_packets += sum(s.lost_packets for s in out)
+        chosen = complete if not cfg.include_incomplete else np.ones(len(pos), bool)
+        run = _Run(
+            angle,
+            rng,
+            inten,
+            times,
+            native_deg,
+            dist,
+            flags,
+            starts[chosen],
+            lengths[chosen],
+            t_first[chosen],
+            (t_last - t_first)[chosen],
+            mean_speed[chosen] / 360.0,
+            complete[chosen],
+            lost[chosen],
+            offset,
+            cfg.range_min,
+            cfg.range_max,
+        )
+        self.scans_emitted += len(run.starts)
+        self.lost_packets += int(run.lost.sum())
 
         if final:
             self._clear()
-            return out
+            return run
         k_open = end // _N
         self._skip = end - k_open * _N
         self._prev = _header(combined, k_open - 1, t_ms) if k_open > 0 else prev
         self._keep(combined, k_open)
         self._open_complete = bool(kind[-1])
-        return out
+        return run
 
     def _keep(self, combined: np.ndarray, first: int) -> None:
         """Make ``combined[first:]`` the open revolution's packets (``combined`` may be a view of the buffer)."""
@@ -434,6 +607,25 @@ class ScanAssembler:
 def _header(packets: np.ndarray, k: int, t_ms: npt.NDArray[np.int64]) -> LastPacket:
     p = packets[k]
     return LastPacket(int(p["start_angle"]), int(p["end_angle"]), int(p["timestamp"]), int(p["speed"]), int(t_ms[k]))
+
+
+def laserscans(
+    data: bytes | bytearray | memoryview | np.ndarray,
+    model: str | Model = "LD19",
+    *,
+    bins: int = DEFAULT_BINS,
+    angle_min: float = -math.pi,
+    backend: BackendName | None = None,
+    **config: Any,
+) -> LaserScans:
+    """Decode a whole buffer and bin every complete scan in it: bytes (or packets) -> :class:`LaserScans`.
+
+    The whole-buffer fast path to fixed-bin scans (``bins`` over ``[angle_min, angle_min + 2*pi)``, radians, robot
+    frame); equal, row for row, to ``[s.to_laserscan(bins, angle_min) for s in scans(data) if s.complete]``.
+    """
+    asm = ScanAssembler(model, **config)
+    packets = data if isinstance(data, np.ndarray) else decode(data, model, backend=backend)
+    return asm.push_laserscans(packets, bins=bins, angle_min=angle_min)
 
 
 def scans(

@@ -1,8 +1,8 @@
-"""Scan-assembly benchmarks (pytest-benchmark): run with ``pytest benchmarks/bench_scan.py``.
+"""Scan-assembly benchmarks (pytest-benchmark): run with ``pytest benchmarks/test_scan_speed.py``.
 
 Not collected by the normal test run (``testpaths = ["tests"]``). The stream is 100 s of a 10 Hz LD19 (37,500
 packets, 1,000 turns) in a 4 x 6 m rectangular room, encoded with a vectorised equivalent of ``encode_packet``
-(checked against it). Decoding uses the pure-Python backend unless ``LD19_BENCH_BACKEND=c``.
+(checked against it). Decoding uses the default backend (C when built) unless ``LD19_BENCH_BACKEND=python``.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from ld19.protocol import CRC_TABLE, HEADER, VER_LEN, WIRE_DTYPE
 N_PACKETS = 37_500
 SPEED = 3600  # deg/s: 10 Hz
 SPS = 4500
-BACKEND: Any = os.environ.get("LD19_BENCH_BACKEND", "python")
+BACKEND: Any = os.environ.get("LD19_BENCH_BACKEND", ld19.BACKEND)
 
 
 def room_distances(native_deg: np.ndarray) -> np.ndarray:
@@ -85,17 +85,24 @@ def _warm(packets: np.ndarray) -> None:
 
 
 def test_bytes_to_complete_laserscans(benchmark: Any, stream: bytes) -> None:
-    """Whole buffer: bytes -> packets (pure decoder) -> complete scans -> fixed-bin LaserScans."""
+    """Whole buffer: bytes -> packets -> complete scans -> fixed-bin LaserScans (``ld19.laserscans``)."""
+    ld19.laserscans(stream[: 47 * 100])  # JIT-load the kernels outside the timing
+
+    out = benchmark(lambda: ld19.laserscans(stream, backend=BACKEND))
+    assert len(out) == 998 and not np.isnan(out.ranges).any()
+    benchmark.extra_info["packets_per_second"] = N_PACKETS / benchmark.stats.stats.mean
+    benchmark.extra_info["backend"] = BACKEND
+
+
+def test_bytes_to_laserscan_objects(benchmark: Any, stream: bytes) -> None:
+    """Whole buffer, one Scan object and one LaserScan per revolution (the per-scan API)."""
     _warm(ld19.decode(stream[: 47 * 100]))
 
     def run() -> list[ld19.LaserScan]:
-        scans = ld19.scans(stream, backend=BACKEND, flush=False)
-        return [s.to_laserscan() for s in scans if s.complete]
+        return [s.to_laserscan() for s in ld19.scans(stream, backend=BACKEND, flush=False) if s.complete]
 
-    out = benchmark(run)
-    assert len(out) == 998 and not any(np.isnan(ls.ranges).any() for ls in out)
+    assert len(benchmark(run)) == 998
     benchmark.extra_info["packets_per_second"] = N_PACKETS / benchmark.stats.stats.mean
-    benchmark.extra_info["backend"] = BACKEND
 
 
 def test_packets_to_complete_laserscans(benchmark: Any, packets: np.ndarray) -> None:
