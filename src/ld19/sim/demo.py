@@ -1,0 +1,97 @@
+"""The demo: one closed-loop run of a behaviour in a built-in room, a printed summary, a PNG and an optional JSON.
+
+World frame REP-103 (m, rad); simulated seconds. For follow a leg-sized target (r = 0.1 m) stands with its near
+surface 0.4 m straight ahead of the start (centre 0.5 m); for guard 0.3 m away, 30 degrees to the left.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from .loop import Progress, RunResult, TargetMotion, run
+from .world import World, room
+
+__all__ = ["demo_target", "format_summary", "run_demo"]
+
+PLOT_HINT = "matplotlib is not installed: pip install 'ld19[plot]' to draw the PNG"
+
+
+def demo_target(behaviour: str, world: World) -> TargetMotion | None:
+    """The demo's target for ``behaviour`` in ``world`` (placed from its start pose), or None for avoid."""
+    if behaviour == "follow":
+        return TargetMotion.relative(world.start_pose, 0.4, 0.0, radius=0.1)
+    if behaviour == "guard":
+        return TargetMotion.relative(world.start_pose, 0.3, math.radians(30), radius=0.1)
+    return None
+
+
+def format_summary(result: RunResult, wall_time: float) -> str:
+    """A few lines: counts, distance driven (m), collisions, wall time (s) and the final target geometry."""
+    lines = [
+        f"{result.behaviour} in room {result.world.name!r}: {result.seconds:g} simulated s in {wall_time:.1f} s wall",
+        f"scans {result.scans}  packets {result.packets}  CRC errors {result.crc_errors}  lost {result.lost_packets}",
+        f"distance driven {result.distance:.2f} m  collisions {result.collision_count}"
+        + (f" (first at {result.first_collision_time:.1f} s)" if result.first_collision_time is not None else ""),
+    ]
+    if result.target_distance is not None and result.target_bearing is not None:
+        d, b = float(result.target_distance[-1]), math.degrees(float(result.target_bearing[-1]))
+        lines.append(f"target: final distance {d:.3f} m (nearest surface), bearing {b:+.1f} deg")
+    return "\n".join(lines)
+
+
+def run_demo(
+    behaviour: str,
+    room_name: str,
+    seconds: float,
+    seed: int,
+    out_png: Path,
+    out_json: Path | None,
+    progress: Progress | None = None,
+) -> int:
+    """Run ``behaviour`` for ``seconds`` simulated s in built-in room ``room_name`` with sensor noise ``seed``.
+
+    Prints the summary, writes ``out_png`` (world-frame picture: room, path, last scan, summary box) and, if given,
+    ``out_json`` (:meth:`RunResult.summary` plus the wall time). ``progress(done_s, total_s, label)`` is called about
+    once a simulated second. Returns 0, or 2 when matplotlib is missing (the summary and JSON are still produced).
+    """
+    wall0 = time.perf_counter()
+    world = room(room_name)
+    result = run(world, behaviour, seconds=seconds, seed=seed, target=demo_target(behaviour, world), progress=progress)
+    text = format_summary(result, time.perf_counter() - wall0)
+    summary: dict[str, Any] = result.summary()
+    status = 0
+    if importlib.util.find_spec("matplotlib") is None:
+        print(text)
+        print(PLOT_HINT, file=sys.stderr)
+        status = 2
+    else:
+        from ..plot import plot_run
+
+        targets = (
+            [] if result.target_xy is None or result.target is None else [(*result.target_xy[-1], result.target.radius)]
+        )
+        plot_run(
+            result.world,
+            result.path,
+            Path(out_png),
+            last_scan_xy=result.last_scan_xy,
+            footprint_radius=result.robot.footprint_radius,
+            collisions=result.collision_xy,
+            targets=[(float(x), float(y), float(r)) for x, y, r in targets],
+            title=f"ld19 closed loop: {behaviour} in {room_name!r} (seed {seed}, seed-default parameters)",
+            summary=text,
+        )
+        text = format_summary(result, time.perf_counter() - wall0)
+        print(text)
+        print(f"wrote {out_png}")
+    summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
+    if out_json is not None:
+        Path(out_json).write_text(json.dumps(summary, indent=1) + "\n")
+        print(f"wrote {out_json}")
+    return status
