@@ -6,8 +6,9 @@ Time is simulated (seconds); nothing reads a clock and nothing is shared between
 
 The base tracks its commanded velocity within acceleration limits, integrates the exact constant-twist motion over
 fixed steps of ``RobotConfig.dt`` and never lets its circular footprint enter an obstacle: a move that would is cut
-at the contact (bisection) and its remainder slides along the obstacle's surface; the velocity is zeroed. Each new
-contact is counted once, with its time and position (:class:`Collision`).
+at the contact (bisection) and its remainder slides along the obstacle's surface (the part into it is lost, as
+when wheels scrape along a wall; a head-on push stalls). Each new contact is counted once, with its time and
+position (:class:`Collision`), and the time spent blocked is summed.
 """
 
 from __future__ import annotations
@@ -191,7 +192,6 @@ class Robot:
         dx, dy = cs * bx - sn * by, sn * bx + cs * by
         nx, ny, blocked = self._move(x, y, dx, dy)
         if blocked:
-            vx, vy = 0.0, 0.0
             self.contact_time += h
             if not self.in_contact:
                 d, ux, uy = self.collider.nearest(nx, ny)

@@ -1,0 +1,110 @@
+"""The closed loop with the seed's default parameters, in the default room: what the behaviours really achieve.
+
+Each assertion states what happens, good or bad; nothing here is tuned to pass (``Params()`` and ``RobotConfig()``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ld19.sim import room
+from ld19.sim.demo import run_demo
+from ld19.sim.evaluate import run_evaluation
+from ld19.sim.loop import RunResult, TargetMotion, run
+
+
+def _target(gap: float, bearing_deg: float) -> TargetMotion:
+    return TargetMotion.relative(room("default").start_pose, gap, math.radians(bearing_deg), radius=0.1)
+
+
+def test_avoid_drives_120_s_in_the_default_room_without_touching_anything() -> None:
+    res = run(room("default"), "avoid", seconds=120, seed=0)
+    assert res.collision_count == 0
+    assert res.first_collision_time is None
+    assert res.distance > 15.0  # it keeps moving (0.2 m/s cruising, slower while turning)
+    assert res.crc_errors == 0
+    assert res.scans == pytest.approx(120 * 10, abs=3)
+    assert res.packets == 120 * 375
+    assert res.last_scan_xy.shape[1] == 2 and len(res.last_scan_xy) > 300
+    assert np.all(np.abs(res.last_scan_xy[:, 0]) < 2.6) and np.all(np.abs(res.last_scan_xy[:, 1]) < 2.1)
+    assert res.speedup > 5  # much faster than real time, even on a busy machine
+
+
+def test_follow_holds_a_target_at_about_threshold_half_not_at_the_02_band() -> None:
+    # The distance PID steers to threshold/2 = 0.3 m; it stops once |1.7 (d - 0.3)| < 0.05 m/s (x_zero), i.e.
+    # d in 0.27..0.33 m measured. The 0.2 +- 0.02 m band only matters when the robot stops inside it.
+    res = run(room("default"), "follow", seconds=20, seed=0, target=_target(0.4, 0.0))
+    assert res.target_distance is not None and res.target_bearing is not None
+    late = res.times >= 5.0
+    assert np.all((res.target_distance[late] > 0.27) & (res.target_distance[late] < 0.35))
+    assert np.all(np.abs(np.degrees(res.target_bearing[late])) < 5.0)
+    assert res.collision_count == 0
+
+
+def test_follow_started_in_the_dead_band_with_a_noise_free_sensor_never_moves() -> None:
+    quiet = {"noise_sigma_m": 0.0, "near_noise_sigma_m": 0.0}
+    res = run(room("default"), "follow", seconds=10, seed=0, target=_target(0.2, 0.0), sensor_options=quiet)
+    assert res.distance == 0.0  # 0.2 m is inside |0.2 - d| <= 0.02: no linear command, ever
+    # with the sensor's real noise the minimum reading leaves the band and it backs off to about 0.3 m
+    noisy = run(room("default"), "follow", seconds=10, seed=0, target=_target(0.2, 0.0))
+    assert noisy.target_distance is not None
+    assert 0.27 < noisy.target_distance[-1] < 0.35
+
+
+def _guard(bearing_deg: float) -> RunResult:
+    return run(room("default"), "guard", seconds=10, seed=0, target=_target(0.3, bearing_deg))
+
+
+@pytest.mark.parametrize("bearing_deg", [30.0, -30.0])
+def test_guard_faces_a_target_30_degrees_to_the_side_within_its_deadband(bearing_deg: float) -> None:
+    res = _guard(bearing_deg)
+    assert res.target_bearing is not None
+    assert abs(math.degrees(res.target_bearing[-1])) <= 5.0
+    assert res.distance < 1e-9  # guard only turns on the spot (x = 0)
+
+
+def test_guard_never_faces_a_target_at_60_degrees() -> None:
+    res = _guard(60.0)  # outside the +-45 degree window, and nothing else within 0.6 m: it publishes (0, 0)
+    assert res.target_bearing is not None
+    assert np.allclose(np.degrees(res.target_bearing), 60.0)
+    assert np.all(res.commands == 0.0)
+
+
+def test_run_is_deterministic_and_leaves_the_world_alone() -> None:
+    world = room("default")
+    a = run(world, "follow", seconds=3, seed=4, target=_target(0.4, 10.0))
+    b = run(world, "follow", seconds=3, seed=4, target=_target(0.4, 10.0))
+    assert np.array_equal(a.path, b.path)
+    assert not world.targets
+    with pytest.raises(ValueError, match="behaviour"):
+        run(world, "dance", seconds=1)
+
+
+def test_run_demo_writes_a_png_and_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    calls: list[tuple[float, float, str]] = []
+    png, js = tmp_path / "demo.png", tmp_path / "demo.json"
+    status = run_demo("guard", "default", 3.0, 0, png, js, lambda d, t, label: calls.append((d, t, label)))
+    assert status == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads(js.read_text())
+    assert summary["behaviour"] == "guard" and summary["scans"] >= 28 and summary["crc_errors"] == 0
+    assert calls and calls[-1][0] == pytest.approx(3.0) and calls[-1][1] == pytest.approx(3.0)
+    out = capsys.readouterr().out
+    assert "collisions 0" in out and "target: final distance" in out
+
+
+def test_run_evaluation_two_rooms(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "eval.json"
+    assert run_evaluation(2, 0, out, None) == 0
+    report = json.loads(out.read_text())
+    assert len(report["random"]) == 6
+    by_name = {s["scenario"]: s for s in report["scenarios"]}
+    assert not by_name["guard-60deg"]["faced"]
+    assert by_name["guard-30deg"]["faced"]
+    assert not by_name["follow-60deg"]["settled"]
+    assert "| scenario |" in capsys.readouterr().out
