@@ -7,20 +7,30 @@ Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): us
 - :mod:`ld19.sim.sensor`: :class:`VirtualLD19`, a sans-I/O generator of the sensor's bytes in device time.
 - :mod:`ld19.sim.encode`: vectorised packet encoding, byte-identical to ``ld19.encode_packet``.
 - :mod:`ld19.sim.pty`: :class:`PtyLidar`, the virtual sensor behind a Linux pseudo-terminal at the real baud rate.
+- :mod:`ld19.sim.robot`: :class:`Robot`, a differential-drive or mecanum base with limits and footprint collisions.
+- :mod:`ld19.sim.loop`: :func:`run`, the closed loop sensor bytes -> decoder -> scans -> behaviour -> base.
+- :mod:`ld19.sim.evaluate` / :mod:`ld19.sim.demo`: ``run_evaluation`` and ``run_demo`` (the CLI's engines).
 """
 
 from __future__ import annotations
 
 from .encode import crc8_rows, encode_packets
+from .loop import RunResult, TargetMotion, run
 from .raycast import Hits, cast_rays
+from .robot import Collision, Robot, RobotConfig
 from .sensor import Truth, VirtualLD19
 from .world import ROOMS, Pose, Target, World, circular_room, random_room, room
 
 __all__ = [
     "ROOMS",
+    "Collision",
     "Hits",
     "Pose",
+    "Robot",
+    "RobotConfig",
+    "RunResult",
     "Target",
+    "TargetMotion",
     "Truth",
     "VirtualLD19",
     "World",
@@ -30,4 +40,5 @@ __all__ = [
     "encode_packets",
     "random_room",
     "room",
+    "run",
 ]
