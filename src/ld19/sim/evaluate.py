@@ -153,6 +153,8 @@ def evaluate_run(result: RunResult) -> dict[str, Any]:
     last = result.times >= result.times[-1] - 1.0
     out["start_gap_m"] = round(float(d[0]), 3)
     out["start_bearing_deg"] = round(math.degrees(float(b[0])), 2)
+    radius = result.target.radius if result.target is not None else 0.0
+    out["start_half_width_deg"] = round(math.degrees(math.asin(radius / (float(d[0]) + radius))), 2)
     out["final_distance_m"] = round(float(np.mean(d[last])), 4)
     out["final_bearing_deg"] = round(math.degrees(float(np.mean(b[last]))), 2)
     out["final_abs_bearing_deg"] = round(math.degrees(float(np.mean(np.abs(b[last])))), 2)

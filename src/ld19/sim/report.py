@@ -46,17 +46,23 @@ def _avoid(runs: list[Record]) -> str:
 
 
 def _buckets(runs: list[Record], gap_split: bool) -> list[tuple[str, list[Record]]]:
-    def bearing(r: Record) -> float:
-        return abs(float(r["start_bearing_deg"]))
+    """Runs grouped by how much of the target the +-45 deg window sees at the start (centre bearing +- half width)."""
+
+    def near_edge(r: Record) -> float:
+        return abs(float(r["start_bearing_deg"])) - float(r["start_half_width_deg"])
+
+    def far_edge(r: Record) -> float:
+        return abs(float(r["start_bearing_deg"])) + float(r["start_half_width_deg"])
 
     out: list[tuple[str, Callable[[Record], bool]]] = []
+    whole = "whole target in the window"
     if gap_split:
-        out.append(("\\|b\\| <= 40 deg, gap >= 0.18 m", lambda r: bearing(r) <= 40 and r["start_gap_m"] >= 0.18))
-        out.append(("\\|b\\| <= 40 deg, gap < 0.18 m", lambda r: bearing(r) <= 40 and r["start_gap_m"] < 0.18))
+        out.append((f"{whole}, gap >= 0.18 m", lambda r: far_edge(r) <= 45 and r["start_gap_m"] >= 0.18))
+        out.append((f"{whole}, gap < 0.18 m", lambda r: far_edge(r) <= 45 and r["start_gap_m"] < 0.18))
     else:
-        out.append(("\\|b\\| <= 40 deg", lambda r: bearing(r) <= 40))
-    out.append(("40 < \\|b\\| <= 50 deg (window edge)", lambda r: 40 < bearing(r) <= 50))
-    out.append(("\\|b\\| > 50 deg (outside +-45)", lambda r: bearing(r) > 50))
+        out.append((whole, lambda r: far_edge(r) <= 45))
+    out.append(("partly in the window", lambda r: near_edge(r) <= 45 < far_edge(r)))
+    out.append(("entirely outside +-45 deg", lambda r: near_edge(r) > 45))
     return [(name, [r for r in runs if pick(r)]) for name, pick in out]
 
 
@@ -74,7 +80,7 @@ def _follow(runs: list[Record]) -> str:
                 str(sum(r["collisions"] for r in sel)),
             ]
         )
-    header = ["start bearing / gap", "runs", "settled", "median settling (s)", "median final dist (m)"]
+    header = ["target at the start", "runs", "settled", "median settling (s)", "median final dist (m)"]
     return _table([*header, "median final \\|bearing\\| (deg)", "contacts"], rows)
 
 
@@ -84,7 +90,7 @@ def _guard(runs: list[Record]) -> str:
         errs = [r["heading_error_deg"] for r in sel]
         p90 = float(np.percentile(errs, 90)) if errs else None
         rows.append([name, str(len(sel)), _pct([r["faced"] for r in sel]), _fmt(_median(errs), 1), _fmt(p90, 1)])
-    return _table(["start bearing", "runs", "faced (<= 5 deg)", "median error (deg)", "p90 error (deg)"], rows)
+    return _table(["target at the start", "runs", "faced (<= 5 deg)", "median error (deg)", "p90 error (deg)"], rows)
 
 
 def _outcome(r: Record) -> str:
