@@ -108,3 +108,18 @@ def test_run_evaluation_two_rooms(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert by_name["guard-30deg"]["faced"]
     assert not by_name["follow-60deg"]["settled"]
     assert "| scenario |" in capsys.readouterr().out
+
+
+def test_run_demo_without_matplotlib_names_the_extra(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "matplotlib" else real(name, *a))
+    png = tmp_path / "demo.png"
+    assert run_demo("avoid", "default", 1.0, 0, png, None, None) != 0
+    assert not png.exists()
+    captured = capsys.readouterr()
+    assert "pip install 'ld19[plot]'" in captured.err
+    assert "scans" in captured.out
