@@ -25,12 +25,17 @@ __all__ = ["main"]
 
 
 def _progress(done: float, total: float, label: str, *, width: int = 30) -> None:
-    """A one-line progress bar on stderr (only when stderr is a terminal or ``LD19_PROGRESS=1``)."""
+    """A progress bar on stderr: redrawn in place on a terminal, one line per quarter otherwise (logs, CI)."""
     frac = 0.0 if total <= 0 else min(1.0, done / total)
-    filled = int(frac * width)
-    sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}%")
-    if frac >= 1.0:
-        sys.stderr.write("\n")
+    if sys.stderr.isatty():
+        filled = int(frac * width)
+        sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}%")
+        if frac >= 1.0:
+            sys.stderr.write("\n")
+    else:
+        step = 1.0 / max(total, 1e-9)  # the fraction one unit of progress adds
+        if int(frac * 4) != int(max(frac - step, 0.0) * 4) or frac >= 1.0 > frac - step:
+            sys.stderr.write(f"{label}: {100 * frac:.0f}%\n")
     sys.stderr.flush()
 
 
@@ -43,6 +48,26 @@ def _add_port_options(p: argparse.ArgumentParser) -> None:
     _add_model(p)
     p.add_argument("--baud", type=int, default=None, help="baud rate (default: the model's, 230400 for the LD19)")
     p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from .sim.demo import run_demo
+
+    return run_demo(
+        behaviour=args.behaviour,
+        room_name=args.room,
+        seconds=args.seconds,
+        seed=args.seed,
+        out_png=Path(args.out),
+        out_json=Path(args.json) if args.json else None,
+        progress=_progress,
+    )
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from .sim.evaluate import run_evaluation
+
+    return run_evaluation(rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=_progress)
 
 
 def _cmd_scan(args: argparse.Namespace) -> int:
@@ -183,6 +208,21 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ld19", description=__doc__.split("\n")[0] if __doc__ else None)
     parser.add_argument("--version", action="version", version=f"ld19 {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="closed-loop demo on the virtual LD19 (no hardware needed)")
+    p.add_argument("--behaviour", "--behavior", default="avoid", choices=["avoid", "follow", "guard"])
+    p.add_argument("--room", default="default", help="built-in room (default, corridor, table_legs, open)")
+    p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds (default: 60)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
+    p.add_argument("--out", default="ld19-demo.png", help="PNG picture to write (default: ld19-demo.png)")
+    p.add_argument("--json", default=None, help="also write the summary as JSON to this file")
+    p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("evaluate", help="evaluate the three behaviours over many random rooms")
+    p.add_argument("--rooms", type=int, default=100, help="random rooms per behaviour (default: 100)")
+    p.add_argument("--seed", type=int, default=0, help="first room seed (default: 0)")
+    p.add_argument("--json", default="ld19-evaluation.json", help="where to write the results as JSON")
+    p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("scan", help="live status of a real sensor on a serial port")
     _add_port_options(p)
