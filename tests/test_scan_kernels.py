@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import ld19
@@ -87,6 +87,8 @@ def test_segment_kernel_matches_the_reference(
     min_intensity=st.integers(min_value=0, max_value=255),
     body=st.floats(min_value=0, max_value=2.0),
 )
+# A point a hair outside a sector's start: numpy's % folded -1e-298 to 2*pi, the kernel to 0 (found by the ci profile).
+@example(start=0.0, speed=0, first=0, mirrored=False, yaw=0.0, sectors=[(1e-298, 1.0)], min_intensity=0, body=0.0)
 def test_points_kernel_matches_the_reference(
     start: float,
     speed: int,

@@ -72,6 +72,16 @@ def packet_geometry(packets: np.ndarray, t_ms: npt.NDArray[np.int64], samples_pe
     return ang.reshape(-1), t.reshape(-1)
 
 
+def _fold_2pi(x: F64) -> F64:
+    """``x`` (|x| < 6*pi) folded into [0, 2*pi) by adding, then subtracting 2*pi: the arithmetic of the kernels'
+    ``_wrap_2pi``, so both agree to the last bit at sector edges (``%`` can return 2*pi itself for tiny negatives)."""
+    for _ in range(3):
+        x = np.where(x < 0.0, x + _TWO_PI, x)
+    for _ in range(3):
+        x = np.where(x >= _TWO_PI, x - _TWO_PI, x)
+    return x
+
+
 def robot_angles(native_deg: F64, mirrored: bool, yaw_offset: float) -> F64:
     """Robot-frame angles (rad, CCW, [-pi, pi)) of native angles in degrees (clockwise, 0 = sensor front).
 
@@ -100,6 +110,6 @@ def point_flags(
     if cfg.min_intensity > 0:
         flags |= (intensity < cfg.min_intensity).view(np.uint8) * np.uint8(LOW_INTENSITY)
     for start, width in cfg.masked_sectors:
-        flags |= (((angle - start) % _TWO_PI) <= width).view(np.uint8) * np.uint8(MASKED)
+        flags |= (_fold_2pi(angle - start) <= width).view(np.uint8) * np.uint8(MASKED)
     r[flags != 0] = np.nan
     return flags, r
