@@ -215,57 +215,53 @@ def points(  # type: ignore[no-untyped-def]
     time = np.empty(n)
     angle = np.empty(n)
     rng = np.empty(n)
-    flags = np.zeros(n, np.uint8)
+    flags = np.empty(n, np.uint8)
     deg = math.pi / 180.0
     two_pi = 2.0 * math.pi
-    n_sec = sectors.shape[0]
+    sign = 1.0 if mirrored else -1.0
+    per_sample = 1.0 / sps
     for k in range(first // 12, (stop + 11) // 12):
         s = float(start[k])
         diff = float(end[k]) - s
         if diff < 0.0:
             diff += 36000.0
         sp = float(speed[k])
-        inv = 1.0 / (sp * 100.0) if sp > 0 else 0.0
+        # time = t0 + off * a + i * b covers both cases (turning, or a zero speed field) without a per-point branch
+        a_coef = 1.0 / (sp * 100.0) if sp > 0 else 0.0
+        b_coef = 0.0 if sp > 0 else per_sample
         t0 = t_ms[k] / 1000.0
         base = 12 * k
+        # Branch-free per-point arithmetic, so that LLVM vectorises the loop (selects, no jumps).
         for i in range(max(first - base, 0), min(stop - base, 12)):
-            g = base + i
-            j = g - first
+            j = base + i - first
             off = diff * i / 11.0  # exact when it lands on 36000 - start: the wrap agrees with ``segment``
             a = s + off
-            if a >= 36000.0:
-                a -= 36000.0
+            a = a - 36000.0 if a >= 36000.0 else a
             nd = a / 100.0
             native[j] = nd
-            time[j] = t0 + (off * inv if sp > 0 else i / sps)
-            rad = nd * deg
-            if mirrored:
-                th = shift + rad  # in [0, 4*pi)
-                if th >= two_pi:
-                    th -= two_pi
-            else:
-                th = shift - rad  # in (-2*pi, 2*pi)
-                if th < 0.0:
-                    th += two_pi
-                    if th >= two_pi:  # -tiny + 2*pi rounded up
-                        th -= two_pi
-            th -= math.pi
-            angle[j] = th
-            d = dist[g]
-            r = d * 0.001
-            f = 0
-            if d == 0:
-                f = 1
-            else:
-                if r < rmin or r > rmax:
-                    f |= 2
-                if r < body:
-                    f |= 16
-            if inten[g] < min_int:
-                f |= 8
-            for q in range(n_sec):
-                if _wrap_2pi(th - sectors[q, 0]) <= sectors[q, 1]:
-                    f |= 4
-            flags[j] = f
-            rng[j] = r if f == 0 else np.nan
+            time[j] = t0 + off * a_coef + i * b_coef
+            th = shift + sign * (nd * deg)  # in (-2*pi, 4*pi)
+            th = th + two_pi if th < 0.0 else th
+            th = th - two_pi if th >= two_pi else th
+            angle[j] = th - math.pi
+    n_sec = sectors.shape[0]
+    for j in range(n):
+        g = j + first
+        d = dist[g]
+        r = d * 0.001
+        f = 0
+        if d == 0:
+            f = 1
+        else:
+            if r < rmin or r > rmax:
+                f |= 2
+            if r < body:
+                f |= 16
+        if inten[g] < min_int:
+            f |= 8
+        for q in range(n_sec):
+            if _wrap_2pi(angle[j] - sectors[q, 0]) <= sectors[q, 1]:
+                f |= 4
+        flags[j] = f
+        rng[j] = r if f == 0 else np.nan
     return native, time, angle, rng, flags
