@@ -178,6 +178,73 @@ def _cmd_emulate(args: argparse.Namespace) -> int:
     return 0
 
 
+_EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
+
+
+def _show_progress() -> bool:
+    import os
+
+    return sys.stderr.isatty() or os.environ.get("LD19_PROGRESS") == "1"
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    try:
+        from .io.ros import export_log
+    except ImportError as exc:  # MissingExtraError: the message names the pip command
+        print(f"ld19: {exc}", file=sys.stderr)
+        return 2
+    show = _show_progress()
+    try:
+        stats = export_log(
+            args.log,
+            args.out,
+            storage=_EXPORT_STORAGE[args.format],  # type: ignore[arg-type]
+            frame_id=args.frame_id,
+            bins=args.bins,
+            behaviour=args.behaviour,
+            model=args.model,
+            progress=(lambda done, total: _progress(done, total, "export")) if show else None,
+        )
+    except FileExistsError as exc:
+        print(f"ld19: {exc}", file=sys.stderr)
+        return 2
+    topics = f"{stats.scans} LaserScan on /scan" + (f", {stats.twists} Twist on /cmd_vel" if args.behaviour else "")
+    print(f"wrote {topics} to {stats.storage_file} in {stats.seconds:.1f} s")
+    return 0
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    try:
+        from .io import foxglove as fx
+    except ImportError as exc:  # MissingExtraError: the message names the pip command
+        print(f"ld19: {exc}", file=sys.stderr)
+        return 2
+    until = None if args.seconds is None else time.monotonic() + args.seconds
+    if args.log is not None:
+        source = fx.log_scans(args.log, model=args.model, speed=args.speed, until=until)
+        what = args.log
+    elif args.serial is not None:
+        source = fx.serial_scans(args.serial, model=args.model, baudrate=args.baud, until=until)
+        what = args.serial
+    else:
+        source = fx.virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until)
+        what = f"the virtual {args.model} in room {args.room!r}"
+    with fx.FoxgloveStream(args.ws_port, frame_id=args.frame_id, bins=args.bins) as stream:
+        print(f"ws://{fx.HOST}:{stream.port}", flush=True)
+        print(
+            f"streaming {what} as foxglove.LaserScan on /scan to Foxglove: open ws://localhost:{stream.port} "
+            "(Ctrl-C to stop)",
+            file=sys.stderr,
+        )
+        try:
+            for stamp, scan in source:
+                stream.publish(scan, stamp)
+        except KeyboardInterrupt:
+            pass
+        print(f"published {stream.published} scans", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ld19`` command."""
     parser = argparse.ArgumentParser(prog="ld19", description=__doc__.split("\n")[0] if __doc__ else None)
@@ -214,6 +281,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--link", default=None, help="path of the symlink to create (default: a temporary ttyLD19)")
     p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: Ctrl-C)")
     p.set_defaults(func=_cmd_emulate)
+
+    p = sub.add_parser("export", help="export a log's scans to a ROS 2 bag (rosbag2 sqlite3 or MCAP; needs ld19[ros])")
+    p.add_argument("log", help="log file (ld19 log or raw .bin capture)")
+    p.add_argument("out", help="bag directory to create (it must not exist)")
+    p.add_argument(
+        "--format",
+        default="rosbag2",
+        choices=list(_EXPORT_STORAGE),
+        help="rosbag2: sqlite3 storage (.db3); mcap: MCAP storage (.mcap, opens in Foxglove) (default: rosbag2)",
+    )
+    p.add_argument("--frame-id", default="laser", help="header.frame_id of the scans (default: laser)")
+    p.add_argument("--bins", type=int, default=360, help="fixed bins per turn (default: 360, 1 degree)")
+    p.add_argument(
+        "--behaviour",
+        default=None,
+        choices=["avoid", "follow", "guard"],
+        help="also write the behaviour's command for each scan to /cmd_vel (geometry_msgs/Twist)",
+    )
+    _add_model(p)
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("serve", help="stream live scans to Foxglove over WebSocket on 127.0.0.1 (needs ld19[ros])")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--virtual", action="store_true", help="the virtual LD19")
+    src.add_argument("--log", default=None, help="replay a log (ld19 log or raw capture) in real time")
+    src.add_argument("--serial", default=None, help="a real sensor on this serial port, e.g. /dev/ttyUSB0")
+    p.add_argument(
+        "--port", dest="ws_port", type=int, default=8765, help="WebSocket port on 127.0.0.1 (default: 8765; 0: any)"
+    )
+    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: Ctrl-C)")
+    p.add_argument("--frame-id", default="laser", help="frame_id of the scans (default: laser)")
+    p.add_argument("--bins", type=int, default=360, help="fixed bins per turn (default: 360, 1 degree)")
+    p.add_argument("--room", default="default", help="--virtual: built-in room (default: default)")
+    p.add_argument("--hz", type=float, default=10.0, help="--virtual: rotation rate, 5..13 Hz (default: 10)")
+    p.add_argument("--speed", type=float, default=1.0, help="--log: replay speed factor (default: 1)")
+    p.add_argument("--baud", type=int, default=None, help="--serial: baud rate (default: the model's)")
+    _add_model(p)
+    p.set_defaults(func=_cmd_serve)
     return parser
 
 

@@ -1,0 +1,289 @@
+"""ROS 2 bags of ld19 scans, written with ``rosbags`` (pure Python: no ROS installation needed).
+
+Needs the ``ros`` extra (``pip install 'ld19[ros]'``); importing this module without it raises
+:class:`~ld19.io._extra.MissingExtraError` naming that command. ``import ld19`` never imports it.
+
+A bag is a rosbag2 directory (format version 8, read by ROS 2 Iron and later, ``ros2 bag``, rosbags and Foxglove)
+holding ``metadata.yaml`` and one storage file: ``NAME.db3`` (``storage="sqlite3"``, ``--format rosbag2``) or
+``NAME.mcap`` (``storage="mcap"``, ``--format mcap``; Foxglove opens the ``.mcap`` file directly, its schemas being
+the full ``ros2msg`` definitions). Topics:
+
+- ``/scan``, ``sensor_msgs/msg/LaserScan``: one message per complete scan, the fixed bins of
+  :meth:`ld19.Scan.to_laserscan` (``bins`` equal bins over ``[angle_min, angle_min + 2*pi)``, radians,
+  counter-clockwise in the frame ``frame_id``: the assembler's robot frame, which is the sensor's own REP-103 frame
+  when no mounting is configured). ``header.stamp`` is the scan's first point: host time when the log has it
+  (``ld19 record`` logs: the recording machine's ``time.monotonic``), else device time (raw captures: the sensor's
+  millisecond clock, unwrapped, from about 0). ``ranges`` (m) and ``intensities`` (0..255) are float32, NaN in
+  empty bins (ROS consumers discard NaN, as they discard ranges outside ``[range_min, range_max]``).
+  ``scan_time`` is one turn (s) and ``time_increment`` the mean time between the sensor's measurements (s), both
+  from the device clock. The sensor turns clockwise, so bin order is not acquisition order: do not derive
+  per-bin times from ``time_increment``.
+- ``/cmd_vel``, ``geometry_msgs/msg/Twist`` (only with a behaviour): the command the behaviour returns for each
+  scan (``linear.x`` m/s, ``angular.z`` rad/s), at the same timestamp as that scan.
+
+Bag timestamps are the header stamps in nanoseconds, strictly increasing per topic (a stamp that would not
+increase is moved 1 ns past the previous one, in the header too).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import TYPE_CHECKING, Any, Final, Literal
+
+import numpy as np
+
+from ._extra import missing
+
+try:
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+except ImportError as exc:  # pragma: no cover - exercised by a test that hides rosbags
+    raise missing("rosbags", "ROS 2 bag export") from exc
+
+if TYPE_CHECKING:
+    from behaviours import Twist
+
+    from ..scan import LaserScan, Scan
+
+__all__ = [
+    "BAG_VERSION",
+    "BEHAVIOURS",
+    "STORAGES",
+    "BagWriter",
+    "ExportStats",
+    "Storage",
+    "export_log",
+    "typestore",
+]
+
+Storage = Literal["sqlite3", "mcap"]
+STORAGES: Final = ("sqlite3", "mcap")
+BEHAVIOURS: Final = ("avoid", "follow", "guard")
+BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later
+SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
+TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
+
+_PLUGINS: Final = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}
+_SUFFIX: Final = {"sqlite3": ".db3", "mcap": ".mcap"}
+_TYPESTORE: Any = None
+
+
+def typestore() -> Any:
+    """The rosbags type store used for the bags (ROS 2 Jazzy message definitions; LaserScan and Twist are the
+    same in every ROS 2 distribution)."""
+    global _TYPESTORE  # a lazily built cache of immutable definitions
+    if _TYPESTORE is None:
+        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+    return _TYPESTORE
+
+
+class BagWriter:
+    """Write scans (and optionally velocity commands) to a new rosbag2 bag; see the module docstring.
+
+    ``path`` is the bag directory to create (it must not exist); ``storage`` is ``"sqlite3"`` or ``"mcap"``.
+    ``frame_id`` names the scans' frame, ``bins`` and ``angle_min`` (rad) are passed to ``Scan.to_laserscan``.
+    ``cmd_vel_topic`` adds a ``geometry_msgs/msg/Twist`` topic for :meth:`write_twist`. Use as a context manager.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        storage: Storage = "sqlite3",
+        *,
+        frame_id: str = "laser",
+        bins: int = 360,
+        angle_min: float = -math.pi,
+        scan_topic: str = "/scan",
+        cmd_vel_topic: str | None = None,
+    ) -> None:
+        if storage not in _PLUGINS:
+            raise ValueError(f"storage={storage!r}: expected one of {', '.join(STORAGES)}")
+        if not isinstance(frame_id, str) or not frame_id.isascii():
+            raise ValueError(f"frame_id={frame_id!r} must be an ASCII string")
+        self.path = Path(path)
+        if self.path.exists():
+            raise FileExistsError(f"{self.path} exists already: a bag is never overwritten (remove it or pick a name)")
+        self.storage: Storage = storage
+        self.frame_id = frame_id
+        self.bins = bins
+        self.angle_min = angle_min
+        self.scans_written = 0  #: LaserScan messages written
+        self.twists_written = 0  #: Twist messages written
+        self.first_ns: int | None = None  #: bag timestamp (ns) of the first scan
+        self.last_ns: int | None = None  #: bag timestamp (ns) of the last scan
+        store = typestore()
+        self._serialize = store.serialize_cdr
+        self._scan_cls = store.types[SCAN_TYPE]
+        self._header_cls = store.types["std_msgs/msg/Header"]
+        self._time_cls = store.types["builtin_interfaces/msg/Time"]
+        self._twist_cls = store.types[TWIST_TYPE]
+        self._vector_cls = store.types["geometry_msgs/msg/Vector3"]
+        self._last_twist_ns = -1
+        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=_PLUGINS[storage])
+        self._writer.open()
+        try:
+            self._scan_conn = self._writer.add_connection(scan_topic, SCAN_TYPE, typestore=store)
+            self._twist_conn = None
+            if cmd_vel_topic is not None:
+                self._twist_conn = self._writer.add_connection(cmd_vel_topic, TWIST_TYPE, typestore=store)
+        except BaseException:
+            self._writer.close()
+            raise
+
+    @property
+    def storage_file(self) -> Path:
+        """The bag's storage file (``PATH/NAME.db3`` or ``PATH/NAME.mcap``; the ``.mcap`` is what Foxglove opens)."""
+        return self.path / f"{self.path.name}{_SUFFIX[self.storage]}"
+
+    def write_scan(self, scan: Scan) -> tuple[int, LaserScan]:
+        """Bin ``scan`` and write it; return the bag timestamp (ns, = header.stamp) and the ``LaserScan`` written."""
+        ls = scan.to_laserscan(self.bins, self.angle_min)
+        return self.write_laserscan(ls), ls
+
+    def write_laserscan(self, ls: LaserScan) -> int:
+        """Write an ld19 ``LaserScan`` stamped ``ls.stamp`` (s); return its bag timestamp (ns, = header.stamp)."""
+        ns = round(ls.stamp * 1e9)
+        if not math.isfinite(ls.stamp) or ns < 0:
+            raise ValueError(f"scan stamp {ls.stamp!r} s cannot be a ROS time (it must be finite and >= 0)")
+        if self.last_ns is not None and ns <= self.last_ns:
+            ns = self.last_ns + 1
+        sec, nanosec = divmod(ns, 1_000_000_000)
+        msg = self._scan_cls(
+            header=self._header_cls(stamp=self._time_cls(sec=sec, nanosec=nanosec), frame_id=self.frame_id),
+            angle_min=ls.angle_min,
+            angle_max=ls.angle_max,
+            angle_increment=ls.angle_increment,
+            time_increment=ls.time_increment,
+            scan_time=ls.scan_time,
+            range_min=ls.range_min,
+            range_max=ls.range_max,
+            ranges=np.ascontiguousarray(ls.ranges, np.float32),
+            intensities=np.ascontiguousarray(ls.intensities, np.float32),
+        )
+        self._writer.write(self._scan_conn, ns, self._serialize(msg, SCAN_TYPE))
+        if self.first_ns is None:
+            self.first_ns = ns
+        self.last_ns = ns
+        self.scans_written += 1
+        return ns
+
+    def write_twist(self, twist: Twist, timestamp_ns: int) -> None:
+        """Write a velocity command (``linear_x`` m/s, ``angular_z`` rad/s, robot frame) at ``timestamp_ns``."""
+        if self._twist_conn is None:
+            raise ValueError("this BagWriter has no cmd_vel topic: pass cmd_vel_topic='/cmd_vel'")
+        ns = max(int(timestamp_ns), self._last_twist_ns + 1)
+        msg = self._twist_cls(
+            linear=self._vector_cls(x=float(twist.linear_x), y=0.0, z=0.0),
+            angular=self._vector_cls(x=0.0, y=0.0, z=float(twist.angular_z)),
+        )
+        self._writer.write(self._twist_conn, ns, self._serialize(msg, TWIST_TYPE))
+        self._last_twist_ns = ns
+        self.twists_written += 1
+
+    def close(self) -> None:
+        """Finish the bag (writes ``metadata.yaml`` and the storage file's index)."""
+        self._writer.close()
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+
+@dataclass(frozen=True, slots=True)
+class ExportStats:
+    """What :func:`export_log` wrote: the bag directory and storage file, message counts, stamps (ns), time (s)."""
+
+    path: Path
+    storage_file: Path
+    scans: int
+    twists: int
+    first_ns: int | None
+    last_ns: int | None
+    seconds: float
+
+
+def _behaviour(name: str) -> Callable[..., tuple[Twist, Any]]:
+    import behaviours
+
+    if name not in BEHAVIOURS:
+        raise ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
+    fn: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)
+    return fn
+
+
+def export_log(
+    log: str | Path,
+    out: str | Path,
+    *,
+    storage: Storage = "sqlite3",
+    frame_id: str = "laser",
+    bins: int = 360,
+    behaviour: str | None = None,
+    model: str = "LD19",
+    progress: Callable[[int, int], None] | None = None,
+    **scan_config: Any,
+) -> ExportStats:
+    """Export the complete scans of a log (ld19 log or raw capture) to a new bag at ``out``; see the module doc.
+
+    ``model`` is used for raw captures (an ld19 log's own model wins unless ``model`` is given as other than the
+    default); ``scan_config`` are :class:`ld19.ScanConfig` fields. With ``behaviour`` (``avoid``, ``follow`` or
+    ``guard``, default parameters) its command for each scan (``now`` = the scan's stamp, s) goes to
+    ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then while reading. The log is streamed:
+    memory use does not grow with its length.
+    """
+    from ..decoder import Decoder
+    from ..protocol import MODELS
+    from ..scan import ScanAssembler
+    from .logs import read_log, read_log_model
+
+    step = _behaviour(behaviour) if behaviour is not None else None
+    stored = read_log_model(log)
+    dec = Decoder(stored if stored is not None and stored in MODELS and model == "LD19" else model)
+    asm = ScanAssembler(dec.model, **scan_config)
+    total = os.path.getsize(log)
+    started = time.perf_counter()
+    done = 0
+    next_report = 0.0
+    state: Any = None
+    with BagWriter(
+        out, storage, frame_id=frame_id, bins=bins, cmd_vel_topic="/cmd_vel" if step is not None else None
+    ) as bag:
+
+        def emit(scans: list[Scan]) -> None:
+            nonlocal state
+            for scan in scans:
+                if not scan.complete:
+                    continue
+                ns, ls = bag.write_scan(scan)
+                if step is not None:
+                    twist, state = step(ls, state, now=ls.stamp)
+                    bag.write_twist(twist, ns)
+
+        for chunk in read_log(log):
+            emit(asm.push(dec.feed(chunk.data), host_time=chunk.host_time))
+            done += len(chunk.data)
+            if progress is not None and (now := time.perf_counter()) >= next_report:
+                next_report = now + 0.1
+                progress(done, total)
+        emit(asm.flush())
+    if progress is not None:
+        progress(total, total)
+    return ExportStats(
+        bag.path,
+        bag.storage_file,
+        bag.scans_written,
+        bag.twists_written,
+        bag.first_ns,
+        bag.last_ns,
+        time.perf_counter() - started,
+    )
