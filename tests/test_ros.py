@@ -17,6 +17,7 @@ from rosbags.typesys import Stores, get_typestore
 from ruamel.yaml import YAML
 
 import ld19
+import ld19.io
 from behaviours import Twist, avoid, follow, guard
 from ld19.cli import main
 from ld19.io.logs import LogWriter, read_log
@@ -229,13 +230,14 @@ def test_missing_extra_names_the_pip_command(
 ) -> None:
     for name in ("rosbags", "rosbags.rosbag2", "rosbags.typesys", "foxglove", "foxglove.channels"):
         monkeypatch.setitem(sys.modules, name, None)  # import of these now raises ImportError
-    for name in ("ld19.io.ros", "ld19.io.foxglove"):
-        monkeypatch.delitem(sys.modules, name, raising=False)
+    for name in ("ros", "foxglove"):  # forget earlier imports of the adapters (module and package attribute)
+        monkeypatch.delitem(sys.modules, f"ld19.io.{name}", raising=False)
+        monkeypatch.delattr(ld19.io, name, raising=False)
     assert main(["export", str(logs["raw"]), str(tmp_path / "bag")]) == 2
     err = capsys.readouterr().err
     assert "'rosbags'" in err and "pip install 'ld19[ros]'" in err
     assert not (tmp_path / "bag").exists()
-    assert main(["serve", "--virtual", "--seconds", "0"]) == 2
+    assert main(["serve", "--virtual", "--port", "0", "--seconds", "0"]) == 2
     err = capsys.readouterr().err
     assert "'foxglove-sdk'" in err and "pip install 'ld19[ros]'" in err
 

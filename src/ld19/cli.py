@@ -215,22 +215,22 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_serve(args: argparse.Namespace) -> int:
     try:
-        from .io import foxglove as fx
+        from .io.foxglove import HOST, FoxgloveStream, log_scans, serial_scans, virtual_scans
     except ImportError as exc:  # MissingExtraError: the message names the pip command
         print(f"ld19: {exc}", file=sys.stderr)
         return 2
     until = None if args.seconds is None else time.monotonic() + args.seconds
     if args.log is not None:
-        source = fx.log_scans(args.log, model=args.model, speed=args.speed, until=until)
+        source = log_scans(args.log, model=args.model, speed=args.speed, until=until)
         what = args.log
     elif args.serial is not None:
-        source = fx.serial_scans(args.serial, model=args.model, baudrate=args.baud, until=until)
+        source = serial_scans(args.serial, model=args.model, baudrate=args.baud, until=until)
         what = args.serial
     else:
-        source = fx.virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until)
+        source = virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until)
         what = f"the virtual {args.model} in room {args.room!r}"
-    with fx.FoxgloveStream(args.ws_port, frame_id=args.frame_id, bins=args.bins) as stream:
-        print(f"ws://{fx.HOST}:{stream.port}", flush=True)
+    with FoxgloveStream(args.ws_port, frame_id=args.frame_id, bins=args.bins) as stream:
+        print(f"ws://{HOST}:{stream.port}", flush=True)
         print(
             f"streaming {what} as foxglove.LaserScan on /scan to Foxglove: open ws://localhost:{stream.port} "
             "(Ctrl-C to stop)",
@@ -308,7 +308,12 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--log", default=None, help="replay a log (ld19 log or raw capture) in real time")
     src.add_argument("--serial", default=None, help="a real sensor on this serial port, e.g. /dev/ttyUSB0")
     p.add_argument(
-        "--port", dest="ws_port", type=int, default=8765, help="WebSocket port on 127.0.0.1 (default: 8765; 0: any)"
+        "--port",
+        dest="ws_port",
+        metavar="PORT",
+        type=int,
+        default=8765,
+        help="WebSocket port on 127.0.0.1 (default: 8765; 0: any)",
     )
     p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: Ctrl-C)")
     p.add_argument("--frame-id", default="laser", help="frame_id of the scans (default: laser)")

@@ -148,9 +148,9 @@ class BagWriter:
 
     def write_laserscan(self, ls: LaserScan) -> int:
         """Write an ld19 ``LaserScan`` stamped ``ls.stamp`` (s); return its bag timestamp (ns, = header.stamp)."""
-        ns = round(ls.stamp * 1e9)
-        if not math.isfinite(ls.stamp) or ns < 0:
+        if not (math.isfinite(ls.stamp) and ls.stamp >= 0):
             raise ValueError(f"scan stamp {ls.stamp!r} s cannot be a ROS time (it must be finite and >= 0)")
+        ns = round(ls.stamp * 1e9)
         if self.last_ns is not None and ns <= self.last_ns:
             ns = self.last_ns + 1
         sec, nanosec = divmod(ns, 1_000_000_000)
