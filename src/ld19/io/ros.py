@@ -106,6 +106,8 @@ class BagWriter:
             raise ValueError(f"storage={storage!r}: expected one of {', '.join(STORAGES)}")
         if not isinstance(frame_id, str) or not frame_id.isascii():
             raise ValueError(f"frame_id={frame_id!r} must be an ASCII string")
+        if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= 1 << 20:
+            raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
         self.path = Path(path)
         if self.path.exists():
             raise FileExistsError(f"{self.path} exists already: a bag is never overwritten (remove it or pick a name)")
