@@ -12,7 +12,7 @@ from ld19.cli import build_parser, main
 from ld19.io import LogWriter
 from ld19.sim import VirtualLD19, room
 
-COMMANDS = ["demo", "evaluate", "scan", "record", "replay", "plot", "emulate"]
+COMMANDS = ["demo", "evaluate", "scan", "record", "replay", "plot", "emulate", "export", "serve"]
 
 
 @pytest.fixture(scope="module")

@@ -200,11 +200,9 @@ def test_cli_export(logs: dict[str, Path], tmp_path: Path, capsys: pytest.Captur
 
 
 def test_cli_export_progress(logs: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("LD19_PROGRESS", "1")
-        assert main(["export", str(logs["log"]), str(tmp_path / "p"), "--format", "mcap"]) == 0
-    err = capsys.readouterr().err
-    assert "export [" in err and "100.0%" in err
+    assert main(["export", str(logs["log"]), str(tmp_path / "p"), "--format", "mcap"]) == 0
+    err = capsys.readouterr().err  # not a terminal: one line per quarter
+    assert err.rstrip().endswith("export: 100%")
 
 
 def test_stamps_are_made_strictly_increasing(logs: dict[str, Path], tmp_path: Path) -> None:

@@ -24,19 +24,24 @@ if TYPE_CHECKING:
 __all__ = ["main"]
 
 
-def _progress(done: float, total: float, label: str, *, width: int = 30) -> None:
+class _Progress:
     """A progress bar on stderr: redrawn in place on a terminal, one line per quarter otherwise (logs, CI)."""
-    frac = 0.0 if total <= 0 else min(1.0, done / total)
-    if sys.stderr.isatty():
-        filled = int(frac * width)
-        sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {100 * frac:5.1f}%")
-        if frac >= 1.0:
-            sys.stderr.write("\n")
-    else:
-        step = 1.0 / max(total, 1e-9)  # the fraction one unit of progress adds
-        if int(frac * 4) != int(max(frac - step, 0.0) * 4) or frac >= 1.0 > frac - step:
-            sys.stderr.write(f"{label}: {100 * frac:.0f}%\n")
-    sys.stderr.flush()
+
+    def __init__(self, width: int = 30) -> None:
+        self.width = width
+        self.quarter: dict[str, int] = {}
+
+    def __call__(self, done: float, total: float, label: str) -> None:
+        frac = 0.0 if total <= 0 else min(1.0, done / total)
+        if sys.stderr.isatty():
+            filled = int(frac * self.width)
+            sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (self.width - filled)}] {100 * frac:5.1f}%")
+            if frac >= 1.0:
+                sys.stderr.write("\n")
+        elif int(frac * 4) > self.quarter.get(label, 0):
+            self.quarter[label] = int(frac * 4)
+            sys.stderr.write(f"{label}: {25 * int(frac * 4)}%\n")
+        sys.stderr.flush()
 
 
 def _add_model(p: argparse.ArgumentParser) -> None:
@@ -60,14 +65,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         seed=args.seed,
         out_png=Path(args.out),
         out_json=Path(args.json) if args.json else None,
-        progress=_progress,
+        progress=_Progress(),
     )
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from .sim.evaluate import run_evaluation
 
-    return run_evaluation(rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=_progress)
+    return run_evaluation(rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=_Progress())
 
 
 def _cmd_scan(args: argparse.Namespace) -> int:
@@ -206,19 +211,13 @@ def _cmd_emulate(args: argparse.Namespace) -> int:
 _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
 
 
-def _show_progress() -> bool:
-    import os
-
-    return sys.stderr.isatty() or os.environ.get("LD19_PROGRESS") == "1"
-
-
 def _cmd_export(args: argparse.Namespace) -> int:
     try:
         from .io.ros import export_log
     except ImportError as exc:  # MissingExtraError: the message names the pip command
         print(f"ld19: {exc}", file=sys.stderr)
         return 2
-    show = _show_progress()
+    bar = _Progress()
     try:
         stats = export_log(
             args.log,
@@ -228,7 +227,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
             bins=args.bins,
             behaviour=args.behaviour,
             model=args.model,
-            progress=(lambda done, total: _progress(done, total, "export")) if show else None,
+            progress=lambda done, total: bar(done, total, "export"),
         )
     except FileExistsError as exc:
         print(f"ld19: {exc}", file=sys.stderr)
