@@ -1,0 +1,11 @@
+"""The one place that imports hypothesis, turning its absence into an ImportError that says what to install."""
+
+from __future__ import annotations
+
+try:
+    import hypothesis
+    from hypothesis import strategies
+except ImportError as exc:  # pragma: no cover - hypothesis comes with the test extra
+    raise ImportError("ld19.testing needs hypothesis: pip install 'ld19[test]' (or pip install hypothesis)") from exc
+
+__all__ = ["hypothesis", "strategies"]
