@@ -1,29 +1,21 @@
-"""Shared test configuration: hypothesis profiles and the decoder-backend fixture."""
+"""Shared test configuration: hypothesis profiles (those of ld19.testing) and the decoder-backend fixture."""
 
 from __future__ import annotations
 
 import os
 
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import settings
 
 import ld19
+from ld19.testing import register_profiles
 
-# "ci": reproducible and thorough; "dev": quick feedback while editing. Select with HYPOTHESIS_PROFILE.
-settings.register_profile(
-    "ci",
-    derandomize=True,
-    deadline=None,
-    max_examples=300,
-    print_blob=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture],
-)
-settings.register_profile(
-    "dev",
-    deadline=None,
-    max_examples=40,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture],
-)
+# "ci" (= "ld19-ci"): reproducible and thorough; "dev" (= "ld19-dev"): quick feedback while editing. Select with
+# HYPOTHESIS_PROFILE=ci|dev (or --hypothesis-profile=ld19-ci|ld19-dev). The project tests with the very profiles
+# its pytest plugin offers users; the short names are kept for existing scripts.
+register_profiles()
+settings.register_profile("ci", settings.get_profile("ld19-ci"))
+settings.register_profile("dev", settings.get_profile("ld19-dev"))
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
+from hypothesis import given
 from hypothesis import strategies as st
 
 import ld19
+from ld19.testing import LidarStream, streams
 
 from oracle import oracle_decode
 from strategies import SYNC_BYTES, as_tuples, chunkings, garbage, mixed_stream, other_frame, packet_bytes, packet_fields
@@ -74,57 +75,40 @@ def test_every_cut_of_a_clean_stream(backend: str, data: st.DataObject, frames: 
     assert dec.stats.bytes_skipped == 0 and dec.stats.crc_errors == 0 and dec.pending == b""
 
 
-@given(st.lists(st.tuples(garbage, packet_bytes), min_size=1, max_size=6))
-def test_garbage_never_hides_a_following_packet(backend: str, pieces: list[tuple[bytes, bytes]]) -> None:
-    stream = b"".join(g + p for g, p in pieces)
-    starts, pos = [], 0
-    for g, p in pieces:
-        starts.append(pos + len(g))
-        pos += len(g) + len(p)
-    ref = oracle_decode(stream)
-    # A false frame in the garbage passes an 8-bit CRC with probability 1/256 and may then overlap a real packet:
-    # an inherent limit of the protocol, not of the decoder. Such draws are set aside.
-    assume(set(ref.packet_offsets) <= set(starts) and not ref.other_offsets)
-    packets = ld19.decode(stream, backend=backend)  # type: ignore[arg-type]
-    assert as_tuples(packets) == as_tuples(ld19.decode(b"".join(p for _, p in pieces), backend="python"))
-    assert len(packets) == len(pieces)
-
-
-@st.composite
-def damaged_stream(draw: st.DrawFn) -> tuple[list[bytes], int, bytes]:
-    """Clean packets, then one byte of packet ``hit`` flipped, dropped or replaced by an inserted byte."""
-    frames = draw(st.lists(packet_bytes, min_size=1, max_size=6))
-    hit = draw(st.integers(0, len(frames) - 1))
-    frame = bytearray(frames[hit])
-    kind = draw(st.sampled_from(["flip", "drop", "insert", "byte"]))
-    at = draw(st.integers(0, 46))
-    if kind == "flip":
-        frame[at] ^= 1 << draw(st.integers(0, 7))
-    elif kind == "byte":
-        frame[at] = draw(st.integers(0, 255).filter(lambda b: b != frame[at]))
-    elif kind == "drop":
-        del frame[at]
-    else:
-        frame.insert(draw(st.integers(1, 46)), draw(st.sampled_from([*SYNC_BYTES, 0x00, 0xFF])))
-    return frames, hit, b"".join(frames[:hit]) + bytes(frame) + b"".join(frames[hit + 1 :])
-
-
-@given(damaged_stream())
-def test_a_single_damaged_byte_loses_exactly_that_packet(backend: str, case: tuple[list[bytes], int, bytes]) -> None:
-    frames, hit, stream = case
-    ref = oracle_decode(stream)
-    shift = len(stream) - sum(map(len, frames))  # -1, 0 or +1 after the hit packet
-    offsets = [47 * k for k in range(len(frames))]
-    true_starts = {o for k, o in enumerate(offsets) if k < hit} | {o + shift for k, o in enumerate(offsets) if k > hit}
-    # As above: a shifted 47-byte window that happens to pass the 8-bit CRC is a false packet; set such draws aside.
-    assume(set(ref.packet_offsets) <= true_starts and not ref.other_offsets)
+@given(streams(damage=("garbage",), max_damage=6, max_garbage=120, extra_frames=True, realistic=False))
+def test_garbage_never_hides_a_following_packet(backend: str, stream: LidarStream) -> None:
+    # ld19.testing's truth is exact: the rare false frame in garbage that passes the 8-bit CRC is neutralised by
+    # construction, so no draw is set aside.
     dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
-    packets = dec.feed(stream)
-    expected = ld19.decode(b"".join(frames[:hit] + frames[hit + 1 :]), backend="python")
-    assert np.array_equal(packets, expected)
-    # The remains of the damaged packet are all counted: skipped, or held back when it was the last one.
-    assert dec.stats.bytes_skipped + dec.stats.buffered >= 46
-    assert_matches_oracle(dec, packets, stream)
+    packets = dec.feed(stream.data)
+    assert np.array_equal(packets, stream.expected)
+    assert stream.survivors == tuple(range(len(stream.frames)))
+    assert_matches_oracle(dec, packets, stream.data)
+    assert oracle_decode(stream.data).packet_offsets == list(stream.offsets)
+
+
+@given(streams(damage=("flip", "drop", "insert"), min_packets=1, max_packets=6, max_damage=1), st.data())
+def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: LidarStream, data: st.DataObject) -> None:
+    hit = {d.packet for d in stream.damage if d.kind != "neutralise"}
+    assert len(hit) <= 1 and set(stream.lost) <= hit
+    dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
+    packets = feed_all(dec, data.draw(chunkings(stream.data)))
+    assert np.array_equal(packets, stream.expected)
+    if stream.lost:
+        # The remains of the damaged packet are all counted: skipped, or held back when it was the last one.
+        assert dec.stats.bytes_skipped + dec.stats.buffered >= 46
+    assert_matches_oracle(dec, packets, stream.data)
+
+
+@given(streams(max_packets=12, max_damage=8, extra_frames=True), st.data())
+def test_any_damage_loses_exactly_the_damaged_packets(backend: str, stream: LidarStream, data: st.DataObject) -> None:
+    damaged = {d.packet for d in stream.damage if d.kind in ("flip", "drop", "insert")}
+    assert set(stream.lost) <= damaged | {len(stream.frames) - 1, len(stream.frames) - 2}  # or cut off the end
+    dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
+    packets = feed_all(dec, data.draw(chunkings(stream.data)))
+    assert np.array_equal(packets, stream.expected)
+    assert dec.stats.health_frames + dec.stats.info_frames == len(stream.extra_frames)
+    assert_matches_oracle(dec, packets, stream.data)
 
 
 @given(st.lists(st.binary(max_size=300), max_size=10))
