@@ -9,11 +9,12 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from behaviours import AvoidState, Params, Twist, avoid, follow, guard
 from behaviours.avoid import BOTH_BLOCKED
+from ld19.testing import laserscans
 
 Behaviour = Callable[..., tuple[Twist, Any]]
 BEHAVIOURS: list[Behaviour] = [avoid, follow, guard]
@@ -154,3 +155,13 @@ def test_rotating_array_and_angle_min_together_changes_nothing(
 def test_fresh_state_equals_explicit_default_state() -> None:
     s = SimpleNamespace(ranges=np.full(360, 0.5), angle_increment=math.radians(1))
     assert avoid(s, None, now=0.0) == avoid(s, AvoidState(), now=0.0)
+
+
+@settings(max_examples=min(settings.default.max_examples, 30))
+@given(laserscans(), params, st.floats(-10, 10))
+def test_realistic_laserscans_of_every_convention(ls: Any, p: Params, t: float) -> None:
+    # ld19.testing's revolutions of worlds and synthetic geometry, as ld19, seed or vendor LaserScans with NaN/0/inf
+    for b in BEHAVIOURS:
+        twist, _ = b(ls, None, now=t, params=p)
+        assert math.isfinite(twist.linear_x) and math.isfinite(twist.angular_z)
+        assert abs(twist.linear_x) <= p.speed and abs(twist.angular_z) <= 6 * p.speed

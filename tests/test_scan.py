@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ld19
+import ld19.testing
 from ld19.filters import NO_RETURN, OUT_OF_RANGE
 from scan_synth import packets_per_turn, synth_packets, wall_distance
 
@@ -318,3 +319,14 @@ def test_returned_scans_never_alias_internal_buffers() -> None:
     for k in range(2, len(packets)):
         asm.push(packets[k : k + 1])
     assert np.all(first[0].distance_mm == 800) and np.all(first[0].range == 0.8)
+
+
+@settings(max_examples=min(settings.default.max_examples, 30))
+@given(ld19.testing.scans(), st.sampled_from([90, 360, 720]))
+def test_laserscan_keeps_the_nearest_point_of_realistic_scans(scan: ld19.Scan, bins: int) -> None:
+    ls = scan.to_laserscan(bins)
+    if scan.valid.any():
+        assert np.float32(np.nanmin(scan.range)) == np.nanmin(ls.ranges)
+        assert np.count_nonzero(np.isfinite(ls.ranges)) <= min(bins, int(scan.valid.sum()))
+    else:
+        assert np.all(np.isnan(ls.ranges))
