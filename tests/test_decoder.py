@@ -103,7 +103,10 @@ def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: LidarS
 @given(streams(max_packets=12, max_damage=8, extra_frames=True), st.data())
 def test_any_damage_loses_exactly_the_damaged_packets(backend: str, stream: LidarStream, data: st.DataObject) -> None:
     damaged = {d.packet for d in stream.damage if d.kind in ("flip", "drop", "insert")}
-    assert set(stream.lost) <= damaged | {len(stream.frames) - 1, len(stream.frames) - 2}  # or cut off the end
+    cut_off = set(stream.lost) - damaged  # the rest was cut off the end: a suffix, after the last survivor
+    assert not cut_off or (
+        any(d.kind == "truncate" for d in stream.damage) and min(cut_off) > max(stream.survivors, default=-1)
+    )
     dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
     packets = feed_all(dec, data.draw(chunkings(stream.data)))
     assert np.array_equal(packets, stream.expected)
