@@ -46,7 +46,7 @@ def test_offset_estimate_ignores_late_arrivals(offset: float, chunk: int, latenc
         assert s.stamp == s.host_start_time
         times = s.host_times()
         assert times is not None
-        np.testing.assert_allclose(times - s.time, s.clock_offset)
+        np.testing.assert_allclose(times - s.time, s.clock_offset, rtol=0, atol=1e-9)  # seconds; offsets can be ~0
     ls = stamped[-1].to_laserscan()
     assert ls.stamp == stamped[-1].host_start_time
 
