@@ -77,3 +77,57 @@ def test_empty_and_shapes() -> None:
     assert batch.angle_min + 360 * batch.angle_increment == pytest.approx(batch.angle_min + 2 * math.pi)
     with pytest.raises(ValueError, match="bins=0 is out of range"):
         ld19.laserscans(data, bins=0)
+
+
+@given(
+    mirrored=st.booleans(),
+    yaw=st.floats(-2 * math.pi, 2 * math.pi),
+    sectors=st.lists(st.tuples(st.floats(-6.0, 6.0), st.floats(-6.0, 6.0)), max_size=3),
+    body=st.floats(0, 1.0),
+    min_intensity=st.integers(0, 255),
+    range_max=st.floats(0.5, 12.0),
+    near_filter=st.booleans(),
+    include_incomplete=st.booleans(),
+    chunk=st.integers(1, 200),
+)
+def test_every_option_bins_the_same_in_bulk(
+    mirrored: bool,
+    yaw: float,
+    sectors: list[tuple[float, float]],
+    body: float,
+    min_intensity: int,
+    range_max: float,
+    near_filter: bool,
+    include_incomplete: bool,
+    chunk: int,
+) -> None:
+    config = {
+        "mirrored": mirrored,
+        "yaw_offset": yaw,
+        "masked_sectors": [(a, b) for a, b in sectors if abs(a - b) > 1e-9],
+        "body_radius": body,
+        "min_intensity": min_intensity,
+        "range_max": range_max,
+        "near_filter": near_filter,
+        "include_incomplete": include_incomplete,
+    }
+    packets = ld19.decode(
+        b"".join(
+            synth_packets(
+                160,
+                start_deg=17.0,
+                distance=lambda a: (a * 97) % 9000,
+                intensity=lambda a: int(a * 13) % 256,
+                drop=[50],
+            )
+        )
+    )
+    bulk, per_scan = ld19.ScanAssembler(**config), ld19.ScanAssembler(**config)
+    got: list[ld19.LaserScan] = []
+    want: list[ld19.LaserScan] = []
+    for at in range(0, len(packets), chunk):
+        got += list(bulk.push_laserscans(packets[at : at + chunk], bins=500, angle_min=0.5))
+        want += [s.to_laserscan(500, 0.5) for s in per_scan.push(packets[at : at + chunk]) if s.complete]
+    assert len(want) >= 2
+    assert_same(ld19.LaserScans(*_stack(got)), want)
+    assert (bulk.scans_emitted, bulk.lost_packets) == (per_scan.scans_emitted, per_scan.lost_packets)

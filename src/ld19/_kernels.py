@@ -12,7 +12,16 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["bin_min_many", "near_filter", "points", "segment"]
+__all__ = ["bin_min_many", "bin_points", "near_filter", "point_times", "points", "segment"]
+
+
+@njit(inline="always")
+def _bin(angle, angle_min, inc, bins):  # type: ignore[no-untyped-def]
+    """Bin of ``angle`` (rad): bin k covers [angle_min + k*inc, angle_min + (k+1)*inc) of one turn."""
+    x = angle - angle_min
+    if x < 0.0 or x >= 2.0 * math.pi:  # only when angle_min is not -pi (Scan angles lie in [-pi, pi))
+        x %= 2.0 * math.pi
+    return min(int(x / inc), bins - 1)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -25,20 +34,14 @@ def bin_min_many(angle, rng, intensity, starts, lengths, angle_min, bins):  # ty
     ranges = np.full((n, bins), np.nan, np.float32)
     intens = np.full((n, bins), np.nan, np.float32)
     best = np.empty(bins)
-    two_pi = 2.0 * math.pi
-    inc = two_pi / bins
+    inc = 2.0 * math.pi / bins
     for s in range(n):
         best[:] = np.inf
         for j in range(starts[s], starts[s] + lengths[s]):
             r = rng[j]
             if not math.isfinite(r):  # NaN (filtered) ranges never enter a bin
                 continue
-            x = angle[j] - angle_min
-            if x < 0.0 or x >= two_pi:  # only when angle_min is not -pi (Scan angles lie in [-pi, pi))
-                x %= two_pi
-            b = int(x / inc)  # bin k covers [angle_min + k*inc, angle_min + (k+1)*inc)
-            if b >= bins:
-                b = bins - 1
+            b = _bin(angle[j], angle_min, inc, bins)
             if r < best[b]:
                 best[b] = r
                 ranges[s, b] = r
@@ -199,6 +202,63 @@ def _wrap_2pi(x):  # type: ignore[no-untyped-def]
     return x
 
 
+@njit(inline="always")
+def _span(start, end, k):  # type: ignore[no-untyped-def]
+    """Packet ``k``'s start and span ``diff`` (0.01 deg; the span modulo 36000)."""
+    s = float(start[k])
+    diff = float(end[k]) - s
+    if diff < 0.0:
+        diff += 36000.0
+    return s, diff
+
+
+@njit(inline="always")
+def _packet(start, end, speed, t_ms, k, per_sample):  # type: ignore[no-untyped-def]
+    """Per-packet constants: start and span (:func:`_span`), the time coefficients (time = t0 + off * a + i * b
+    covers a turning sensor and a zero speed field alike) and t0 (s)."""
+    s, diff = _span(start, end, k)
+    sp = float(speed[k])
+    a_coef = 1.0 / (sp * 100.0) if sp > 0 else 0.0
+    b_coef = 0.0 if sp > 0 else per_sample
+    return s, diff, a_coef, b_coef, t_ms[k] / 1000.0
+
+
+@njit(inline="always")
+def _geometry(s, diff, a_coef, b_coef, t0, i, shift, sign):  # type: ignore[no-untyped-def]
+    """Native angle (deg), time (s) and robot-frame angle (rad, [-pi, pi)) of point ``i`` of a packet.
+
+    Branch-free (selects, no jumps) so that the loops calling it vectorise.
+    """
+    off = diff * i / 11.0  # exact when it lands on 36000 - start: the wrap agrees with ``segment``
+    a = s + off
+    a = a - 36000.0 if a >= 36000.0 else a
+    nd = a / 100.0
+    th = shift + sign * (nd * (math.pi / 180.0))  # in (-2*pi, 4*pi)
+    th = th + 2.0 * math.pi if th < 0.0 else th
+    th = th - 2.0 * math.pi if th >= 2.0 * math.pi else th
+    return nd, t0 + off * a_coef + i * b_coef, th - math.pi
+
+
+@njit(inline="always")
+def _flag(d, intensity, angle, rmin, rmax, body, min_int, sectors):  # type: ignore[no-untyped-def]
+    """The ``ld19.filters`` flag bits of one point (distance ``d`` in mm, robot-frame ``angle`` in rad)."""
+    r = d * 0.001
+    f = 0
+    if d == 0:
+        f = 1
+    else:
+        if r < rmin or r > rmax:
+            f |= 2
+        if r < body:
+            f |= 16
+    if intensity < min_int:
+        f |= 8
+    for q in range(sectors.shape[0]):
+        if _wrap_2pi(angle - sectors[q, 0]) <= sectors[q, 1]:
+            f |= 4
+    return f
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def points(  # type: ignore[no-untyped-def]
     start, end, speed, t_ms, dist, inten, first, stop, sps, mirrored, shift, sectors, rmin, rmax, body, min_int
@@ -216,52 +276,64 @@ def points(  # type: ignore[no-untyped-def]
     angle = np.empty(n)
     rng = np.empty(n)
     flags = np.empty(n, np.uint8)
-    deg = math.pi / 180.0
-    two_pi = 2.0 * math.pi
     sign = 1.0 if mirrored else -1.0
     per_sample = 1.0 / sps
     for k in range(first // 12, (stop + 11) // 12):
-        s = float(start[k])
-        diff = float(end[k]) - s
-        if diff < 0.0:
-            diff += 36000.0
-        sp = float(speed[k])
-        # time = t0 + off * a + i * b covers both cases (turning, or a zero speed field) without a per-point branch
-        a_coef = 1.0 / (sp * 100.0) if sp > 0 else 0.0
-        b_coef = 0.0 if sp > 0 else per_sample
-        t0 = t_ms[k] / 1000.0
+        s, diff, a_coef, b_coef, t0 = _packet(start, end, speed, t_ms, k, per_sample)
         base = 12 * k
-        # Branch-free per-point arithmetic, so that LLVM vectorises the loop (selects, no jumps).
         for i in range(max(first - base, 0), min(stop - base, 12)):
             j = base + i - first
-            off = diff * i / 11.0  # exact when it lands on 36000 - start: the wrap agrees with ``segment``
-            a = s + off
-            a = a - 36000.0 if a >= 36000.0 else a
-            nd = a / 100.0
-            native[j] = nd
-            time[j] = t0 + off * a_coef + i * b_coef
-            th = shift + sign * (nd * deg)  # in (-2*pi, 4*pi)
-            th = th + two_pi if th < 0.0 else th
-            th = th - two_pi if th >= two_pi else th
-            angle[j] = th - math.pi
-    n_sec = sectors.shape[0]
+            native[j], time[j], angle[j] = _geometry(s, diff, a_coef, b_coef, t0, i, shift, sign)
     for j in range(n):
         g = j + first
-        d = dist[g]
-        r = d * 0.001
-        f = 0
-        if d == 0:
-            f = 1
-        else:
-            if r < rmin or r > rmax:
-                f |= 2
-            if r < body:
-                f |= 16
-        if inten[g] < min_int:
-            f |= 8
-        for q in range(n_sec):
-            if _wrap_2pi(angle[j] - sectors[q, 0]) <= sectors[q, 1]:
-                f |= 4
+        f = _flag(dist[g], inten[g], angle[j], rmin, rmax, body, min_int, sectors)
         flags[j] = f
-        rng[j] = r if f == 0 else np.nan
+        rng[j] = dist[g] * 0.001 if f == 0 else np.nan
     return native, time, angle, rng, flags
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def point_times(start, end, speed, t_ms, idx, sps):  # type: ignore[no-untyped-def]
+    """Device times (s) of the flattened points ``idx`` only, by the formula of :func:`points`."""
+    out = np.empty(idx.shape[0])
+    per_sample = 1.0 / sps
+    for m in range(idx.shape[0]):
+        k = idx[m] // 12
+        s, diff, a_coef, b_coef, t0 = _packet(start, end, speed, t_ms, k, per_sample)
+        out[m] = _geometry(s, diff, a_coef, b_coef, t0, idx[m] - 12 * k, 0.0, 1.0)[1]
+    return out
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def bin_points(  # type: ignore[no-untyped-def]
+    start, end, dist, inten, mirrored, shift, sectors, rmin, rmax, body, min_int, lo, hi, angle_min, bins
+):
+    """Fixed-bin LaserScans straight from packets, without per-point arrays: for scan ``s`` (flattened points
+    ``lo[s]:hi[s]``), what :func:`points` followed by :func:`bin_min_many` gives, bit for bit."""
+    n = lo.shape[0]
+    ranges = np.full((n, bins), np.nan, np.float32)
+    intens = np.full((n, bins), np.nan, np.float32)
+    best = np.empty(bins)
+    inc = 2.0 * math.pi / bins
+    sign = 1.0 if mirrored else -1.0
+    angles = np.empty(12)
+    for sc in range(n):
+        best[:] = np.inf
+        for k in range(lo[sc] // 12, (hi[sc] + 11) // 12):
+            s, diff = _span(start, end, k)
+            base = 12 * k
+            i0, i1 = max(lo[sc] - base, 0), min(hi[sc] - base, 12)
+            for i in range(i0, i1):  # the packet's angles first: a branch-free loop that vectorises
+                angles[i] = _geometry(s, diff, 0.0, 0.0, 0.0, i, shift, sign)[2]
+            for i in range(i0, i1):
+                g = base + i
+                angle = angles[i]
+                if _flag(dist[g], inten[g], angle, rmin, rmax, body, min_int, sectors) != 0:
+                    continue
+                r = dist[g] * 0.001
+                b = _bin(angle, angle_min, inc, bins)
+                if r < best[b]:
+                    best[b] = r
+                    ranges[sc, b] = r
+                    intens[sc, b] = inten[g]
+    return ranges, intens

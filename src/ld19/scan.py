@@ -237,8 +237,11 @@ class _Run:
     clock_offset: float | None
     range_min: float
     range_max: float
+    #: Set by the binning path: (ranges, intensities) of the binned rows and which scans they are.
+    binned: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_]] | None = None
 
     def scans(self) -> list[Scan]:
+        assert self.binned is None, "a binned run holds no per-point arrays"
         out = []
         rmin, rmax, offset = self.range_min, self.range_max, self.clock_offset
         rows = zip(
@@ -275,11 +278,15 @@ class _Run:
         return out
 
     def laserscans(self, bins: int, angle_min: float, complete_only: bool) -> LaserScans:
-        pick = self.complete if complete_only else np.ones(len(self.starts), bool)
-        starts, lengths = self.starts[pick], self.lengths[pick]
-        ranges, intens = _kernels().bin_min_many(
-            self.angle, self.range, self.intensity, starts, lengths, float(angle_min), int(bins)
-        )
+        if self.binned is not None:  # binned on assembly, with these very bins, angle_min and complete_only
+            ranges, intens, pick = self.binned
+            lengths = self.lengths[pick]
+        else:
+            pick = self.complete if complete_only else np.ones(len(self.starts), bool)
+            starts, lengths = self.starts[pick], self.lengths[pick]
+            ranges, intens = _kernels().bin_min_many(
+                self.angle, self.range, self.intensity, starts, lengths, float(angle_min), int(bins)
+            )
         stamp = self.start_time[pick] + (0.0 if self.clock_offset is None else self.clock_offset)
         duration, freq = self.duration[pick], self.frequency[pick]
         inc = 2 * math.pi / bins
@@ -402,12 +409,14 @@ class ScanAssembler:
         incomplete ones; ``bins`` and ``angle_min`` are those of :meth:`Scan.to_laserscan`.
         """
         _check_bins(bins, angle_min)
-        run = self._push(packets, host_time)
+        run = self._push(packets, host_time, binning=(bins, angle_min, complete_only))
         if run is None:
             return _no_laserscans(bins, angle_min, self._cfg.range_min, self._cfg.range_max)
         return run.laserscans(bins, angle_min, complete_only)
 
-    def _push(self, packets: np.ndarray, host_time: float | None) -> _Run | None:
+    def _push(
+        self, packets: np.ndarray, host_time: float | None, binning: tuple[int, float, bool] | None = None
+    ) -> _Run | None:
         if not isinstance(packets, np.ndarray) or packets.dtype != PACKET_DTYPE:
             raise TypeError("packets must be a numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)")
         if host_time is not None and not math.isfinite(host_time):
@@ -423,14 +432,14 @@ class ScanAssembler:
                 combined = np.empty(pn + n, PACKET_DTYPE)
                 combined[:pn] = self._buf[:pn]
                 combined[pn:] = packets
-            return self._assemble(combined, host_time, final=False)
+            return self._assemble(combined, host_time, final=False, binning=binning)
         quiet = self._last is not None and (pn + n) * _N - self._skip <= self._limit and self._quiet(packets)
         if n == 1:
             self._buf[pn] = packets[0]  # a record copy is ~10x cheaper than a one-row slice assignment
         else:
             self._buf[pn : pn + n] = packets
         if not quiet:
-            return self._assemble(self._buf[: pn + n], host_time, final=False)
+            return self._assemble(self._buf[: pn + n], host_time, final=False, binning=binning)
         self._pending_n = pn + n
         if host_time is not None:
             self._host_sample(host_time)
@@ -482,9 +491,20 @@ class ScanAssembler:
         run = self._assemble(combined, host_time, final=final)
         return [] if run is None else run.scans()
 
-    def _assemble(self, combined: np.ndarray, host_time: float | None, *, final: bool) -> _Run | None:
+    def _assemble(
+        self,
+        combined: np.ndarray,
+        host_time: float | None,
+        *,
+        final: bool,
+        binning: tuple[int, float, bool] | None = None,
+    ) -> _Run | None:
         """Examine the open revolution's packets followed by the new ones (``combined``, possibly a view of the
-        pending buffer) and return the scans closed as parallel arrays, vectorised over the run."""
+        pending buffer) and return the scans closed as parallel arrays, vectorised over the run.
+
+        With ``binning = (bins, angle_min, complete_only)`` (and no near filter, which needs whole scans), the
+        scans are binned straight from the packets into ``_Run.binned`` and no per-point arrays are made.
+        """
         cfg = self._cfg
         skip = self._skip
         prev = self._prev
@@ -511,6 +531,53 @@ class ScanAssembler:
         end = int(pos[-1])
         k_end = -(-end // _N)
         block = combined[:k_end]
+        edges = np.concatenate(([skip], pos))
+        lengths = np.diff(edges)
+        # Mean speed over each scan's points: prefix sums of the per-point speed, evaluated at the scan edges only.
+        speed = block["speed"].astype(np.float64)
+        prefix = np.concatenate(([0.0], np.cumsum(speed * _N)))
+        k_edge, i_edge = np.divmod(edges, _N)
+        at_edge = prefix[k_edge] + i_edge * np.append(speed, 0.0)[k_edge]
+        mean_speed = np.diff(at_edge) / lengths
+
+        owner = np.searchsorted(edges, targets, side="right") - 1
+        closed = owner < len(pos)
+        lost = np.bincount(owner[closed], weights=counts[closed], minlength=len(pos)).astype(np.int64)
+        complete = np.concatenate(([self._open_complete], kind[:-1])) & kind
+        chosen = complete if not cfg.include_incomplete else np.ones(len(pos), bool)
+
+        if binning is not None and not cfg.near_filter:
+            run = self._binned_run(block, t_ms, edges, chosen, complete, lost, mean_speed, offset, binning)
+        else:
+            run = self._point_run(block, t_ms, skip, end, edges, chosen, complete, lost, mean_speed, offset)
+        self.scans_emitted += len(run.starts)
+        self.lost_packets += int(run.lost.sum())
+
+        if final:
+            self._clear()
+            return run
+        k_open = end // _N
+        self._skip = end - k_open * _N
+        self._prev = _header(combined, k_open - 1, t_ms) if k_open > 0 else prev
+        self._keep(combined, k_open)
+        self._open_complete = bool(kind[-1])
+        return run
+
+    def _point_run(
+        self,
+        block: np.ndarray,
+        t_ms: npt.NDArray[np.int64],
+        skip: int,
+        end: int,
+        edges: npt.NDArray[np.int64],
+        chosen: npt.NDArray[np.bool_],
+        complete: npt.NDArray[np.bool_],
+        lost: npt.NDArray[np.int64],
+        mean_speed: F64,
+        offset: float | None,
+    ) -> _Run:
+        """The closed scans' per-point arrays (points ``skip:end`` of ``block``) and summaries."""
+        cfg = self._cfg
         # Always copies (a one-packet block counts as contiguous): scans must never alias the pending buffer.
         dist = np.array(block["distance"]).reshape(-1)
         inten = np.array(block["intensity"]).reshape(-1)
@@ -534,26 +601,13 @@ class ScanAssembler:
         )
         dist, inten = dist[skip:end], inten[skip:end]
 
-        edges = np.concatenate(([skip], pos))
         starts = edges[:-1] - skip
         lengths = np.diff(edges)
-        # Mean speed over each scan's points: prefix sums of the per-point speed, evaluated at the scan edges only.
-        speed = block["speed"].astype(np.float64)
-        prefix = np.concatenate(([0.0], np.cumsum(speed * _N)))
-        k_edge, i_edge = np.divmod(edges, _N)
-        at_edge = prefix[k_edge] + i_edge * np.append(speed, 0.0)[k_edge]
-        mean_speed = np.diff(at_edge) / lengths
         t_first = times[starts]
         t_last = times[starts + lengths - 1]
-
-        owner = np.searchsorted(edges, targets, side="right") - 1
-        closed = owner < len(pos)
-        lost = np.bincount(owner[closed], weights=counts[closed], minlength=len(pos)).astype(np.int64)
-        complete = np.concatenate(([self._open_complete], kind[:-1])) & kind
-
         if cfg.near_filter:
             near = _kernels().near_filter
-            for j in range(len(pos)):
+            for j in range(len(starts)):
                 a, b = int(starts[j]), int(starts[j] + lengths[j])
                 gone = near(native_deg[a:b], dist[a:b], inten[a:b], 2.0 * mean_speed[j] / self._sps)
                 flags[a:b][gone] |= NEAR_FILTER
@@ -561,8 +615,7 @@ class ScanAssembler:
         for arr in (native_deg, times, dist, inten, angle, flags, rng):
             arr.flags.writeable = False
 
-        chosen = complete if not cfg.include_incomplete else np.ones(len(pos), bool)
-        run = _Run(
+        return _Run(
             angle,
             rng,
             inten,
@@ -581,18 +634,66 @@ class ScanAssembler:
             cfg.range_min,
             cfg.range_max,
         )
-        self.scans_emitted += len(run.starts)
-        self.lost_packets += int(run.lost.sum())
 
-        if final:
-            self._clear()
-            return run
-        k_open = end // _N
-        self._skip = end - k_open * _N
-        self._prev = _header(combined, k_open - 1, t_ms) if k_open > 0 else prev
-        self._keep(combined, k_open)
-        self._open_complete = bool(kind[-1])
-        return run
+    def _binned_run(
+        self,
+        block: np.ndarray,
+        t_ms: npt.NDArray[np.int64],
+        edges: npt.NDArray[np.int64],
+        chosen: npt.NDArray[np.bool_],
+        complete: npt.NDArray[np.bool_],
+        lost: npt.NDArray[np.int64],
+        mean_speed: F64,
+        offset: float | None,
+        binning: tuple[int, float, bool],
+    ) -> _Run:
+        """The closed scans binned straight from the packets (no per-point arrays), with their summaries."""
+        cfg = self._cfg
+        bins, angle_min, complete_only = binning
+        kernels = _kernels()
+        lo, hi = edges[:-1], edges[1:]
+        t_first, t_last = kernels.point_times(
+            block["start_angle"], block["end_angle"], block["speed"], t_ms, np.concatenate((lo, hi - 1)), self._sps
+        ).reshape(2, -1)
+        rows = chosen & complete if complete_only else chosen
+        ranges, intens = kernels.bin_points(
+            block["start_angle"],
+            block["end_angle"],
+            np.ascontiguousarray(block["distance"]).reshape(-1),
+            np.ascontiguousarray(block["intensity"]).reshape(-1),
+            cfg.mirrored,
+            (cfg.yaw_offset + math.pi) % (2 * math.pi),
+            self._sectors,
+            cfg.range_min,
+            cfg.range_max,
+            cfg.body_radius,
+            cfg.min_intensity,
+            lo[rows],
+            hi[rows],
+            float(angle_min),
+            int(bins),
+        )
+        empty_f, empty_u8, empty_u16 = np.empty(0), np.empty(0, np.uint8), np.empty(0, np.uint16)
+        return _Run(
+            empty_f,
+            empty_f,
+            empty_u8,
+            empty_f,
+            empty_f,
+            empty_u16,
+            empty_u8,
+            (lo - lo[0])[chosen],
+            (hi - lo)[chosen],
+            t_first[chosen],
+            (t_last - t_first)[chosen],
+            mean_speed[chosen] / 360.0,
+            complete[chosen],
+            lost[chosen],
+            offset,
+            cfg.range_min,
+            cfg.range_max,
+            binned=(ranges, intens, rows[chosen]),
+        )
 
     def _keep(self, combined: np.ndarray, first: int) -> None:
         """Make ``combined[first:]`` the open revolution's packets (``combined`` may be a view of the buffer)."""
