@@ -217,8 +217,8 @@ class LaserScans:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class _Run:
-    """The scans closed by one assembly pass: parallel point arrays and, per scan, its slice and summary."""
+class _Points:
+    """Parallel per-point arrays of the scans closed by one assembly pass (the fields of :class:`Scan`)."""
 
     angle: F64
     range: F64
@@ -227,6 +227,15 @@ class _Run:
     native_angle: F64
     distance_mm: npt.NDArray[np.uint16]
     flags: npt.NDArray[np.uint8]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Run:
+    """The scans closed by one assembly pass: per scan, its slice of the points and its summary; and either the
+    per-point arrays (``points``) or, on the binning path, the fixed-bin rows already made (``binned``)."""
+
+    points: _Points | None
+    binned: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_]] | None
     starts: npt.NDArray[np.int64]
     lengths: npt.NDArray[np.int64]
     start_time: F64
@@ -237,11 +246,10 @@ class _Run:
     clock_offset: float | None
     range_min: float
     range_max: float
-    #: Set by the binning path: (ranges, intensities) of the binned rows and which scans they are.
-    binned: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_]] | None = None
 
     def scans(self) -> list[Scan]:
-        assert self.binned is None, "a binned run holds no per-point arrays"
+        pts = self.points
+        assert pts is not None, "a binned run holds no per-point arrays"
         out = []
         rmin, rmax, offset = self.range_min, self.range_max, self.clock_offset
         rows = zip(
@@ -258,13 +266,13 @@ class _Run:
             b = a + length
             out.append(
                 Scan(
-                    self.angle[a:b],
-                    self.range[a:b],
-                    self.intensity[a:b],
-                    self.time[a:b],
-                    self.native_angle[a:b],
-                    self.distance_mm[a:b],
-                    self.flags[a:b],
+                    pts.angle[a:b],
+                    pts.range[a:b],
+                    pts.intensity[a:b],
+                    pts.time[a:b],
+                    pts.native_angle[a:b],
+                    pts.distance_mm[a:b],
+                    pts.flags[a:b],
                     t0,
                     duration,
                     freq,
@@ -282,10 +290,12 @@ class _Run:
             ranges, intens, pick = self.binned
             lengths = self.lengths[pick]
         else:
+            pts = self.points
+            assert pts is not None
             pick = self.complete if complete_only else np.ones(len(self.starts), bool)
             starts, lengths = self.starts[pick], self.lengths[pick]
             ranges, intens = _kernels().bin_min_many(
-                self.angle, self.range, self.intensity, starts, lengths, float(angle_min), int(bins)
+                pts.angle, pts.range, pts.intensity, starts, lengths, float(angle_min), int(bins)
             )
         stamp = self.start_time[pick] + (0.0 if self.clock_offset is None else self.clock_offset)
         duration, freq = self.duration[pick], self.frequency[pick]
@@ -546,10 +556,33 @@ class ScanAssembler:
         complete = np.concatenate(([self._open_complete], kind[:-1])) & kind
         chosen = complete if not cfg.include_incomplete else np.ones(len(pos), bool)
 
+        lo, hi = edges[:-1], edges[1:]
+        probes = np.concatenate((lo, hi - 1))  # each scan's first and last point
+        times = _kernels().point_times(
+            block["start_angle"], block["end_angle"], block["speed"], t_ms, probes, self._sps
+        )
+        t_first, t_last = times.reshape(2, -1)
+        points, binned = None, None
         if binning is not None and not cfg.near_filter:
-            run = self._binned_run(block, t_ms, edges, chosen, complete, lost, mean_speed, offset, binning)
+            bins, angle_min, complete_only = binning
+            rows = chosen & complete if complete_only else chosen
+            binned = (*self._bin(block, lo[rows], hi[rows], bins, angle_min), rows[chosen])
         else:
-            run = self._point_run(block, t_ms, skip, end, edges, chosen, complete, lost, mean_speed, offset)
+            points = self._points(block, t_ms, skip, end, lo - skip, lengths, mean_speed)
+        run = _Run(
+            points,
+            binned,
+            (lo - skip)[chosen],
+            lengths[chosen],
+            t_first[chosen],
+            (t_last - t_first)[chosen],
+            mean_speed[chosen] / 360.0,
+            complete[chosen],
+            lost[chosen],
+            offset,
+            cfg.range_min,
+            cfg.range_max,
+        )
         self.scans_emitted += len(run.starts)
         self.lost_packets += int(run.lost.sum())
 
@@ -563,20 +596,17 @@ class ScanAssembler:
         self._open_complete = bool(kind[-1])
         return run
 
-    def _point_run(
+    def _points(
         self,
         block: np.ndarray,
         t_ms: npt.NDArray[np.int64],
         skip: int,
         end: int,
-        edges: npt.NDArray[np.int64],
-        chosen: npt.NDArray[np.bool_],
-        complete: npt.NDArray[np.bool_],
-        lost: npt.NDArray[np.int64],
+        starts: npt.NDArray[np.int64],
+        lengths: npt.NDArray[np.int64],
         mean_speed: F64,
-        offset: float | None,
-    ) -> _Run:
-        """The closed scans' per-point arrays (points ``skip:end`` of ``block``) and summaries."""
+    ) -> _Points:
+        """Per-point arrays of points ``skip:end`` of ``block`` (read-only), near filter applied per scan."""
         cfg = self._cfg
         # Always copies (a one-packet block counts as contiguous): scans must never alias the pending buffer.
         dist = np.array(block["distance"]).reshape(-1)
@@ -600,11 +630,6 @@ class ScanAssembler:
             cfg.min_intensity,
         )
         dist, inten = dist[skip:end], inten[skip:end]
-
-        starts = edges[:-1] - skip
-        lengths = np.diff(edges)
-        t_first = times[starts]
-        t_last = times[starts + lengths - 1]
         if cfg.near_filter:
             near = _kernels().near_filter
             for j in range(len(starts)):
@@ -614,49 +639,15 @@ class ScanAssembler:
                 rng[a:b][gone] = np.nan
         for arr in (native_deg, times, dist, inten, angle, flags, rng):
             arr.flags.writeable = False
+        return _Points(angle, rng, inten, times, native_deg, dist, flags)
 
-        return _Run(
-            angle,
-            rng,
-            inten,
-            times,
-            native_deg,
-            dist,
-            flags,
-            starts[chosen],
-            lengths[chosen],
-            t_first[chosen],
-            (t_last - t_first)[chosen],
-            mean_speed[chosen] / 360.0,
-            complete[chosen],
-            lost[chosen],
-            offset,
-            cfg.range_min,
-            cfg.range_max,
-        )
-
-    def _binned_run(
-        self,
-        block: np.ndarray,
-        t_ms: npt.NDArray[np.int64],
-        edges: npt.NDArray[np.int64],
-        chosen: npt.NDArray[np.bool_],
-        complete: npt.NDArray[np.bool_],
-        lost: npt.NDArray[np.int64],
-        mean_speed: F64,
-        offset: float | None,
-        binning: tuple[int, float, bool],
-    ) -> _Run:
-        """The closed scans binned straight from the packets (no per-point arrays), with their summaries."""
+    def _bin(
+        self, block: np.ndarray, lo: npt.NDArray[np.int64], hi: npt.NDArray[np.int64], bins: int, angle_min: float
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+        """Fixed-bin rows of the scans at flattened points ``lo[s]:hi[s]`` of ``block``, made straight from the
+        packets (no per-point arrays)."""
         cfg = self._cfg
-        bins, angle_min, complete_only = binning
-        kernels = _kernels()
-        lo, hi = edges[:-1], edges[1:]
-        t_first, t_last = kernels.point_times(
-            block["start_angle"], block["end_angle"], block["speed"], t_ms, np.concatenate((lo, hi - 1)), self._sps
-        ).reshape(2, -1)
-        rows = chosen & complete if complete_only else chosen
-        ranges, intens = kernels.bin_points(
+        ranges, intens = _kernels().bin_points(
             block["start_angle"],
             block["end_angle"],
             np.ascontiguousarray(block["distance"]).reshape(-1),
@@ -668,32 +659,12 @@ class ScanAssembler:
             cfg.range_max,
             cfg.body_radius,
             cfg.min_intensity,
-            lo[rows],
-            hi[rows],
+            lo,
+            hi,
             float(angle_min),
             int(bins),
         )
-        empty_f, empty_u8, empty_u16 = np.empty(0), np.empty(0, np.uint8), np.empty(0, np.uint16)
-        return _Run(
-            empty_f,
-            empty_f,
-            empty_u8,
-            empty_f,
-            empty_f,
-            empty_u16,
-            empty_u8,
-            (lo - lo[0])[chosen],
-            (hi - lo)[chosen],
-            t_first[chosen],
-            (t_last - t_first)[chosen],
-            mean_speed[chosen] / 360.0,
-            complete[chosen],
-            lost[chosen],
-            offset,
-            cfg.range_min,
-            cfg.range_max,
-            binned=(ranges, intens, rows[chosen]),
-        )
+        return ranges, intens
 
     def _keep(self, combined: np.ndarray, first: int) -> None:
         """Make ``combined[first:]`` the open revolution's packets (``combined`` may be a view of the buffer)."""
