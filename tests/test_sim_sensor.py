@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import ld19
 from ld19.protocol import TIMESTAMP_MODULO, DeviceInfo
 from ld19.sim import VirtualLD19, circular_room, crc8_rows, encode_packets, room
+from ld19.testing import to_bytes
 
 FS = 4500
 PPS = FS / 12  # LD19 packets per second
@@ -279,18 +280,7 @@ def test_fast_encoder_matches_on_a_simulated_stream() -> None:
     data = sensor.advance(0.2)
     t = sensor.last_truth
     packets = ld19.decode(data)
-    rebuilt = b"".join(
-        ld19.encode_packet(
-            speed=int(p["speed"]),
-            start_angle=int(p["start_angle"]),
-            end_angle=int(p["end_angle"]),
-            timestamp=int(p["timestamp"]),
-            distances=p["distance"],
-            intensities=p["intensity"],
-        )
-        for p in packets
-    )
-    assert rebuilt == data
+    assert to_bytes(packets) == data  # each packet re-encoded by ld19.encode_packet
     assert len(t.packet_index) == len(packets)
 
 

@@ -152,7 +152,8 @@ def _to_array(fields: Sequence[dict[str, Any]]) -> np.ndarray:
     return out
 
 
-def _to_bytes(arr: np.ndarray) -> bytes:
+def to_bytes(arr: np.ndarray) -> bytes:
+    """The wire bytes (47 per packet, CRC included, by ``ld19.encode_packet``) of a ``PACKET_DTYPE`` array."""
     return b"".join(
         encode_packet(
             speed=int(p["speed"]),
@@ -247,12 +248,7 @@ def packets(
     if scan_hz is not None and not m.scan_hz[0] <= scan_hz <= m.scan_hz[1]:
         raise ValueError(f"scan_hz={scan_hz} is outside the {m.name}'s range {m.scan_hz[0]:g}-{m.scan_hz[1]:g} Hz")
     arrays = _packet_array(m, min_size, max_size, realistic, no_return, scan_hz)
-    return arrays.map(_to_bytes) if as_bytes else arrays
-
-
-def to_bytes(packets: np.ndarray) -> bytes:
-    """The wire bytes (47 per packet, CRC included) of a ``PACKET_DTYPE`` array."""
-    return _to_bytes(packets)
+    return arrays.map(to_bytes) if as_bytes else arrays
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -463,7 +459,7 @@ def _streams(
     realistic: bool,
 ) -> LidarStream:
     arr = draw(_packet_array(m, min_packets, max_packets, realistic, True, None))
-    wire = _to_bytes(arr)
+    wire = to_bytes(arr)
     frames = [wire[k : k + PACKET_LEN] for k in range(0, len(wire), PACKET_LEN)]
     n = len(frames)
     usable = [k for k in kinds if k != "truncate" and (n > 0 or k == "garbage")]
