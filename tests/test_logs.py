@@ -69,3 +69,16 @@ def test_unknown_version_is_refused(tmp_path: Path) -> None:
 def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError):
         list(read_log(tmp_path / "nope.bin"))
+
+
+def test_the_model_a_log_is_decoded_with(tmp_path: Path) -> None:
+    from ld19.io import log_model
+
+    named = tmp_path / "stl.ld19"
+    with LogWriter(named, model="STL-27L"):
+        pass
+    raw = tmp_path / "raw.bin"
+    raw.write_bytes(b"\x54\x2c")
+    assert log_model(named) == "STL-27L"  # the log's own model wins over the default
+    assert log_model(named, "LD06") == "LD06"  # an explicit request wins over the log
+    assert log_model(raw) == "LD19" and log_model(raw, "LD14") == "LD14"

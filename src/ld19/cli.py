@@ -139,11 +139,10 @@ def _cmd_record(args: argparse.Namespace) -> int:
 def _load_scans(path: str, model: str, complete_only: bool = True) -> tuple[list[Scan], Decoder]:
     """Decode a log into scans; a model stored in an ld19 log wins over the default ``--model``."""
     from .decoder import Decoder
-    from .io.logs import read_log, read_log_model
+    from .io.logs import log_model, read_log
     from .scan import ScanAssembler
 
-    stored = read_log_model(path)
-    dec = Decoder(stored if stored is not None and stored in MODELS and model == "LD19" else model)
+    dec = Decoder(log_model(path, model))
     asm = ScanAssembler(dec.model)
     out: list[Scan] = []
     for chunk in read_log(path):

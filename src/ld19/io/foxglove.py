@@ -154,14 +154,12 @@ def log_scans(
     """Complete scans of a log (ld19 log or raw capture) replayed at ``speed`` times real time: each is yielded
     when its last point would have arrived, stamped on today's wall clock (the log's own times only space them)."""
     from ..decoder import Decoder
-    from ..protocol import MODELS
     from ..scan import ScanAssembler
-    from .logs import read_log, read_log_model
+    from .logs import log_model, read_log
 
     if not speed > 0:
         raise ValueError(f"speed={speed!r} must be > 0")
-    stored = read_log_model(path)
-    dec = Decoder(stored if stored is not None and stored in MODELS and model == "LD19" else model)
+    dec = Decoder(log_model(path, model))
     asm = ScanAssembler(dec.model, **scan_config)
     wall0: float | None = None
     first = 0.0

@@ -19,7 +19,16 @@ from pathlib import Path
 from types import TracebackType
 from typing import BinaryIO, Final
 
-__all__ = ["LOG_MAGIC", "Chunk", "LogFormatError", "LogWriter", "read_log", "read_log_bytes", "read_log_model"]
+__all__ = [
+    "LOG_MAGIC",
+    "Chunk",
+    "LogFormatError",
+    "LogWriter",
+    "log_model",
+    "read_log",
+    "read_log_bytes",
+    "read_log_model",
+]
 
 LOG_MAGIC: Final = b"LD19LOG\x00"
 LOG_VERSION: Final = 1
@@ -130,6 +139,15 @@ def read_log_model(path: str | Path) -> str | None:
             return None
         _, _, name_len = _HEADER.unpack(head)
         return f.read(name_len).decode("ascii", errors="replace")
+
+
+def log_model(path: str | Path, requested: str = "LD19") -> str:
+    """The model to decode a log with: the one an ld19 log names, unless the caller ``requested`` another than the
+    default LD19 (or the log is a raw capture, or names a model this ld19 does not know)."""
+    from ..protocol import MODELS
+
+    stored = read_log_model(path)
+    return stored if stored is not None and stored in MODELS and requested == "LD19" else requested
 
 
 def read_log_bytes(path: str | Path) -> bytes:

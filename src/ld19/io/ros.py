@@ -244,13 +244,11 @@ def export_log(
     memory use does not grow with its length.
     """
     from ..decoder import Decoder
-    from ..protocol import MODELS
     from ..scan import ScanAssembler
-    from .logs import read_log, read_log_model
+    from .logs import log_model, read_log
 
     step = _behaviour(behaviour) if behaviour is not None else None
-    stored = read_log_model(log)
-    dec = Decoder(stored if stored is not None and stored in MODELS and model == "LD19" else model)
+    dec = Decoder(log_model(log, model))
     asm = ScanAssembler(dec.model, **scan_config)
     total = os.path.getsize(log)
     started = time.perf_counter()
