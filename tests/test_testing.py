@@ -225,8 +225,7 @@ def test_a_failing_stream_property_shrinks_to_one_packet_and_one_damage() -> Non
 
 def test_a_failing_packet_property_shrinks_to_one_packet() -> None:
     minimal = find(packets(), lambda a: bool(np.any(a["distance"] > 5000)), settings=QUIET)
-    # hypothesis' shrinker is not guaranteed minimal: one packet usually, two at worst; one far reading either way
-    assert len(minimal) <= 2 and np.count_nonzero(minimal["distance"] > 5000) == 1
+    assert len(minimal) == 1 and np.count_nonzero(minimal["distance"] > 5000) == 1
 
 
 def test_garbage_shrinks_short() -> None:

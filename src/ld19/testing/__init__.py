@@ -80,6 +80,7 @@ def __getattr__(name: str) -> Any:
     value = getattr(import_module(f".{module}", __name__), name)
     if module != "profiles":
         import_module(".profiles", __name__).register_profiles()
+    globals()[name] = value  # later lookups are plain attribute reads, as in ld19/__init__.py
     return value
 
 

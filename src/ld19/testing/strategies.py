@@ -171,16 +171,18 @@ def to_bytes(arr: np.ndarray) -> bytes:
 def _packet_array(
     draw: st.DrawFn, m: Model, min_size: int, max_size: int, realistic: bool, no_return: bool, scan_hz: float | None
 ) -> np.ndarray:
-    n = draw(st.integers(min_size, max_size))
+    # Lists (not a drawn count then a loop) so that the shrinker can delete any packet, not only the last ones.
     if not realistic:
-        return _to_array([draw(_fields(m, False, no_return, None, None)) for _ in range(n)])
+        return _to_array(draw(st.lists(_fields(m, False, no_return, None, None), min_size=min_size, max_size=max_size)))
     speed = round(360 * scan_hz) if scan_hz is not None else draw(st.integers(*_speed_range(m)))
     start = draw(st.integers(0, _ANGLE_MODULO - 1)) / 100  # degrees, native frame
     t0 = draw(st.integers(0, TIMESTAMP_MODULO - 1))
+    points = st.tuples(_twelve(_distance_mm(m, no_return)), _twelve(st.integers(0, 255)))
+    readings = draw(st.lists(points, min_size=min_size, max_size=max_size))
     step = speed / m.samples_per_second
     sps = m.samples_per_second
     fields = []
-    for k in range(n):
+    for k, (distances, intensities) in enumerate(readings):
         first = k * POINTS_PER_PACKET  # index of the packet's first point since the start
         fields.append(
             {
@@ -188,8 +190,8 @@ def _packet_array(
                 "start_angle": round(100 * (start + first * step)) % _ANGLE_MODULO,
                 "end_angle": round(100 * (start + (first + POINTS_PER_PACKET - 1) * step)) % _ANGLE_MODULO,
                 "timestamp": (t0 + (first * 1000) // sps) % TIMESTAMP_MODULO,
-                "distances": draw(_twelve(_distance_mm(m, no_return))),
-                "intensities": draw(_twelve(st.integers(0, 255))),
+                "distances": distances,
+                "intensities": intensities,
             }
         )
     return _to_array(fields)
