@@ -26,8 +26,9 @@
 
 /* Inputs at least this long are decoded with the GIL released (below it, releasing costs more than it gives). */
 #define NOGIL_MIN 8192
-/* Decoded records a stream keeps room for between calls (more is freed after the call: 4096 x 44 bytes). */
-#define RECORDS_KEPT 4096
+/* Bytes feed decodes at a time: their records are still in the cache when they are pushed (a whole log at once
+ * would write and read back 44 bytes per packet through memory). */
+#define FEED_SLICE 16384
 
 static PyArray_Descr *packet_descr; /* ld19.protocol.PACKET_DTYPE, one reference held by the module */
 
@@ -578,6 +579,40 @@ new_f64(npy_intp n, double **data)
     return arr;
 }
 
+static void
+free_rows(PyObject *capsule)
+{
+    PyMem_Free(PyCapsule_GetPointer(capsule, NULL));
+}
+
+/* A float32 array of dims over the collected rows *rows, which it takes over (trimmed to size; *rows becomes
+ * NULL): the rows are not copied. NULL with the error set on failure (*rows is then still the caller's). */
+static PyObject *
+adopt_rows(float **rows, const npy_intp *dims)
+{
+    float *data = PyMem_Realloc(*rows, (size_t)(dims[0] * dims[1]) * sizeof(float));
+    if (data == NULL) {
+        return PyErr_NoMemory();
+    }
+    *rows = data;
+    PyObject *capsule = PyCapsule_New(data, NULL, free_rows);
+    if (capsule == NULL) {
+        return NULL;
+    }
+    PyObject *arr = PyArray_SimpleNewFromData(2, dims, NPY_FLOAT32, data);
+    if (arr == NULL) {
+        PyCapsule_SetDestructor(capsule, NULL); /* the collector still frees the rows */
+        Py_DECREF(capsule);
+        return NULL;
+    }
+    *rows = NULL; /* from here the capsule owns them, whether or not it becomes the base (it is released on error) */
+    if (PyArray_SetBaseObject((PyArrayObject *)arr, capsule) < 0) {
+        Py_DECREF(arr);
+        return NULL;
+    }
+    return arr;
+}
+
 static PyObject *
 build_laserscans(NativeStream *self, collector *c)
 {
@@ -589,14 +624,11 @@ build_laserscans(NativeStream *self, collector *c)
     double offset = self->asm_.host_len ? self->asm_.host_val[self->asm_.host_head] : 0.0;
     double *stamp, *tinc, *stime;
     PyObject *a_stamp = new_f64(n, &stamp), *a_tinc = new_f64(n, &tinc), *a_stime = new_f64(n, &stime);
-    PyObject *ranges = PyArray_SimpleNew(2, dims, NPY_FLOAT32), *intens = PyArray_SimpleNew(2, dims, NPY_FLOAT32);
+    PyObject *ranges = adopt_rows(&c->ranges, dims), *intens = adopt_rows(&c->intens, dims);
     PyObject *a_lost = PyArray_SimpleNew(1, &n, NPY_INT64);
     PyObject *result = NULL;
     if (a_stamp && a_tinc && a_stime && ranges && intens && a_lost) {
         int64_t *lost = PyArray_DATA((PyArrayObject *)a_lost);
-        size_t bytes = (size_t)(n * self->bins) * sizeof(float);
-        memcpy(PyArray_DATA((PyArrayObject *)ranges), c->ranges, bytes);
-        memcpy(PyArray_DATA((PyArrayObject *)intens), c->intens, bytes);
         for (npy_intp i = 0; i < n; i++) {
             const ld_scan_info *f = &c->infos[i];
             double delay;
@@ -711,6 +743,29 @@ ensure_records(NativeStream *self, Py_ssize_t count)
     return 0;
 }
 
+/* Push count records through the assembler into ctx's collector; returns 0, or -1 with the error set. */
+static int
+push_records(NativeStream *self, emit_ctx *ctx, const uint8_t *records, Py_ssize_t count)
+{
+    for (Py_ssize_t k = 0; k < count; k++) {
+        if (ld_push(&self->asm_, records + k * LD_RECORD_SIZE, emit, ctx) < 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The call's result from what it collected, after sampling the host clock if packets came (before: the packet
+ * count when the call began). */
+static PyObject *
+finish(NativeStream *self, collector *c, int64_t before, int has_host, double host)
+{
+    if (has_host && self->asm_.packets > before) {
+        ld_host_update(&self->asm_, ld_last_arrival(&self->asm_), host);
+    }
+    return c->bins_mode ? build_laserscans(self, c) : build_scans(self, c, offset_object(&self->asm_));
+}
+
 /* Push count records through the assembler, sample the host clock, and build the call's result. */
 static PyObject *
 assemble(NativeStream *self, const uint8_t *records, Py_ssize_t count, int has_host, double host, int bins_mode)
@@ -719,17 +774,35 @@ assemble(NativeStream *self, const uint8_t *records, Py_ssize_t count, int has_h
     memset(&c, 0, sizeof c);
     c.bins_mode = bins_mode;
     emit_ctx ctx = {self, &c};
-    PyObject *result = NULL;
     int64_t before = self->asm_.packets;
-    for (Py_ssize_t k = 0; k < count; k++) {
-        if (ld_push(&self->asm_, records + k * LD_RECORD_SIZE, emit, &ctx) < 0) {
+    PyObject *result = push_records(self, &ctx, records, count) < 0 ? NULL : finish(self, &c, before, has_host, host);
+    collector_free(&c);
+    return result;
+}
+
+/* Decode and assemble data a slice at a time, so the slice's records are still in cache when they are pushed. */
+static PyObject *
+decode_and_assemble(NativeStream *self, const Py_buffer *view, int has_host, double host, int bins_mode)
+{
+    collector c;
+    memset(&c, 0, sizeof c);
+    c.bins_mode = bins_mode;
+    emit_ctx ctx = {self, &c};
+    int64_t before = self->asm_.packets;
+    PyObject *result = NULL;
+    for (Py_ssize_t at = 0; at < view->len || at == 0; at += FEED_SLICE) {
+        Py_buffer slice = *view;
+        slice.buf = (char *)view->buf + at;
+        slice.len = view->len - at < FEED_SLICE ? view->len - at : FEED_SLICE;
+        if (ensure_records(self, ld_decode_bound(&self->dec, slice.len)) < 0) {
+            goto done;
+        }
+        ptrdiff_t count = decode(&self->dec, &slice, self->records);
+        if (push_records(self, &ctx, self->records, count) < 0) {
             goto done;
         }
     }
-    if (has_host && self->asm_.packets > before) {
-        ld_host_update(&self->asm_, ld_last_arrival(&self->asm_), host);
-    }
-    result = bins_mode ? build_laserscans(self, &c) : build_scans(self, &c, offset_object(&self->asm_));
+    result = finish(self, &c, before, has_host, host);
 done:
     collector_free(&c);
     return result;
@@ -753,19 +826,9 @@ stream_feed(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObjec
     if (get_bytes(data, &view) < 0) {
         return NULL;
     }
-    if (ensure_records(self, ld_decode_bound(&self->dec, view.len)) < 0) {
-        PyBuffer_Release(&view);
-        return NULL;
-    }
     self->busy = 1;
-    ptrdiff_t count = decode(&self->dec, &view, self->records);
+    PyObject *result = decode_and_assemble(self, &view, has_host, host, bins_mode);
     PyBuffer_Release(&view);
-    PyObject *result = assemble(self, self->records, count, has_host, host, bins_mode);
-    if (self->records_cap > RECORDS_KEPT) { /* a whole log fed at once: do not keep its size for the next call */
-        PyMem_Free(self->records);
-        self->records = NULL;
-        self->records_cap = 0;
-    }
     self->busy = 0;
     return result;
 }

@@ -31,7 +31,7 @@ ld_assembler_init(ld_assembler *a, const ld_config *cfg)
 {
     memset(a, 0, sizeof *a);
     a->cfg = *cfg;
-    size_t n = (size_t)cfg->limit;
+    size_t n = (size_t)cfg->limit + LD_POINTS; /* a packet's points are written before the limit is checked */
     a->native = malloc(n * sizeof(double));
     a->time = malloc(n * sizeof(double));
     a->angle = malloc(n * sizeof(double));
@@ -39,7 +39,7 @@ ld_assembler_init(ld_assembler *a, const ld_config *cfg)
     a->dist = malloc(n * sizeof(uint16_t));
     a->inten = malloc(n);
     a->flags = malloc(n);
-    a->work = malloc(6 * n * sizeof(int64_t));
+    a->work = malloc(6 * (size_t)cfg->limit * sizeof(int64_t));
     if (!a->native || !a->time || !a->angle || !a->range || !a->dist || !a->inten || !a->flags || !a->work) {
         ld_assembler_free(a);
         return -1;
@@ -258,6 +258,79 @@ close_scan(ld_assembler *a, int kind, ld_emit_fn emit, void *ctx)
     return rc;
 }
 
+/* The 12 points of packet rec (native angle, time, robot angle, range, flags) at index base of the point arrays. */
+static void
+compute_points(ld_assembler *a, const uint8_t *rec, int64_t start, int64_t end, int64_t speed, int64_t base)
+{
+    const ld_config *c = &a->cfg;
+    double *restrict nd = a->native + base, *restrict tm = a->time + base, *restrict th = a->angle + base;
+    double *restrict rg = a->range + base;
+    uint16_t *restrict dist = a->dist + base;
+    uint8_t *restrict fl = a->flags + base;
+    const uint8_t *inten = rec + 8 + 2 * LD_POINTS;
+    double sps = (double)c->limits.samples_per_second;
+    double s = (double)start, diff = (double)end - s;
+    if (diff < 0.0) {
+        diff += 36000.0;
+    }
+    double sp = (double)speed;
+    double a_coef = sp > 0.0 ? 1.0 / (sp * 100.0) : 0.0;
+    double b_coef = sp > 0.0 ? 0.0 : 1.0 / sps;
+    double t0 = (double)a->t_ms / 1000.0;
+    double sign = c->mirrored ? 1.0 : -1.0, shift = c->shift;
+    for (int i = 0; i < LD_POINTS; i++) {
+        double off = diff * (double)i / 11.0; /* product first: exact where a point lands on 0 deg */
+        double ang = s + off;
+        ang = ang >= 36000.0 ? ang - 36000.0 : ang;
+        nd[i] = ang / 100.0;
+        double t = shift + sign * (nd[i] * (M_PI / 180.0));
+        t = t < 0.0 ? t + TWO_PI : t;
+        t = t >= TWO_PI ? t - TWO_PI : t;
+        th[i] = t - M_PI;
+        tm[i] = t0 + off * a_coef + (double)i * b_coef;
+    }
+    memcpy(a->inten + base, inten, LD_POINTS);
+    for (int i = 0; i < LD_POINTS; i++) {
+        dist[i] = (uint16_t)ld_u16(rec + 8 + 2 * i);
+        double r = (double)dist[i] * 0.001;
+        fl[i] = (uint8_t)(dist[i] == 0 ? LD_NO_RETURN : (r < c->range_min || r > c->range_max) ? LD_OUT_OF_RANGE : 0);
+        rg[i] = r;
+    }
+    /* The optional tests only where configured (ld19._reference.point_flags has the same bits). */
+    if (c->body_radius > 0.0) {
+        for (int i = 0; i < LD_POINTS; i++) {
+            fl[i] |= (uint8_t)(dist[i] != 0 && rg[i] < c->body_radius ? LD_BODY : 0);
+        }
+    }
+    if (c->min_intensity > 0) {
+        for (int i = 0; i < LD_POINTS; i++) {
+            fl[i] |= (uint8_t)((int)inten[i] < c->min_intensity ? LD_LOW_INTENSITY : 0);
+        }
+    }
+    for (int q = 0; q < c->n_sectors; q++) {
+        for (int i = 0; i < LD_POINTS; i++) {
+            fl[i] |= (uint8_t)(wrap_2pi(th[i] - c->sectors[2 * q]) <= c->sectors[2 * q + 1] ? LD_MASKED : 0);
+        }
+    }
+    for (int i = 0; i < LD_POINTS; i++) {
+        rg[i] = fl[i] == 0 ? rg[i] : NAN;
+    }
+}
+
+/* Move count points from index from to the front of the point arrays (they begin the next scan). */
+static void
+move_points(ld_assembler *a, int64_t from, int64_t count)
+{
+    size_t k = (size_t)count;
+    memmove(a->native, a->native + from, k * sizeof(double));
+    memmove(a->time, a->time + from, k * sizeof(double));
+    memmove(a->angle, a->angle + from, k * sizeof(double));
+    memmove(a->range, a->range + from, k * sizeof(double));
+    memmove(a->dist, a->dist + from, k * sizeof(uint16_t));
+    memmove(a->inten, a->inten + from, k);
+    memmove(a->flags, a->flags + from, k);
+}
+
 int
 ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
 {
@@ -319,56 +392,10 @@ ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
         int64_t diff = end - start + LD_ANGLE_UNITS, need = (LD_ANGLE_UNITS - start) * 11;
         wrap_at = (need + diff - 1) / diff; /* 1..11 */
     }
-    /* The packet's 12 points first, in branch-free loops the compiler vectorises; then they join the open scan. */
-    double s = (double)start, diff = (double)end - s;
-    if (diff < 0.0) {
-        diff += 36000.0;
-    }
-    double sp = (double)speed;
-    double a_coef = sp > 0.0 ? 1.0 / (sp * 100.0) : 0.0;
-    double b_coef = sp > 0.0 ? 0.0 : 1.0 / sps;
-    double t0 = (double)a->t_ms / 1000.0;
-    double sign = c->mirrored ? 1.0 : -1.0, shift = c->shift;
-    double off[LD_POINTS], nd[LD_POINTS], tm[LD_POINTS], th[LD_POINTS], rg[LD_POINTS];
-    uint16_t dist[LD_POINTS];
-    uint8_t fl[LD_POINTS];
-    const uint8_t *inten = rec + 8 + 2 * LD_POINTS;
-    for (int i = 0; i < LD_POINTS; i++) {
-        off[i] = diff * (double)i / 11.0; /* product first: exact where a point lands on 0 deg */
-        double ang = s + off[i];
-        ang = ang >= 36000.0 ? ang - 36000.0 : ang;
-        nd[i] = ang / 100.0;
-        double t = shift + sign * (nd[i] * (M_PI / 180.0));
-        t = t < 0.0 ? t + TWO_PI : t;
-        t = t >= TWO_PI ? t - TWO_PI : t;
-        th[i] = t - M_PI;
-        tm[i] = t0 + off[i] * a_coef + (double)i * b_coef;
-    }
-    for (int i = 0; i < LD_POINTS; i++) {
-        dist[i] = (uint16_t)ld_u16(rec + 8 + 2 * i);
-        double r = (double)dist[i] * 0.001;
-        fl[i] = (uint8_t)(dist[i] == 0 ? LD_NO_RETURN : (r < c->range_min || r > c->range_max) ? LD_OUT_OF_RANGE : 0);
-        rg[i] = r;
-    }
-    /* The optional tests only where configured (ld19._reference.point_flags has the same bits). */
-    if (c->body_radius > 0.0) {
-        for (int i = 0; i < LD_POINTS; i++) {
-            fl[i] |= (uint8_t)(dist[i] != 0 && rg[i] < c->body_radius ? LD_BODY : 0);
-        }
-    }
-    if (c->min_intensity > 0) {
-        for (int i = 0; i < LD_POINTS; i++) {
-            fl[i] |= (uint8_t)((int)inten[i] < c->min_intensity ? LD_LOW_INTENSITY : 0);
-        }
-    }
-    for (int q = 0; q < c->n_sectors; q++) {
-        for (int i = 0; i < LD_POINTS; i++) {
-            fl[i] |= (uint8_t)(wrap_2pi(th[i] - c->sectors[2 * q]) <= c->sectors[2 * q + 1] ? LD_MASKED : 0);
-        }
-    }
-    for (int i = 0; i < LD_POINTS; i++) {
-        rg[i] = fl[i] == 0 ? rg[i] : NAN;
-    }
+    /* The packet's 12 points go straight after the open scan's, in branch-free loops the compiler vectorises; a
+     * boundary inside the packet moves the points after it to the front once the scan before it is closed. */
+    int64_t base = a->open_n;
+    compute_points(a, rec, start, end, speed, base);
     int i = 0;
     while (i < LD_POINTS) {
         if (i == wrap_at && close_scan(a, WRAP, emit, ctx) < 0) {
@@ -377,33 +404,18 @@ ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
         if (a->open_n == c->limit && close_scan(a, RESET, emit, ctx) < 0) {
             return -1;
         }
+        if (a->open_n != base + i) { /* a scan closed at point i: the packet's rest begins the next one */
+            move_points(a, base + i, LD_POINTS - i);
+            base = -i;
+        }
         /* The run of points up to the next boundary (a wrap, or the open scan reaching the limit). */
         int stop = wrap_at > i ? (int)wrap_at : LD_POINTS;
         int64_t room = c->limit - a->open_n;
         if (stop - i > room) {
             stop = i + (int)room;
         }
-        int64_t j = a->open_n, m = stop - i;
-        if (m == LD_POINTS) { /* the whole packet: constant-size copies the compiler inlines */
-            memcpy(a->native + j, nd, sizeof nd);
-            memcpy(a->time + j, tm, sizeof tm);
-            memcpy(a->angle + j, th, sizeof th);
-            memcpy(a->range + j, rg, sizeof rg);
-            memcpy(a->dist + j, dist, sizeof dist);
-            memcpy(a->inten + j, inten, LD_POINTS);
-            memcpy(a->flags + j, fl, sizeof fl);
-        }
-        else {
-            memcpy(a->native + j, nd + i, (size_t)m * sizeof(double));
-            memcpy(a->time + j, tm + i, (size_t)m * sizeof(double));
-            memcpy(a->angle + j, th + i, (size_t)m * sizeof(double));
-            memcpy(a->range + j, rg + i, (size_t)m * sizeof(double));
-            memcpy(a->dist + j, dist + i, (size_t)m * sizeof(uint16_t));
-            memcpy(a->inten + j, inten + i, (size_t)m);
-            memcpy(a->flags + j, fl + i, (size_t)m);
-        }
-        a->open_n += m;
-        a->open_speed_sum += speed * m;
+        a->open_n += stop - i;
+        a->open_speed_sum += speed * (stop - i);
         if (i == 0 && !lost_before) {
             a->open_lost += lost;
         }
