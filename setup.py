@@ -7,6 +7,7 @@ pure-Python backend. Set ``LD19_REQUIRE_C=1`` to make a failed compile fail the 
 
 from __future__ import annotations
 
+import glob
 import os
 import shlex
 import sys
@@ -70,12 +71,15 @@ else:
 extra_compile_args += shlex.split(os.environ.get("LD19_CFLAGS", ""))
 extra_link_args = shlex.split(os.environ.get("LD19_LDFLAGS", ""))
 
+# The plain-C cores (no Python API), also built alone by .ci/sanitized-build.sh and the libFuzzer harnesses.
+CORE_SOURCES = sorted(glob.glob("src/ld19/_c/*.c"))
+
 setup(
     ext_modules=[
         Extension(
             "ld19._native",
-            sources=["src/ld19/_native.c", "src/ld19/_c/frames.c", "src/ld19/_c/assemble.c"],
-            depends=["src/ld19/_c/frames.h", "src/ld19/_c/assemble.h"],
+            sources=["src/ld19/_native.c", *CORE_SOURCES],
+            depends=sorted(glob.glob("src/ld19/_c/*.h")),
             extra_compile_args=extra_compile_args,
             extra_link_args=extra_link_args,
             optional=not REQUIRE_C,

@@ -22,7 +22,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TWO_PI (2.0 * M_PI)
 #define WRAP 1
 #define RESET 0
 
@@ -69,151 +68,12 @@ static inline double
 wrap_2pi(double x)
 {
     while (x < 0.0) {
-        x += TWO_PI;
+        x += LD_TWO_PI;
     }
-    while (x >= TWO_PI) {
-        x -= TWO_PI;
+    while (x >= LD_TWO_PI) {
+        x -= LD_TWO_PI;
     }
     return x;
-}
-
-/* Python's float x % y for y > 0 (numpy's np.mod): the result has the sign of y. */
-static inline double
-py_mod(double x, double y)
-{
-    double m = fmod(x, y);
-    if (m != 0.0) {
-        if (m < 0.0) {
-            m += y;
-        }
-    }
-    else {
-        m = 0.0;
-    }
-    return m;
-}
-
-static int
-splits(double gap, double d_prev, double d_next, double gap_max)
-{
-    return gap > gap_max || fabs(d_next - d_prev) > 0.03 * d_prev;
-}
-
-/* Stable sort of idx[0:n] by key[idx] (bottom-up merge sort; a sorted input costs one pass). */
-static void
-sort_by(int64_t *idx, int64_t *tmp, const double *key, int64_t n)
-{
-    int64_t k = 1;
-    while (k < n && key[idx[k - 1]] <= key[idx[k]]) {
-        k++;
-    }
-    if (k >= n) {
-        return;
-    }
-    for (int64_t width = 1; width < n; width *= 2) {
-        for (int64_t lo = 0; lo < n; lo += 2 * width) {
-            int64_t mid = lo + width < n ? lo + width : n;
-            int64_t hi = lo + 2 * width < n ? lo + 2 * width : n;
-            int64_t i = lo, j = mid, o = lo;
-            while (i < mid && j < hi) {
-                tmp[o++] = key[idx[j]] < key[idx[i]] ? idx[j++] : idx[i++];
-            }
-            while (i < mid) {
-                tmp[o++] = idx[i++];
-            }
-            while (j < hi) {
-                tmp[o++] = idx[j++];
-            }
-        }
-        memcpy(idx, tmp, (size_t)n * sizeof *idx);
-    }
-}
-
-/*
- * The LD06/LD19 vendor noise filter on the open scan's n points (ld19._reference.near_filter): points under
- * 5000 mm, in angle order, form groups split by an angle gap over gap_max degrees or a distance change over 3 % of
- * the previous point's; the last and first groups merge across 0/360 when nothing separates them there. Groups
- * of more than 15 points stay; groups of 1-2 go unless their integer mean intensity is at least 220; others go
- * when it is 15 or less. Removed points get LD_NEAR_FILTER and a NaN range.
- */
-static void
-near_filter(ld_assembler *a, int64_t n, double gap_max)
-{
-    int64_t *order = a->work, *tmp = order + a->cfg.limit, *idx = tmp + a->cfg.limit;
-    int64_t *group = idx + a->cfg.limit, *count = group + a->cfg.limit, *total = count + a->cfg.limit;
-    const double *ang = a->native;
-    for (int64_t k = 0; k < n; k++) {
-        order[k] = k;
-    }
-    sort_by(order, tmp, ang, n);
-    int64_t m = 0;
-    for (int64_t k = 0; k < n; k++) {
-        if (a->dist[order[k]] < 5000) {
-            idx[m++] = order[k];
-        }
-    }
-    if (m == 0) {
-        return;
-    }
-    int64_t g = 0;
-    group[0] = 0;
-    for (int64_t k = 1; k < m; k++) {
-        int64_t p = idx[k - 1], q = idx[k];
-        if (splits(ang[q] - ang[p], (double)a->dist[p], (double)a->dist[q], gap_max)) {
-            g++;
-        }
-        group[k] = g;
-    }
-    if (g > 0) {
-        int64_t p = idx[m - 1], q = idx[0];
-        if (!splits(ang[q] + 360.0 - ang[p], (double)a->dist[p], (double)a->dist[q], gap_max)) {
-            for (int64_t k = 0; k < m; k++) {
-                if (group[k] == g) {
-                    group[k] = 0;
-                }
-            }
-        }
-    }
-    memset(count, 0, (size_t)(g + 1) * sizeof *count);
-    memset(total, 0, (size_t)(g + 1) * sizeof *total);
-    for (int64_t k = 0; k < m; k++) {
-        count[group[k]]++;
-        total[group[k]] += a->inten[idx[k]];
-    }
-    for (int64_t k = 0; k < m; k++) {
-        int64_t c = count[group[k]], mean = total[group[k]] / c;
-        if (c > 15) {
-            continue;
-        }
-        if ((c <= 2 && mean < 220) || (c > 2 && mean <= 15)) {
-            a->flags[idx[k]] |= LD_NEAR_FILTER;
-            a->range[idx[k]] = NAN;
-        }
-    }
-}
-
-/* The bin of a robot-frame angle (rad) among bins from angle_min, counter-clockwise (sign 1) or clockwise (sign -1),
- * over one turn (ld19._reference.bin_min). */
-static inline int64_t
-bin_of(double angle, double angle_min, double sign, double inc, int64_t bins)
-{
-    double x = (angle - angle_min) * sign;
-    if (x < 0.0 || x >= TWO_PI) {
-        x = py_mod(x, TWO_PI);
-    }
-    int64_t b = (int64_t)(x / inc);
-    return b < bins - 1 ? b : bins - 1;
-}
-
-/* Fold point (r, intensity) into its bin's minimum: the first point wins ties; NaN never enters a bin. */
-static inline void
-bin_point(double r, unsigned intensity, int64_t b, float *ranges_out, float *intens_out, double *best)
-{
-    /* Selects, not a branch: whether a point beats its bin's best is a coin toss the CPU cannot predict. */
-    int win = r < best[b];
-    best[b] = win ? r : best[b];
-    ranges_out[b] = win ? (float)r : ranges_out[b];
-    intens_out[b] = win ? (float)intensity : intens_out[b];
 }
 
 /* End the open scan at a boundary of the given kind; return it if it is complete or partial scans are wanted. */
@@ -249,7 +109,7 @@ close_scan(ld_assembler *a, int kind, ld_emit_fn emit, void *ctx)
     }
     else {
         if (a->cfg.near_filter) {
-            near_filter(a, n, 2.0 * mean_speed / (double)a->cfg.limits.samples_per_second);
+            ld_near_filter(a, n, 2.0 * mean_speed / (double)a->cfg.limits.samples_per_second);
         }
         a->points_returned += n;
         a->lost_packets += info.lost;
@@ -284,8 +144,8 @@ compute_points(ld_assembler *a, const uint8_t *rec, int64_t start, int64_t end, 
         ang = ang >= 36000.0 ? ang - 36000.0 : ang;
         nd[i] = ang / 100.0;
         double t = shift + sign * (nd[i] * (M_PI / 180.0));
-        t = t < 0.0 ? t + TWO_PI : t;
-        t = t >= TWO_PI ? t - TWO_PI : t;
+        t = t < 0.0 ? t + LD_TWO_PI : t;
+        t = t >= LD_TWO_PI ? t - LD_TWO_PI : t;
         th[i] = t - M_PI;
         tm[i] = t0 + off * a_coef + (double)i * b_coef;
     }
@@ -439,76 +299,3 @@ ld_flush(ld_assembler *a, ld_emit_fn emit, void *ctx)
     return rc;
 }
 
-double
-ld_last_arrival(const ld_assembler *a)
-{
-    int64_t span = a->p_end - a->p_start;
-    if (span < 0) {
-        span += LD_ANGLE_UNITS;
-    }
-    double sps = (double)a->cfg.limits.samples_per_second;
-    double dt = a->p_speed > 0 ? (double)span / ((double)a->p_speed * 100.0) : 11.0 / sps;
-    return (double)a->t_ms / 1000.0 + dt + a->cfg.tx_time;
-}
-
-double
-ld_host_update(ld_assembler *a, double device_time, double host_time)
-{
-    double sample = host_time - device_time;
-    while (a->host_len > 0) {
-        int back = (a->host_head + a->host_len - 1) % LD_HOST_SAMPLES;
-        if (a->host_val[back] < sample) {
-            break;
-        }
-        a->host_len--;
-    }
-    if (a->host_len == LD_HOST_SAMPLES) { /* full: the oldest sample goes */
-        a->host_head = (a->host_head + 1) % LD_HOST_SAMPLES;
-        a->host_len--;
-    }
-    int slot = (a->host_head + a->host_len) % LD_HOST_SAMPLES;
-    a->host_dev[slot] = device_time;
-    a->host_val[slot] = sample;
-    a->host_len++;
-    double horizon = device_time - a->cfg.host_window;
-    while (a->host_dev[a->host_head] < horizon) {
-        a->host_head = (a->host_head + 1) % LD_HOST_SAMPLES;
-        a->host_len--;
-    }
-    return a->host_val[a->host_head];
-}
-
-void
-ld_bin_timing(double first_angle, double frequency, int mirrored, double angle_min, int64_t bins, double sign,
-              double *delay, double *time_increment, double *scan_time)
-{
-    double stime = frequency > 0.0 ? 1.0 / frequency : 0.0;
-    double sweep = mirrored ? 1.0 : -1.0;
-    double centre = angle_min + sign * (TWO_PI / (double)bins * 0.5);
-    *delay = py_mod((centre - first_angle) * sweep, TWO_PI) / TWO_PI * stime;
-    *time_increment = sweep * sign * stime / (double)bins;
-    *scan_time = stime;
-}
-
-static void
-bin_reset(float *ranges_out, float *intens_out, double *best, int64_t bins)
-{
-    for (int64_t b = 0; b < bins; b++) {
-        ranges_out[b] = NAN;
-        intens_out[b] = NAN;
-        best[b] = INFINITY;
-    }
-}
-
-void
-ld_bin(const double *angle, const double *range, const uint8_t *inten, int64_t n, double angle_min, int64_t bins,
-       double sign, float *ranges_out, float *intens_out, double *best)
-{
-    double inc = TWO_PI / (double)bins;
-    bin_reset(ranges_out, intens_out, best, bins);
-    for (int64_t j = 0; j < n; j++) {
-        if (isfinite(range[j])) {
-            bin_point(range[j], inten[j], bin_of(angle[j], angle_min, sign, inc, bins), ranges_out, intens_out, best);
-        }
-    }
-}

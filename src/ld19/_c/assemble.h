@@ -1,10 +1,12 @@
 /*
  * Scan assembly in plain C (no Python API): packets in, closed revolutions out through a callback.
- * The rules are those of ld19/_reference.py, the pure-Python twin (see assemble.c); ld19/_native.c binds them.
+ * The rules are those of ld19/_reference.py, the pure-Python twin: assemble.c (revolutions, points, flags), near.c
+ * (the near filter), bins.c (fixed bins), clock.c (host clock); ld19/_native.c binds them.
  */
 #ifndef LD19_ASSEMBLE_H
 #define LD19_ASSEMBLE_H
 
+#include <math.h>
 #include <stdint.h>
 
 #include "frames.h"
@@ -16,6 +18,8 @@
 #define LD_LOW_INTENSITY 8
 #define LD_BODY 16
 #define LD_NEAR_FILTER 32
+
+#define LD_TWO_PI (2.0 * M_PI)
 
 #define LD_HOST_SAMPLES 1024 /* ld19._reference.HOST_SAMPLES: the host-clock window keeps at most this many */
 
@@ -84,6 +88,10 @@ double ld_last_arrival(const ld_assembler *a);
 
 /* Add a host-clock sample (arrival host_time of the data ending at device_time); returns the offset estimate. */
 double ld_host_update(ld_assembler *a, double device_time, double host_time);
+
+/* The vendor near filter on the open scan's first n points (near.c): removed points get LD_NEAR_FILTER and a NaN
+ * range; gap_max in degrees. Uses the assembler's work arrays. */
+void ld_near_filter(ld_assembler *a, int64_t n, double gap_max);
 
 /* Fixed-bin minimum of one turn from angle_min, counter-clockwise (sign 1) or clockwise (sign -1): bins equal bins
  * of n points; best is scratch[bins]. */
