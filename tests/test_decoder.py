@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ld19
-from ld19.testing import LidarStream, streams
+from ld19.testing import RecordedStream, streams
 
 from oracle import bitwise_crc8, oracle_decode
 from strategies import SYNC_BYTES, as_tuples, chunkings, garbage, mixed_stream, other_frame, packet_bytes, packet_fields
@@ -77,7 +77,7 @@ def test_every_cut_of_a_clean_stream(backend: str, data: st.DataObject, frames: 
 
 
 @given(streams(damage=("garbage",), max_damage=6, max_garbage=120, extra_frames=True, realistic=False))
-def test_garbage_never_hides_a_following_packet(backend: str, stream: LidarStream) -> None:
+def test_garbage_never_hides_a_following_packet(backend: str, stream: RecordedStream) -> None:
     # ld19.testing's truth is exact: the rare false frame in garbage that passes the 8-bit CRC is neutralised by
     # construction, so no draw is set aside.
     dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
@@ -89,7 +89,7 @@ def test_garbage_never_hides_a_following_packet(backend: str, stream: LidarStrea
 
 
 @given(streams(damage=("flip", "drop", "insert"), min_packets=1, max_packets=6, max_damage=1), st.data())
-def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: LidarStream, data: st.DataObject) -> None:
+def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: RecordedStream, data: st.DataObject) -> None:
     hit = {d.packet for d in stream.damage if d.kind != "neutralise"}
     assert len(hit) <= 1 and set(stream.lost) <= hit
     dec = ld19.Decoder(backend=backend)  # type: ignore[arg-type]
@@ -102,7 +102,7 @@ def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: LidarS
 
 
 @given(streams(max_packets=12, max_damage=8, extra_frames=True), st.data())
-def test_any_damage_loses_exactly_the_damaged_packets(backend: str, stream: LidarStream, data: st.DataObject) -> None:
+def test_any_damage_loses_exactly_the_damaged_packets(backend: str, stream: RecordedStream, data: st.DataObject) -> None:
     damaged = {d.packet for d in stream.damage if d.kind in ("flip", "drop", "insert")}
     cut_off = set(stream.lost) - damaged  # the rest was cut off the end: a suffix, after the last survivor
     assert not cut_off or (

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import ast
+import importlib
 import subprocess
 import sys
 from importlib import resources
+from pathlib import Path
+from types import ModuleType
 
 import pytest
 
 import behaviours
 import ld19
+import ld19.testing
 
 
 def test_import_is_light() -> None:
@@ -18,15 +23,37 @@ def test_import_is_light() -> None:
     assert out.stdout.strip() == "set()"
 
 
-def test_every_export_resolves() -> None:
-    for name in ld19.__all__:
-        assert getattr(ld19, name) is not None, name
-    assert set(ld19.__all__) <= set(dir(ld19))
-    assert sorted(ld19.__all__) == sorted(ld19._LAZY)  # one list of exports, stated twice: they must agree
+def _type_checking_imports(package: ModuleType) -> dict[str, str]:
+    """``{name: module}`` of the ``if TYPE_CHECKING:`` imports of ``package``'s ``__init__.py`` (what mypy sees)."""
+    tree = ast.parse(Path(str(package.__file__)).read_text())
+    block = next(n for n in tree.body if isinstance(n, ast.If) and ast.unparse(n.test) == "TYPE_CHECKING")
+    out = {}
+    for node in block.body:
+        assert isinstance(node, ast.ImportFrom) and node.level == 1, ast.unparse(node)
+        for alias in node.names:
+            assert alias.asname == alias.name, f"{alias.name} must be imported 'as' itself (an explicit re-export)"
+            out[alias.name] = str(node.module)
+    return out
+
+
+@pytest.mark.parametrize("package", [ld19, ld19.testing], ids=lambda p: p.__name__)
+def test_every_export_resolves(package: ModuleType) -> None:
+    for name in package.__all__:
+        value = getattr(package, name)
+        assert value is not None, name
+        module = importlib.import_module(f"{package.__name__}.{package._LAZY[name]}")
+        assert value is getattr(module, name), name
+        assert name in module.__all__, f"{module.__name__}.__all__ omits {name}, which {package.__name__} exports"
+    assert set(package.__all__) <= set(dir(package))
+    assert package.__all__ == sorted(package._LAZY)  # __all__ derives from the one table of exports
+    assert _type_checking_imports(package) == package._LAZY  # the type checkers' view is the same table
+    with pytest.raises(AttributeError, match=f"module '{package.__name__}' has no attribute 'Decodr'"):
+        _ = package.Decodr
+
+
+def test_main_exports() -> None:
     for name in ("Stream", "StreamStats", "open", "Lidar", "Plausibility"):
         assert name in ld19.__all__, name
-    with pytest.raises(AttributeError, match="module 'ld19' has no attribute 'Decodr'"):
-        _ = ld19.Decodr  # type: ignore[attr-defined]
 
 
 def test_typed_packages() -> None:

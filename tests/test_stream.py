@@ -108,7 +108,7 @@ def run_both(
     st.data(),
     st.sampled_from(range(len(CONFIGS))),
 )
-def test_backends_agree_on_damaged_streams(stream: ld19.testing.LidarStream, data: st.DataObject, k: int) -> None:
+def test_backends_agree_on_damaged_streams(stream: ld19.testing.RecordedStream, data: st.DataObject, k: int) -> None:
     chunks = data.draw(chunkings(stream.data))
     run_both(chunks, CONFIGS[k])
     run_both(chunks, CONFIGS[k], laserscans=True, layout=data.draw(st.sampled_from(LAYOUTS)))

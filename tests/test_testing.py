@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import ld19
 from ld19.filters import NO_RETURN
 from ld19.testing import (
-    LidarStream,
+    RecordedStream,
     build_stream,
     chunkings,
     laserscans,
@@ -93,7 +93,7 @@ def test_bad_parameters_are_value_errors() -> None:
         scans(mirrorred=True)
 
 
-def assert_truth(stream: LidarStream, chunks: list[bytes]) -> None:
+def assert_truth(stream: RecordedStream, chunks: list[bytes]) -> None:
     """The truth is exact: every backend, any chunking and the independent oracle agree with it."""
     assert b"".join(chunks) == stream.data
     for backend in ld19.BACKENDS:
@@ -112,14 +112,14 @@ def assert_truth(stream: LidarStream, chunks: list[bytes]) -> None:
 
 @settings(max_examples=max(settings.default.max_examples * 5, 200))
 @given(streams(max_packets=8, max_damage=8, max_garbage=120, extra_frames=True), st.data())
-def test_stream_truth_is_exact(stream: LidarStream, data: st.DataObject) -> None:
+def test_stream_truth_is_exact(stream: RecordedStream, data: st.DataObject) -> None:
     assert_truth(stream, data.draw(chunkings(stream.data)))
     assert np.array_equal(stream.packets, ld19.decode(stream.clean))
     assert sorted(stream.survivors + stream.lost) == list(range(len(stream.frames)))
 
 
 @given(streams(damage=False))
-def test_clean_streams_lose_nothing(stream: LidarStream) -> None:
+def test_clean_streams_lose_nothing(stream: RecordedStream) -> None:
     assert stream.damage == () and stream.data == stream.clean
     assert stream.survivors == tuple(range(len(stream.frames)))
     check_realistic(stream.packets)
@@ -243,14 +243,14 @@ def test_garbage_shrinks_short() -> None:
 # -- fixtures and plugin --------------------------------------------------------------------------------------------
 
 
-def test_lidar_stream_fixture(lidar_stream: LidarStream) -> None:
+def test_lidar_stream_fixture(lidar_stream: RecordedStream) -> None:
     assert len(lidar_stream.frames) == 750  # 2 s of an LD19
     assert 0 < len(lidar_stream.lost) <= 12
     assert_truth(lidar_stream, [lidar_stream.data[:1000], lidar_stream.data[1000:]])
 
 
 @pytest.mark.ld19_stream(seconds=0.5, seed=3, damage=False)
-def test_lidar_stream_fixture_marker(lidar_stream: LidarStream) -> None:
+def test_lidar_stream_fixture_marker(lidar_stream: RecordedStream) -> None:
     assert lidar_stream.damage == () and len(lidar_stream.survivors) == 187
     assert recorded_stream(0.5, seed=3, damage=False) == lidar_stream
 
@@ -289,7 +289,15 @@ def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
 
     added = modules() - modules("-p", "no:ld19")
     assert "ld19.testing.plugin" in added
-    assert added <= {"ld19", "ld19.testing", "ld19.testing.plugin", "ld19.testing.profiles", "ld19.testing._hypothesis"}
+    small = {
+        "ld19",
+        "ld19._lazy",
+        "ld19.testing",
+        "ld19.testing.plugin",
+        "ld19.testing.profiles",
+        "ld19.testing._hypothesis",
+    }
+    assert added <= small
     out = subprocess.run(
         [sys.executable, "-m", "pytest", "--fixtures", "-p", "no:cacheprovider", test],
         capture_output=True,

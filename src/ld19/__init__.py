@@ -4,39 +4,50 @@ Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:
 -> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
 """
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ._lazy import exports, lazy_module
 
 if TYPE_CHECKING:
-    from .decoder import BACKEND, BACKENDS, Decoder, DecoderStats, decode
-    from .io.serial import Lidar, open
-    from .protocol import (
-        MODELS,
-        PACKET_DTYPE,
-        PACKET_LEN,
-        POINTS_PER_PACKET,
-        DeviceInfo,
-        Health,
-        Model,
-        Plausibility,
-        crc8,
-        encode_device_info,
-        encode_health,
-        encode_packet,
-        get_model,
-    )
-    from .scan import LaserScan, LaserScans, Scan
-    from .scan_config import ScanConfig
-    from .stream import ScanAssembler, Stream, StreamStats, laserscans, scans
+    from .decoder import BACKEND as BACKEND
+    from .decoder import BACKENDS as BACKENDS
+    from .decoder import Decoder as Decoder
+    from .decoder import DecoderStats as DecoderStats
+    from .decoder import decode as decode
+    from .io.serial import Lidar as Lidar
+    from .io.serial import open as open
+    from .protocol import MODELS as MODELS
+    from .protocol import PACKET_DTYPE as PACKET_DTYPE
+    from .protocol import PACKET_LEN as PACKET_LEN
+    from .protocol import POINTS_PER_PACKET as POINTS_PER_PACKET
+    from .protocol import DeviceInfo as DeviceInfo
+    from .protocol import Health as Health
+    from .protocol import Model as Model
+    from .protocol import Plausibility as Plausibility
+    from .protocol import crc8 as crc8
+    from .protocol import encode_device_info as encode_device_info
+    from .protocol import encode_health as encode_health
+    from .protocol import encode_packet as encode_packet
+    from .protocol import get_model as get_model
+    from .scan import LaserScan as LaserScan
+    from .scan import LaserScans as LaserScans
+    from .scan import Scan as Scan
+    from .scan_config import ScanConfig as ScanConfig
+    from .stream import ScanAssembler as ScanAssembler
+    from .stream import Stream as Stream
+    from .stream import StreamStats as StreamStats
+    from .stream import laserscans as laserscans
+    from .stream import scans as scans
 
 # Every export is loaded on first access (PEP 562), so ``import ld19`` costs a few milliseconds and pulls in
-# neither numpy nor numba: a robot process pays for what it uses, when it first uses it. ``__all__`` lists the same
-# names (tests/test_package.py holds the two to each other).
-_LAZY = {
-    **dict.fromkeys(("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"), "decoder"),
-    **dict.fromkeys(("Lidar", "open"), "io.serial"),
-    **dict.fromkeys(
-        (
+# neither numpy nor numba: a robot process pays for what it uses, when it first uses it. The table is the one list
+# of exports (``__all__`` derives from it); the imports above are for type checkers, and tests/test_package.py holds
+# the two to each other.
+_LAZY = exports(
+    {
+        "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
+        "io.serial": ("Lidar", "open"),
+        "protocol": (
             "MODELS",
             "PACKET_DTYPE",
             "PACKET_LEN",
@@ -51,57 +62,11 @@ _LAZY = {
             "encode_packet",
             "get_model",
         ),
-        "protocol",
-    ),
-    **dict.fromkeys(("LaserScan", "LaserScans", "Scan"), "scan"),
-    "ScanConfig": "scan_config",
-    **dict.fromkeys(("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"), "stream"),
-}
-
-
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'ld19' has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
-    globals()[name] = value  # later lookups are plain attribute reads, as after an eager import
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_LAZY])
-
+        "scan": ("LaserScan", "LaserScans", "Scan"),
+        "scan_config": ("ScanConfig",),
+        "stream": ("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"),
+    }
+)
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY)
 
 __version__ = "0.1.0"
-
-__all__ = [
-    "BACKEND",
-    "BACKENDS",
-    "MODELS",
-    "PACKET_DTYPE",
-    "PACKET_LEN",
-    "POINTS_PER_PACKET",
-    "Decoder",
-    "DecoderStats",
-    "DeviceInfo",
-    "Health",
-    "LaserScan",
-    "LaserScans",
-    "Lidar",
-    "Model",
-    "Plausibility",
-    "Scan",
-    "ScanAssembler",
-    "ScanConfig",
-    "Stream",
-    "StreamStats",
-    "crc8",
-    "decode",
-    "encode_device_info",
-    "encode_health",
-    "encode_packet",
-    "get_model",
-    "laserscans",
-    "open",
-    "scans",
-]

@@ -4,12 +4,12 @@ Requires hypothesis (``pip install hypothesis``, or ``pip install '.[test]'`` in
 never imports this package. The names below load on first access and raise an ``ImportError`` saying what to install
 when hypothesis is missing (the package itself stays importable so that its pytest plugin never breaks a test run).
 
-Wire level (:mod:`ld19.testing.strategies`):
+Wire level (:mod:`ld19.testing.strategies`, damaged streams in :mod:`ld19.testing.damaged`):
 
 - :func:`packets` -- consecutive valid packets as ``PACKET_DTYPE`` arrays, or wire bytes (``as_bytes=True``);
   :func:`packet_fields` -- keyword arguments of ``ld19.encode_packet``; :func:`to_bytes` -- array to wire bytes;
-- :func:`streams` -- byte streams with parameterised damage and their exact ground truth (:class:`LidarStream`,
-  :class:`Damage`); :func:`build_stream` builds one from your own frames and damage plan;
+- :func:`streams` -- byte streams with parameterised damage and their exact ground truth (:class:`RecordedStream`,
+  :class:`Damage`, :data:`DAMAGE_KINDS`); :func:`build_stream` builds one from your own frames and damage plan;
 - :func:`chunkings` -- the ways a serial port may cut a stream into reads;
 - :func:`garbage`, :func:`other_frames` -- sync-biased noise, health and device-info frames.
 
@@ -22,91 +22,54 @@ Scan level (:mod:`ld19.testing.scan_strategies`):
 
 pytest (:mod:`ld19.testing.plugin`, loaded automatically): fixtures ``virtual_lidar`` (a pty streaming the
 virtual LD19) and ``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
-``"ld19-dev"`` (:func:`register_profiles`). See docs/testing.md for examples and how each strategy shrinks.
+``"ld19-dev"`` (:func:`register_profiles`, :data:`PROFILES`); :func:`recorded_stream` makes the fixture's stream. See docs/testing.md for examples and how each strategy shrinks.
 """
 
 from __future__ import annotations
 
 from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from .._lazy import exports, lazy_module
 
 if TYPE_CHECKING:
-    from .fixtures import recorded_stream
-    from .profiles import PROFILES, register_profiles
-    from .scan_strategies import CONVENTIONS, SOURCES, laserscans, scans, to_convention
-    from .strategies import (
-        DAMAGE_KINDS,
-        SYNC_BYTES,
-        Damage,
-        LidarStream,
-        build_stream,
-        chunkings,
-        garbage,
-        other_frames,
-        packet_fields,
-        packets,
-        streams,
-        to_bytes,
-    )
+    from .damaged import DAMAGE_KINDS as DAMAGE_KINDS
+    from .damaged import Damage as Damage
+    from .damaged import RecordedStream as RecordedStream
+    from .damaged import build_stream as build_stream
+    from .damaged import streams as streams
+    from .fixtures import recorded_stream as recorded_stream
+    from .profiles import PROFILES as PROFILES
+    from .profiles import register_profiles as register_profiles
+    from .scan_strategies import CONVENTIONS as CONVENTIONS
+    from .scan_strategies import SOURCES as SOURCES
+    from .scan_strategies import laserscans as laserscans
+    from .scan_strategies import scans as scans
+    from .scan_strategies import to_convention as to_convention
+    from .strategies import SYNC_BYTES as SYNC_BYTES
+    from .strategies import chunkings as chunkings
+    from .strategies import garbage as garbage
+    from .strategies import other_frames as other_frames
+    from .strategies import packet_fields as packet_fields
+    from .strategies import packets as packets
+    from .strategies import to_bytes as to_bytes
 
-_LAZY = {
-    **dict.fromkeys(
-        (
-            "DAMAGE_KINDS",
-            "SYNC_BYTES",
-            "Damage",
-            "LidarStream",
-            "build_stream",
-            "chunkings",
-            "garbage",
-            "other_frames",
-            "packet_fields",
-            "packets",
-            "streams",
-            "to_bytes",
-        ),
-        "strategies",
-    ),
-    **dict.fromkeys(("CONVENTIONS", "SOURCES", "laserscans", "scans", "to_convention"), "scan_strategies"),
-    **dict.fromkeys(("PROFILES", "register_profiles"), "profiles"),
-    "recorded_stream": "fixtures",
-}
+# The one list of exports (``__all__`` derives from it; tests/test_package.py holds the imports above to it).
+_LAZY = exports(
+    {
+        "strategies": ("SYNC_BYTES", "chunkings", "garbage", "other_frames", "packet_fields", "packets", "to_bytes"),
+        "damaged": ("DAMAGE_KINDS", "Damage", "RecordedStream", "build_stream", "streams"),
+        "scan_strategies": ("CONVENTIONS", "SOURCES", "laserscans", "scans", "to_convention"),
+        "profiles": ("PROFILES", "register_profiles"),
+        "fixtures": ("recorded_stream",),
+    }
+)
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'ld19.testing' has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
+def _register_profiles(module: str) -> None:
+    """Register the ld19 hypothesis profiles once a strategy module is loaded (hypothesis is then importable)."""
     if module != "profiles":
         import_module(".profiles", __name__).register_profiles()
-    globals()[name] = value  # later lookups are plain attribute reads, as in ld19/__init__.py
-    return value
 
 
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_LAZY])
-
-
-__all__ = [
-    "CONVENTIONS",
-    "DAMAGE_KINDS",
-    "PROFILES",
-    "SOURCES",
-    "SYNC_BYTES",
-    "Damage",
-    "LidarStream",
-    "build_stream",
-    "chunkings",
-    "garbage",
-    "laserscans",
-    "other_frames",
-    "packet_fields",
-    "packets",
-    "recorded_stream",
-    "register_profiles",
-    "scans",
-    "streams",
-    "to_bytes",
-    "to_convention",
-]
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, _register_profiles)

@@ -5,14 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..protocol import PACKET_LEN
-from .strategies import SYNC_BYTES, LidarStream, build_stream
+from .damaged import RecordedStream, build_stream
+from .strategies import SYNC_BYTES
 
 __all__ = ["recorded_stream"]
 
 
 def recorded_stream(
     seconds: float = 2.0, *, seed: int = 0, damage: bool = True, world: str = "default", model: str = "LD19"
-) -> LidarStream:
+) -> RecordedStream:
     """``seconds`` of the virtual LD19 in ``ld19.sim.room(world)``, damaged from ``seed``, with exact truth.
 
     With ``damage``: one bit flip per 100 packets (at least one), one garbage burst of 1..80 sync-biased bytes, one

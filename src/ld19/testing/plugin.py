@@ -5,12 +5,12 @@ are imported only when a test asks for a fixture, or when ``--hypothesis-profile
 
 Fixtures:
 
-- ``virtual_lidar``: a started :class:`ld19.sim.PtyLidar` (open ``virtual_lidar.path`` with pyserial as the real
+- ``virtual_lidar``: a started :class:`ld19.sim.pty.PtyLidar` (open ``virtual_lidar.path`` with pyserial as the real
   port) streaming the virtual LD19 in a world; stopped and removed after the test. The world is ``room("default")``
   unless the test is marked ``@pytest.mark.ld19_world("corridor")`` (a name of ``ld19.sim.ROOMS``, or a
   ``World``), or parametrized indirectly (``@pytest.mark.parametrize("virtual_lidar", ["corridor"],
   indirect=True)``).
-- ``lidar_stream``: an :class:`ld19.testing.LidarStream`: 2 s of the virtual LD19 in ``room("default")`` with
+- ``lidar_stream``: an :class:`ld19.testing.RecordedStream`: 2 s of the virtual LD19 in ``room("default")`` with
   seeded damage (a few bit flips, a garbage burst, a dropped byte) and its exact ground truth; mark a test
   ``@pytest.mark.ld19_stream(seconds=..., seed=..., damage=True)`` to change it.
 """
@@ -26,7 +26,7 @@ import pytest
 if TYPE_CHECKING:
     from ld19.sim.pty import PtyLidar
 
-    from .strategies import LidarStream
+    from .damaged import RecordedStream
 
 
 @pytest.hookimpl(tryfirst=True)  # before hypothesis' own plugin loads the profile named on the command line
@@ -63,7 +63,7 @@ def virtual_lidar(request: pytest.FixtureRequest) -> Iterator[PtyLidar]:
 
 
 @pytest.fixture
-def lidar_stream(request: pytest.FixtureRequest) -> LidarStream:
+def lidar_stream(request: pytest.FixtureRequest) -> RecordedStream:
     """A seeded, damaged stream of the virtual LD19 with its exact ground truth (see the module docstring)."""
     from .fixtures import recorded_stream
 

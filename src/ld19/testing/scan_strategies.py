@@ -13,12 +13,12 @@ from typing import Any, Final, Literal
 
 import numpy as np
 
-from ..protocol import PACKET_DTYPE, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
+from ..protocol import ANGLE_MODULO, PACKET_DTYPE, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
 from ..scan import LaserScan, Scan
 from ..stream import ScanAssembler
 from ._hypothesis import strategies as st
 
-__all__ = ["CONVENTIONS", "SOURCES", "Convention", "Source", "laserscans", "scans"]
+__all__ = ["CONVENTIONS", "SOURCES", "Convention", "Source", "laserscans", "scans", "to_convention"]
 
 Source = Literal["synthetic", "circles", "room"]
 Convention = Literal["ld19", "seed", "vendor"]
@@ -59,10 +59,10 @@ def _synthetic(draw: st.DrawFn, m: Model, speed: int, start_deg: float) -> np.nd
     sps = m.samples_per_second
     step = speed / sps
     first = np.arange(n) * POINTS_PER_PACKET
-    start = np.rint(100 * (start_deg + first * step)).astype(np.int64) % 36000
-    end = np.rint(100 * (start_deg + (first + POINTS_PER_PACKET - 1) * step)).astype(np.int64) % 36000
-    diff = (end - start) % 36000
-    native = ((start[:, None] + diff[:, None] * np.arange(POINTS_PER_PACKET) / 11) % 36000) / 100  # as decoded
+    start = np.rint(100 * (start_deg + first * step)).astype(np.int64) % ANGLE_MODULO
+    end = np.rint(100 * (start_deg + (first + POINTS_PER_PACKET - 1) * step)).astype(np.int64) % ANGLE_MODULO
+    diff = (end - start) % ANGLE_MODULO
+    native = ((start[:, None] + diff[:, None] * np.arange(POINTS_PER_PACKET) / 11) % ANGLE_MODULO) / 100  # as decoded
     d = np.full(native.shape, base, dtype=np.int64)
     for a, width, value in sectors:
         d[(native - a) % 360 < width] = value

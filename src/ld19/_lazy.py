@@ -1,0 +1,49 @@
+"""Lazy package exports (PEP 562): a package names its exports once, in a table, and loads each on first access.
+
+``ld19`` and ``ld19.testing`` use it so that importing them costs a few milliseconds: numpy, numba and hypothesis
+load only when a name that needs them is first read. The table is the one list of exports; ``__all__`` and
+``dir()`` derive from it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from importlib import import_module
+from typing import Any
+
+
+def exports(table: Mapping[str, tuple[str, ...]]) -> dict[str, str]:
+    """``{name: module}`` from ``{module: names}`` (modules relative to the package, e.g. ``"io.serial"``)."""
+    out: dict[str, str] = {}
+    for module, names in table.items():
+        for name in names:
+            if name in out:
+                raise ValueError(f"{name!r} is exported by both {out[name]!r} and {module!r}")
+            out[name] = module
+    return out
+
+
+def lazy_module(
+    package: str, namespace: dict[str, Any], table: Mapping[str, str], on_load: Callable[[str], None] | None = None
+) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
+    """``(__all__, __getattr__, __dir__)`` for ``package`` whose globals are ``namespace`` and exports ``table``.
+
+    A name is imported from its module on first access and then stored in ``namespace``, so later reads are plain
+    attribute reads as after an eager import. ``on_load(module)`` runs after each first load (``ld19.testing``
+    registers its hypothesis profiles there).
+    """
+
+    def __getattr__(name: str) -> Any:
+        module = table.get(name)
+        if module is None:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        value = getattr(import_module(f".{module}", package), name)
+        if on_load is not None:
+            on_load(module)
+        namespace[name] = value
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted({*namespace, *table})
+
+    return sorted(table), __getattr__, __dir__
