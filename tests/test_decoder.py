@@ -102,7 +102,9 @@ def test_one_damaged_byte_loses_at_most_that_packet(backend: str, stream: Record
 
 
 @given(streams(max_packets=12, max_damage=8, extra_frames=True), st.data())
-def test_any_damage_loses_exactly_the_damaged_packets(backend: str, stream: RecordedStream, data: st.DataObject) -> None:
+def test_any_damage_loses_exactly_the_damaged_packets(
+    backend: str, stream: RecordedStream, data: st.DataObject
+) -> None:
     damaged = {d.packet for d in stream.damage if d.kind in ("flip", "drop", "insert")}
     cut_off = set(stream.lost) - damaged  # the rest was cut off the end: a suffix, after the last survivor
     assert not cut_off or (

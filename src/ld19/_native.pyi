@@ -5,8 +5,8 @@ from typing import Any
 
 import numpy as np
 
-class NativeCore:
-    """NativeCore(max_speed, samples_per_second): decoder state for one byte stream, in C (see ``ld19.Decoder``)."""
+class _Decoder:
+    """What both types hold of their decoder: ``ld19._pure.COUNTERS`` and the frames (not a runtime class)."""
 
     bytes_fed: int
     packets: int
@@ -19,19 +19,15 @@ class NativeCore:
     last_info: bytes | None
     pending: bytes
 
+class NativeCore(_Decoder):
+    """NativeCore(max_speed, samples_per_second): decoder state for one byte stream, in C (see ``ld19.Decoder``)."""
+
     def __init__(self, max_speed: int, samples_per_second: int, /) -> None: ...
     def feed(self, data: bytes | bytearray | memoryview, /) -> np.ndarray: ...
 
-class NativeStream:
+class NativeStream(_Decoder):
     """Decoder and scan assembler for one byte stream, in C (see ``ld19.stream``)."""
 
-    bytes_fed: int
-    packets: int
-    crc_errors: int
-    rejected: int
-    bytes_skipped: int
-    health_frames: int
-    info_frames: int
     assembled: int
     packets_rejected: int
     lost_packets: int
@@ -41,9 +37,6 @@ class NativeStream:
     points_returned: int
     points_dropped: int
     pending_points: int
-    pending: bytes
-    last_health: bytes | None
-    last_info: bytes | None
     clock_offset: float | None
 
     def __init__(

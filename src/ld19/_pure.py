@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import struct
 import threading
+from typing import Final
 
 import crcmod
 import numpy as np
@@ -39,6 +40,10 @@ from .protocol import (
 
 # crcmod's C helper makes the per-frame CRC of the byte loop cheap (same parameters as protocol.crc8).
 _crc8 = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
+
+#: The decoder's counters, in the order of ``ld19.DecoderStats``: every decoder core (``PureCore``,
+#: ``_native.NativeCore``) and every stream core holds them as integer attributes.
+COUNTERS: Final = ("bytes_fed", "packets", "crc_errors", "rejected", "bytes_skipped", "health_frames", "info_frames")
 
 _TABLE = np.frombuffer(CRC_TABLE, dtype=np.uint8)
 _VECTOR_MIN = 8 * PACKET_LEN  # below this, the byte loop is faster than numpy's fixed costs
@@ -103,32 +108,21 @@ def _crc_rows(block: np.ndarray) -> np.ndarray:
 class PureCore:
     """Decoder state for one byte stream. See ``ld19.Decoder`` for the public interface."""
 
-    __slots__ = (
-        "_lock",
-        "_pending",
-        "_rule",
-        "bytes_fed",
-        "bytes_skipped",
-        "crc_errors",
-        "health_frames",
-        "info_frames",
-        "last_health",
-        "last_info",
-        "packets",
-        "rejected",
-    )
+    __slots__ = ("_lock", "_pending", "_rule", "last_health", "last_info", *COUNTERS)
+    bytes_fed: int
+    packets: int
+    crc_errors: int
+    rejected: int
+    bytes_skipped: int
+    health_frames: int
+    info_frames: int
 
     def __init__(self, max_speed: int, samples_per_second: int) -> None:
         self._rule = Plausibility(max_speed, samples_per_second)
         self._lock = threading.Lock()
         self._pending = b""
-        self.bytes_fed = 0
-        self.packets = 0
-        self.crc_errors = 0
-        self.rejected = 0
-        self.bytes_skipped = 0
-        self.health_frames = 0
-        self.info_frames = 0
+        for name in COUNTERS:
+            setattr(self, name, 0)
         self.last_health: bytes | None = None
         self.last_info: bytes | None = None
 

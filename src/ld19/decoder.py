@@ -15,7 +15,7 @@ from typing import Any, Final, Literal, Protocol
 
 import numpy as np
 
-from ._pure import PureCore
+from ._pure import COUNTERS, PureCore
 from .protocol import LOG_MAGIC, DeviceInfo, Health, Model, get_model
 
 __all__ = ["BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"]
@@ -23,16 +23,8 @@ __all__ = ["BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"]
 BackendName = Literal["c", "python"]
 
 
-class _Counters(Protocol):
-    """The decoder counters that ``Decoder`` and ``Stream`` cores both hold."""
-
-    bytes_fed: int
-    packets: int
-    crc_errors: int
-    rejected: int
-    bytes_skipped: int
-    health_frames: int
-    info_frames: int
+class FrameCore(Protocol):
+    """What ``Decoder`` and ``Stream`` cores both hold besides the integer :data:`COUNTERS`."""
 
     @property
     def last_health(self) -> bytes | None: ...
@@ -44,7 +36,7 @@ class _Counters(Protocol):
     def pending(self) -> bytes: ...
 
 
-class _Core(_Counters, Protocol):
+class _Core(FrameCore, Protocol):
     def feed(self, data: bytes | bytearray | memoryview, /) -> np.ndarray: ...
 
 
@@ -122,18 +114,9 @@ class DecoderStats:
     buffered: int
 
     @classmethod
-    def of(cls, core: _Counters) -> DecoderStats:
+    def of(cls, core: FrameCore) -> DecoderStats:
         """The counters of a decoder core (a ``Decoder``'s or a ``Stream``'s)."""
-        return cls(
-            bytes_fed=core.bytes_fed,
-            packets=core.packets,
-            crc_errors=core.crc_errors,
-            rejected=core.rejected,
-            bytes_skipped=core.bytes_skipped,
-            health_frames=core.health_frames,
-            info_frames=core.info_frames,
-            buffered=len(core.pending),
-        )
+        return cls(**{name: getattr(core, name) for name in COUNTERS}, buffered=len(core.pending))
 
 
 class FrameState:

@@ -43,7 +43,7 @@ def _bin_min(
     if BACKEND == "c":
         out: tuple[F32, F32] = NATIVE.bin_min(angle, rng, intensity, angle_min, bins, sign)  # type: ignore[union-attr]
         return out
-    from ._reference import bin_min
+    from ._points import bin_min
 
     return bin_min(angle, rng, intensity, angle_min, bins, sign)
 

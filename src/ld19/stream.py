@@ -21,7 +21,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .decoder import NATIVE, BackendName, DecoderStats, FrameState, backend_name, refuse_log
+from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
 from .protocol import PACKET_LEN, Model, get_model
 from .scan import DEFAULT_BINS, Direction, LaserScans, Scan, check_bins
 from .scan_config import ScanConfig
@@ -31,28 +31,14 @@ __all__ = ["ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"]
 Data = bytes | bytearray | memoryview
 
 
-class _Core(Protocol):
-    """What ``_native.NativeStream`` and ``_reference.ReferenceStream`` both provide."""
+class _Core(FrameCore, Protocol):
+    """What ``_native.NativeStream`` and ``_reference.ReferenceStream`` both provide: the methods below, the
+    decoder's counters (``ld19._pure.COUNTERS``), ``packets_rejected`` and the :class:`StreamStats` fields after the
+    decoder's, each an attribute of the same name."""
 
-    bytes_fed: int
-    packets: int
-    crc_errors: int
-    rejected: int
-    bytes_skipped: int
-    health_frames: int
-    info_frames: int
-    assembled: int
     packets_rejected: int
     lost_packets: int
-    scans: int
-    partial_scans: int
-    partial_dropped: int
-    points_returned: int
-    points_dropped: int
     pending_points: int
-    pending: bytes
-    last_health: bytes | None
-    last_info: bytes | None
     clock_offset: float | None
 
     def feed(self, data: Data, host_time: float | None = None) -> list[Scan]: ...
@@ -146,18 +132,10 @@ class StreamStats(DecoderStats):
 
     @classmethod
     def of(cls, core: _Core) -> StreamStats:  # type: ignore[override]  # a stream core, not a decoder's
-        d = DecoderStats.of(core)
-        return cls(
-            **{**dataclasses.asdict(d), "rejected": d.rejected + core.packets_rejected},
-            assembled=core.assembled,
-            scans=core.scans,
-            partial_scans=core.partial_scans,
-            partial_dropped=core.partial_dropped,
-            lost_packets=core.lost_packets,
-            points_returned=core.points_returned,
-            points_dropped=core.points_dropped,
-            pending_points=core.pending_points,
-        )
+        decoder = dataclasses.asdict(DecoderStats.of(core))
+        decoder["rejected"] += core.packets_rejected  # packets pushed whole are checked by the assembler
+        own = {f.name: getattr(core, f.name) for f in dataclasses.fields(cls) if f.name not in decoder}
+        return cls(**decoder, **own)
 
 
 class _Pipeline:

@@ -22,7 +22,8 @@ Scan level (:mod:`ld19.testing.scan_strategies`):
 
 pytest (:mod:`ld19.testing.plugin`, loaded automatically): fixtures ``virtual_lidar`` (a pty streaming the
 virtual LD19) and ``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
-``"ld19-dev"`` (:func:`register_profiles`, :data:`PROFILES`); :func:`recorded_stream` makes the fixture's stream. See docs/testing.md for examples and how each strategy shrinks.
+``"ld19-dev"`` (:func:`register_profiles`, :data:`PROFILES`); :func:`recorded_stream` makes the fixture's stream.
+See docs/testing.md for examples and how each strategy shrinks.
 """
 
 from __future__ import annotations
