@@ -20,11 +20,9 @@ import struct
 import threading
 from typing import Final
 
-import crcmod
 import numpy as np
 
 from .protocol import (
-    CRC_TABLE,
     DEVICE_INFO_LEN,
     DEVICE_INFO_TYPE,
     FRAME_LENGTHS,
@@ -36,16 +34,14 @@ from .protocol import (
     VER_LEN,
     WIRE_DTYPE,
     Plausibility,
+    crc8,
+    crc8_rows,
 )
-
-# crcmod's C helper makes the per-frame CRC of the byte loop cheap (same parameters as protocol.crc8).
-_crc8 = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
 
 #: The decoder's counters, in the order of ``ld19.DecoderStats``: every decoder core (``PureCore``,
 #: ``_native.NativeCore``) and every stream core holds them as integer attributes.
 COUNTERS: Final = ("bytes_fed", "packets", "crc_errors", "rejected", "bytes_skipped", "health_frames", "info_frames")
 
-_TABLE = np.frombuffer(CRC_TABLE, dtype=np.uint8)
 _VECTOR_MIN = 8 * PACKET_LEN  # below this, the byte loop is faster than numpy's fixed costs
 _HEADER_BYTE = bytes((HEADER,))
 _HEAD = struct.Struct("<H H").unpack_from  # speed, start_angle at offset 2; end_angle, timestamp at offset 42
@@ -94,15 +90,6 @@ def packets_from_wire(frames: bytes | np.ndarray) -> np.ndarray:
     out["distance"] = wire["points"]["distance"]
     out["intensity"] = wire["points"]["intensity"]
     return out
-
-
-def _crc_rows(block: np.ndarray) -> np.ndarray:
-    """CRC-8 of each row of a 2-D uint8 array (all rows at once, one column per step)."""
-    cols = np.ascontiguousarray(block.T)
-    crc = np.zeros(block.shape[0], dtype=np.uint8)
-    for col in cols:
-        crc = _TABLE[crc ^ col]
-    return crc
 
 
 class PureCore:
@@ -183,7 +170,7 @@ class PureCore:
             if j + length > n:
                 break  # a candidate frame that is not complete yet
             frame = buf[j : j + length]
-            if _crc8(frame) != 0:
+            if crc8(frame) != 0:
                 self.crc_errors += 1
             elif length != PACKET_LEN:
                 self._take_other(frame)
@@ -231,7 +218,7 @@ class PureCore:
             if len(whole) == 0:
                 continue
             windows = np.lib.stride_tricks.sliding_window_view(arr, length)[whole]
-            good = _crc_rows(windows) == 0
+            good = crc8_rows(windows) == 0
             if length == PACKET_LEN:
                 fine = np.zeros(len(whole), bool)
                 fine[good] = self._plausible_rows(windows[good])

@@ -1,5 +1,7 @@
 """Vectorised packet encoding: many measurement packets at once, byte-identical to ``ld19.encode_packet``.
 
+``crc8_rows`` (the CRC-8 of many frames at once) is ``ld19.protocol.crc8_rows``, re-exported for the simulator.
+
 Fields are in the wire's raw units (deg/s, 0.01 degree in the native clockwise frame, ms modulo 30000, mm,
 intensity 0..255). Values are not range-checked here (the simulator produces valid ones); the scalar
 ``ld19.encode_packet`` is the checked reference.
@@ -7,40 +9,11 @@ intensity 0..255). Values are not range-checked here (the simulator produces val
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Final
-
 import numpy as np
 
-from ..protocol import CRC_TABLE, HEADER, PACKET_LEN, POINTS_PER_PACKET, VER_LEN, WIRE_DTYPE
+from ..protocol import HEADER, PACKET_LEN, POINTS_PER_PACKET, VER_LEN, WIRE_DTYPE, crc8_rows
 
 __all__ = ["crc8_rows", "encode_packets"]
-
-_TABLE: Final = np.frombuffer(CRC_TABLE, dtype=np.uint8)
-_FEW_ROWS: Final = 64  # below this many rows the per-row C CRC is faster than 46 vectorised column steps
-
-try:
-    import crcmod
-
-    _crc8: Callable[[bytes], int] = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
-except ImportError:  # pragma: no cover - crcmod-plus is a declared dependency
-    from ..protocol import crc8 as _crc8
-
-
-def crc8_rows(rows: np.ndarray) -> np.ndarray:
-    """CRC-8 (poly 0x4D, init 0) of each row of a 2-D uint8 array.
-
-    Many rows: one table look-up per column for all rows at once; few rows (a closed-loop step of a few packets):
-    crcmod's C routine per row, which avoids numpy's per-call overhead.
-    """
-    block = np.asarray(rows, dtype=np.uint8)
-    if block.shape[0] < _FEW_ROWS:
-        return np.fromiter((_crc8(row.tobytes()) for row in block), dtype=np.uint8, count=block.shape[0])
-    crc = np.zeros(block.shape[0], dtype=np.uint8)
-    table = _TABLE
-    for j in range(block.shape[1]):
-        crc = table[crc ^ block[:, j]]
-    return crc
 
 
 def encode_packets(
