@@ -23,15 +23,11 @@ from typing import Final
 import numpy as np
 
 from .protocol import (
-    DEVICE_INFO_LEN,
-    DEVICE_INFO_TYPE,
     FRAME_LENGTHS,
     HEADER,
-    HEALTH_LEN,
     HEALTH_TYPE,
     PACKET_DTYPE,
     PACKET_LEN,
-    VER_LEN,
     WIRE_DTYPE,
     Plausibility,
     crc8,
@@ -195,23 +191,16 @@ class PureCore:
         ok: np.ndarray = self._rule.accepts(*fields)
         return ok
 
-    def _feed_vector(self, buf: bytes) -> bytes:
-        arr = np.frombuffer(buf, dtype=np.uint8)
+    def _candidates(self, arr: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every candidate frame of ``arr`` at once: ``(starts, lengths)`` of the good ones (sorted), the complete
+        candidates not taken (CRC failures and implausible packets), the implausible ones alone, and the starts of
+        candidates that are not complete yet (sorted)."""
         n = len(arr)
         is_header = arr[:-1] == HEADER
         second = arr[1:]
-        starts: list[np.ndarray] = []
-        lengths: list[np.ndarray] = []
-        failed: list[np.ndarray] = []  # complete candidates not taken: CRC failures and implausible packets
-        implausible: list[np.ndarray] = []
-        incomplete: list[np.ndarray] = []
-        if arr[-1] == HEADER:
-            incomplete.append(np.array([n - 1]))
-        for type_byte, length in (
-            (VER_LEN, PACKET_LEN),
-            (HEALTH_TYPE, HEALTH_LEN),
-            (DEVICE_INFO_TYPE, DEVICE_INFO_LEN),
-        ):
+        starts, lengths, failed, implausible = [_NONE], [_NONE], [_NONE], [_NONE]
+        incomplete = [np.array([n - 1])] if arr[-1] == HEADER else [_NONE]
+        for type_byte, length in FRAME_LENGTHS.items():
             cand = np.flatnonzero(is_header & (second == type_byte))
             whole = cand[cand + length <= n]
             incomplete.append(cand[len(whole) :])
@@ -227,40 +216,24 @@ class PureCore:
             starts.append(whole[good])
             lengths.append(np.full(int(good.sum()), length, dtype=np.int64))
             failed.append(whole[~good])
-
-        valid = np.concatenate(starts) if starts else np.empty(0, dtype=np.int64)
-        valid_len = np.concatenate(lengths) if lengths else np.empty(0, dtype=np.int64)
+        valid, valid_len = np.concatenate(starts), np.concatenate(lengths)
         order = np.argsort(valid, kind="stable")
-        valid, valid_len = valid[order], valid_len[order]
-        ends = valid + valid_len
-        if len(valid) > 1 and np.any(valid[1:] < ends[:-1]):
-            keep = np.zeros(len(valid), dtype=bool)
-            pos = 0
-            for k, (s, e) in enumerate(zip(valid.tolist(), ends.tolist(), strict=True)):
-                if s >= pos:
-                    keep[k] = True
-                    pos = e
-            valid, valid_len, ends = valid[keep], valid_len[keep], ends[keep]
-
-        # The scan stops at the first incomplete candidate that no accepted frame covers.
-        stop = n
         tail = np.sort(np.concatenate(incomplete))
-        if len(tail):
-            owner = np.searchsorted(valid, tail, side="right") - 1
-            covered = (owner >= 0) & (tail < ends[np.maximum(owner, 0)]) if len(valid) else np.zeros(len(tail), bool)
-            free = tail[~covered]
-            if len(free):
-                stop = int(free[0])
-                before = valid < stop
-                valid, valid_len, ends = valid[before], valid_len[before], ends[before]
+        return valid[order], valid_len[order], np.concatenate(failed), np.concatenate(implausible), tail
 
-        bad = np.concatenate(failed) if failed else np.empty(0, dtype=np.int64)
+    def _feed_vector(self, buf: bytes) -> bytes:
+        arr = np.frombuffer(buf, dtype=np.uint8)
+        valid, valid_len, bad, implausible, tail = self._candidates(arr)
+        valid, valid_len = _greedy(valid, valid_len)
+        ends = valid + valid_len
+        # The scan stops at the first incomplete candidate that no accepted frame covers.
+        free = tail[~_covered(tail, valid, ends)]
+        stop = int(free[0]) if len(free) else len(arr)
+        before = valid < stop
+        valid, valid_len, ends = valid[before], valid_len[before], ends[before]
         bad = bad[bad < stop]
-        if len(bad) and len(valid):
-            owner = np.searchsorted(valid, bad, side="right") - 1
-            inside = (owner >= 0) & (bad < ends[np.maximum(owner, 0)])
-            bad = bad[~inside]
-        rejected = int(np.isin(bad, np.concatenate(implausible)).sum()) if implausible else 0
+        bad = bad[~_covered(bad, valid, ends)]
+        rejected = int(np.isin(bad, implausible).sum())
         self.rejected += rejected
         self.crc_errors += len(bad) - rejected
 
@@ -273,3 +246,30 @@ class PureCore:
         self.packets += len(packet_starts)
         rows = np.lib.stride_tricks.sliding_window_view(arr, PACKET_LEN)[packet_starts]
         return np.ascontiguousarray(rows).tobytes()
+
+
+_NONE: Final = np.empty(0, dtype=np.int64)
+
+
+def _greedy(valid: np.ndarray, valid_len: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The frames the greedy scan takes of the good candidates at ``valid`` (sorted): each one that starts at or
+    after the end of the last one taken."""
+    ends = valid + valid_len
+    if len(valid) < 2 or not np.any(valid[1:] < ends[:-1]):
+        return valid, valid_len
+    keep = np.zeros(len(valid), dtype=bool)
+    pos = 0
+    for k, (s, e) in enumerate(zip(valid.tolist(), ends.tolist(), strict=True)):
+        if s >= pos:
+            keep[k] = True
+            pos = e
+    return valid[keep], valid_len[keep]
+
+
+def _covered(positions: np.ndarray, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Which ``positions`` lie inside one of the taken frames ``[starts, ends)`` (sorted, not overlapping)."""
+    if len(starts) == 0 or len(positions) == 0:
+        return np.zeros(len(positions), bool)
+    owner = np.searchsorted(starts, positions, side="right") - 1
+    inside: np.ndarray = (owner >= 0) & (positions < ends[np.maximum(owner, 0)])
+    return inside
