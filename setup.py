@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import shlex
 import sys
+from glob import glob
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
@@ -70,12 +71,16 @@ else:
 extra_compile_args += shlex.split(os.environ.get("LD19_CFLAGS", ""))
 extra_link_args = shlex.split(os.environ.get("LD19_LDFLAGS", ""))
 
+# The binding (src/ld19/_bind, see bind.h) over the plain-C cores (src/ld19/_c): every .c file of both folders.
+SOURCES = sorted(glob("src/ld19/_bind/*.c")) + sorted(glob("src/ld19/_c/*.c"))
+HEADERS = sorted(glob("src/ld19/_bind/*.h")) + sorted(glob("src/ld19/_c/*.h"))
+
 setup(
     ext_modules=[
         Extension(
             "ld19._native",
-            sources=["src/ld19/_native.c", "src/ld19/_c/frames.c", "src/ld19/_c/assemble.c"],
-            depends=["src/ld19/_c/frames.h", "src/ld19/_c/assemble.h"],
+            sources=SOURCES,
+            depends=HEADERS,
             extra_compile_args=extra_compile_args,
             extra_link_args=extra_link_args,
             optional=not REQUIRE_C,

@@ -17,8 +17,8 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame
 echo "sanitized build: ld19._native with $sanitize"
 # shellcheck disable=SC2086
 "$cc" -shared -fPIC -O1 -g $sanitize -Wall -Wextra -Werror \
-    -ffp-contract=off -I"$py_inc" -I"$np_inc" "$here/src/ld19/_native.c" "$here/src/ld19/_c/frames.c" \
-    "$here/src/ld19/_c/assemble.c" -o "$tmp/ld19/_native$ext_suffix"
+    -ffp-contract=off -I"$py_inc" -I"$np_inc" "$here"/src/ld19/_bind/*.c "$here"/src/ld19/_c/*.c \
+    -o "$tmp/ld19/_native$ext_suffix"
 
 # The interpreter is not sanitized: preload the runtimes. Leaks are CPython's business, not checked.
 export LD_PRELOAD="$("$cc" -print-file-name=libasan.so):$("$cc" -print-file-name=libubsan.so)"

@@ -1,0 +1,397 @@
+/* NativeStream: decoder and assembler joined (ld19.Stream, ld19.ScanAssembler), a drop-in for
+ * ld19._reference.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call. */
+
+#include <string.h>
+
+#include "stream.h"
+
+static int
+NativeStream_traverse(NativeStream *self, visitproc visit, void *arg)
+{
+    Py_VISIT(Py_TYPE(self));
+    Py_VISIT(self->scan_type);
+    Py_VISIT(self->laserscans_type);
+    Py_VISIT(self->empty_laserscans);
+    return 0;
+}
+
+static int
+NativeStream_clear(NativeStream *self)
+{
+    Py_CLEAR(self->scan_type);
+    Py_CLEAR(self->laserscans_type);
+    Py_CLEAR(self->empty_laserscans);
+    return 0;
+}
+
+static void
+NativeStream_dealloc(NativeStream *self)
+{
+    PyTypeObject *tp = Py_TYPE(self);
+    PyObject_GC_UnTrack(self);
+    NativeStream_clear(self);
+    if (self->ready) {
+        ld_assembler_free(&self->asm_);
+    }
+    PyMem_Free(self->sectors);
+    PyMem_Free(self->best);
+    PyMem_Free(self->records);
+    tp->tp_free((PyObject *)self);
+    Py_DECREF(tp);
+}
+
+/* config = (limit, max_gap_ms, max_gap_units, mirrored, shift, range_min, range_max, body_radius, min_intensity,
+ * near_filter, include_incomplete, tx_time, host_window) into cfg (limits and sectors left to the caller). */
+static int
+parse_config(PyObject *config, ld_config *cfg)
+{
+    long long limit;
+    if (!PyArg_ParseTuple(config, "Lddpddddippdd", &limit, &cfg->max_gap_ms, &cfg->max_gap_units, &cfg->mirrored,
+                          &cfg->shift, &cfg->range_min, &cfg->range_max, &cfg->body_radius, &cfg->min_intensity,
+                          &cfg->near_filter, &cfg->include_incomplete, &cfg->tx_time, &cfg->host_window)) {
+        return -1;
+    }
+    if (limit < 1 || limit > (1 << 24) || !(cfg->host_window > 0.0)) {
+        PyErr_SetString(PyExc_ValueError, "NativeStream: limit or host_window out of range");
+        return -1;
+    }
+    cfg->limit = limit;
+    return 0;
+}
+
+/* sectors = a sequence of (start, width) pairs in radians, into self->sectors (2 doubles each) and cfg. */
+static int
+parse_sectors(NativeStream *self, PyObject *sectors, ld_config *cfg)
+{
+    PyObject *seq = PySequence_Fast(sectors, "sectors must be a sequence of (start, width) pairs");
+    if (seq == NULL) {
+        return -1;
+    }
+    Py_ssize_t ns = PySequence_Fast_GET_SIZE(seq);
+    self->sectors = PyMem_Malloc((size_t)(2 * ns + 1) * sizeof(double));
+    if (self->sectors == NULL) {
+        Py_DECREF(seq);
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (Py_ssize_t q = 0; q < ns; q++) {
+        if (!PyArg_ParseTuple(PySequence_Fast_GET_ITEM(seq, q), "dd", &self->sectors[2 * q],
+                              &self->sectors[2 * q + 1])) {
+            Py_DECREF(seq);
+            return -1;
+        }
+    }
+    Py_DECREF(seq);
+    cfg->n_sectors = (int)ns;
+    cfg->sectors = self->sectors;
+    return 0;
+}
+
+/*
+ * NativeStream(limits, config, sectors, scan_type, laserscans_type, empty_laserscans, bins, angle_min, sign=1.0):
+ * limits = (max_speed, samples_per_second); config and sectors as parse_config and parse_sectors read them.
+ * Built by ld19.stream, which validates every value.
+ */
+static int
+NativeStream_init(NativeStream *self, PyObject *args, PyObject *kwds)
+{
+    PyObject *limits, *config, *sectors, *scan_type, *laserscans_type, *empty;
+    long long bins;
+    double angle_min, sign = 1.0;
+    static char *kwlist[] = {"limits", "config",    "sectors", "scan_type", "laserscans_type", "empty_laserscans",
+                             "bins",   "angle_min", "sign",    NULL};
+    if (self->ready) {
+        PyErr_SetString(PyExc_RuntimeError, "NativeStream is already initialised");
+        return -1;
+    }
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "O!O!OOOOLd|d:NativeStream", kwlist, &PyTuple_Type,
+                                     &limits, &PyTuple_Type, &config, &sectors, &scan_type, &laserscans_type, &empty,
+                                     &bins, &angle_min, &sign)) {
+        return -1;
+    }
+    ld_config cfg;
+    memset(&cfg, 0, sizeof cfg);
+    if (ldb_get_limits(limits, &cfg.limits) < 0 || parse_config(config, &cfg) < 0) {
+        return -1;
+    }
+    if (bins < 1 || bins > (1 << 20)) {
+        PyErr_SetString(PyExc_ValueError, "NativeStream: bins out of range");
+        return -1;
+    }
+    self->best = PyMem_Malloc((size_t)bins * sizeof(double));
+    if (self->best == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    if (parse_sectors(self, sectors, &cfg) < 0) {
+        return -1;
+    }
+    memset(&self->dec, 0, sizeof self->dec);
+    self->dec.limits = cfg.limits;
+    if (ld_assembler_init(&self->asm_, &cfg) < 0) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    self->ready = 1;
+    self->bins = bins;
+    self->angle_min = angle_min;
+    self->sign = sign < 0.0 ? -1.0 : 1.0;
+    Py_INCREF(scan_type);
+    Py_INCREF(laserscans_type);
+    Py_INCREF(empty);
+    self->scan_type = scan_type;
+    self->laserscans_type = laserscans_type;
+    self->empty_laserscans = empty;
+    return 0;
+}
+
+static int
+ensure_records(NativeStream *self, Py_ssize_t count)
+{
+    if (count <= self->records_cap) {
+        return 0;
+    }
+    Py_ssize_t cap = count > 2 * self->records_cap ? count : 2 * self->records_cap;
+    uint8_t *r = PyMem_Realloc(self->records, (size_t)cap * LD_RECORD_SIZE);
+    if (r == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    self->records = r;
+    self->records_cap = cap;
+    return 0;
+}
+
+/* Push count records through the assembler, sample the host clock, and build the call's result. */
+static PyObject *
+assemble(NativeStream *self, const uint8_t *records, Py_ssize_t count, int has_host, double host, int bins_mode)
+{
+    collector c;
+    memset(&c, 0, sizeof c);
+    c.bins_mode = bins_mode;
+    emit_ctx ctx = {self, &c};
+    PyObject *result = NULL;
+    int64_t before = self->asm_.packets;
+    for (Py_ssize_t k = 0; k < count; k++) {
+        if (ld_push(&self->asm_, records + k * LD_RECORD_SIZE, ldb_emit, &ctx) < 0) {
+            goto done;
+        }
+    }
+    if (has_host && self->asm_.packets > before) {
+        ld_host_update(&self->asm_, ld_last_arrival(&self->asm_), host);
+    }
+    result = bins_mode ? ldb_build_laserscans(self, &c) : ldb_build_scans(self, &c, ldb_offset_object(&self->asm_));
+done:
+    ldb_collector_free(&c);
+    return result;
+}
+
+static PyObject *
+stream_feed(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, int bins_mode)
+{
+    PyObject *data, *host_obj;
+    const char *name = bins_mode ? "feed_laserscans" : "feed";
+    int has_host;
+    double host = 0.0;
+    Py_buffer view;
+    if (ldb_parse_call(name, args, nargs, kwnames, &data, &host_obj) < 0 ||
+        ldb_parse_host_time(host_obj, &has_host, &host) < 0) {
+        return NULL;
+    }
+    if (self->busy) {
+        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, name);
+    }
+    if (ldb_get_bytes(data, &view) < 0) {
+        return NULL;
+    }
+    if (ensure_records(self, ld_decode_bound(&self->dec, view.len)) < 0) {
+        PyBuffer_Release(&view);
+        return NULL;
+    }
+    self->busy = 1;
+    ptrdiff_t count = ldb_decode(&self->dec, &view, self->records);
+    PyBuffer_Release(&view);
+    PyObject *result = assemble(self, self->records, count, has_host, host, bins_mode);
+    if (self->records_cap > RECORDS_KEPT) { /* a whole log fed at once: do not keep its size for the next call */
+        PyMem_Free(self->records);
+        self->records = NULL;
+        self->records_cap = 0;
+    }
+    self->busy = 0;
+    return result;
+}
+
+static PyObject *
+NativeStream_feed(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    return stream_feed(self, args, nargs, kwnames, 0);
+}
+
+static PyObject *
+NativeStream_feed_laserscans(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    return stream_feed(self, args, nargs, kwnames, 1);
+}
+
+static PyObject *
+stream_push(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, int bins_mode)
+{
+    PyObject *packets, *host_obj;
+    const char *name = bins_mode ? "push_laserscans" : "push";
+    int has_host;
+    double host = 0.0;
+    if (ldb_parse_call(name, args, nargs, kwnames, &packets, &host_obj) < 0) {
+        return NULL;
+    }
+    if (!PyArray_Check(packets) || !PyArray_EquivTypes(PyArray_DESCR((PyArrayObject *)packets), ldb_packet_descr) ||
+        PyArray_NDIM((PyArrayObject *)packets) != 1) {
+        PyErr_SetString(PyExc_TypeError,
+                        "packets must be a 1-D numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)");
+        return NULL;
+    }
+    if (ldb_parse_host_time(host_obj, &has_host, &host) < 0) {
+        return NULL;
+    }
+    if (self->busy) {
+        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, name);
+    }
+    PyArrayObject *arr = PyArray_GETCONTIGUOUS((PyArrayObject *)packets);
+    if (arr == NULL) {
+        return NULL;
+    }
+    self->busy = 1;
+    PyObject *result = assemble(self, PyArray_DATA(arr), PyArray_DIM(arr, 0), has_host, host, bins_mode);
+    self->busy = 0;
+    Py_DECREF(arr);
+    return result;
+}
+
+static PyObject *
+NativeStream_push(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    return stream_push(self, args, nargs, kwnames, 0);
+}
+
+static PyObject *
+NativeStream_push_laserscans(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    return stream_push(self, args, nargs, kwnames, 1);
+}
+
+static PyObject *
+NativeStream_flush(NativeStream *self, PyObject *Py_UNUSED(ignored))
+{
+    if (self->busy) {
+        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, "flush()");
+    }
+    collector c;
+    memset(&c, 0, sizeof c);
+    emit_ctx ctx = {self, &c};
+    PyObject *result = NULL;
+    self->busy = 1;
+    /* The scan flushed carries the estimate from before the clock is forgotten. */
+    PyObject *offset = ldb_offset_object(&self->asm_);
+    if (offset != NULL && ld_flush(&self->asm_, ldb_emit, &ctx) == 0) {
+        result = ldb_build_scans(self, &c, offset);
+    }
+    else {
+        Py_XDECREF(offset);
+    }
+    ldb_collector_free(&c);
+    self->busy = 0;
+    return result;
+}
+
+static PyObject *
+NativeStream_get_pending(NativeStream *self, void *Py_UNUSED(closure))
+{
+    return ldb_pending(&self->dec);
+}
+
+static PyObject *
+NativeStream_get_last_health(NativeStream *self, void *Py_UNUSED(closure))
+{
+    return ldb_last_health(&self->dec);
+}
+
+static PyObject *
+NativeStream_get_last_info(NativeStream *self, void *Py_UNUSED(closure))
+{
+    return ldb_last_info(&self->dec);
+}
+
+static PyObject *
+NativeStream_get_clock_offset(NativeStream *self, void *Py_UNUSED(closure))
+{
+    return ldb_offset_object(&self->asm_);
+}
+
+static PyObject *
+NativeStream_get_pending_points(NativeStream *self, void *Py_UNUSED(closure))
+{
+    return PyLong_FromLongLong(self->asm_.open_n);
+}
+
+#define ASM_MEMBER(NAME, DOC)                                                                                      \
+    {                                                                                                              \
+        #NAME, T_LONGLONG, offsetof(NativeStream, asm_.NAME), READONLY, DOC                                        \
+    }
+
+static PyMemberDef NativeStream_members[] = {
+    DECODER_MEMBERS(NativeStream, dec),
+    {"assembled", T_LONGLONG, offsetof(NativeStream, asm_.packets), READONLY, "Packets assembled."},
+    {"packets_rejected", T_LONGLONG, offsetof(NativeStream, asm_.rejected), READONLY,
+     "Packets pushed with impossible fields, dropped before assembly."},
+    ASM_MEMBER(lost_packets, "Packets missing inside the scans returned."),
+    ASM_MEMBER(scans, "Complete scans closed."),
+    ASM_MEMBER(partial_scans, "Incomplete scans closed (returned only with include_incomplete)."),
+    ASM_MEMBER(partial_dropped, "Incomplete scans not returned."),
+    ASM_MEMBER(points_returned, "Points in the scans returned."),
+    ASM_MEMBER(points_dropped, "Points in the incomplete scans not returned."),
+    {NULL, 0, 0, 0, NULL},
+};
+
+static PyMethodDef NativeStream_methods[] = {
+    {"feed", (PyCFunction)(void (*)(void))NativeStream_feed, METH_FASTCALL | METH_KEYWORDS,
+     "feed(data, host_time=None)\n--\n\nDecode and assemble data; return the scans it closes."},
+    {"feed_laserscans", (PyCFunction)(void (*)(void))NativeStream_feed_laserscans, METH_FASTCALL | METH_KEYWORDS,
+     "feed_laserscans(data, host_time=None)\n--\n\nLike feed, but return the scans binned as LaserScans."},
+    {"push", (PyCFunction)(void (*)(void))NativeStream_push, METH_FASTCALL | METH_KEYWORDS,
+     "push(packets, host_time=None)\n--\n\nAssemble a PACKET_DTYPE array; return the scans it closes."},
+    {"push_laserscans", (PyCFunction)(void (*)(void))NativeStream_push_laserscans, METH_FASTCALL | METH_KEYWORDS,
+     "push_laserscans(packets, host_time=None)\n--\n\nLike push, but return LaserScans."},
+    {"flush", (PyCFunction)NativeStream_flush, METH_NOARGS,
+     "flush()\n--\n\nClose the open scan (returned if incomplete scans are wanted) and start afresh."},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyGetSetDef NativeStream_getset[] = {
+    {"pending", (getter)NativeStream_get_pending, NULL, "Bytes kept for the next call (< 47).", NULL},
+    {"last_health", (getter)NativeStream_get_last_health, NULL, "The last health frame or None.", NULL},
+    {"last_info", (getter)NativeStream_get_last_info, NULL, "The last device-info frame or None.", NULL},
+    {"clock_offset", (getter)NativeStream_get_clock_offset, NULL, "Host minus device time (s), or None.", NULL},
+    {"pending_points", (getter)NativeStream_get_pending_points, NULL, "Points of the open scan.", NULL},
+    {NULL, NULL, NULL, NULL, NULL},
+};
+
+static PyType_Slot NativeStream_slots[] = {
+    {Py_tp_doc, "Decoder and scan assembler for one byte stream, in C (see ld19.stream)."},
+    {Py_tp_new, PyType_GenericNew},
+    {Py_tp_init, NativeStream_init},
+    {Py_tp_dealloc, NativeStream_dealloc},
+    {Py_tp_traverse, NativeStream_traverse},
+    {Py_tp_clear, NativeStream_clear},
+    {Py_tp_methods, NativeStream_methods},
+    {Py_tp_members, NativeStream_members},
+    {Py_tp_getset, NativeStream_getset},
+    {0, NULL},
+};
+
+PyType_Spec ldb_stream_spec = {
+    .name = "ld19._native.NativeStream",
+    .basicsize = sizeof(NativeStream),
+    .itemsize = 0,
+    .flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_GC,
+    .slots = NativeStream_slots,
+};
+
