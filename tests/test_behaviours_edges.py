@@ -1,4 +1,4 @@
-"""Both sides of every threshold of avoid / follow / guard (shared/reference/behaviours.md), worked out by hand.
+"""Both sides of every threshold of avoid / follow / guard (the seed robot's lidar_controller), worked out by hand.
 
 Each edge is tested just inside and just outside, and where the comparison's strictness matters (``<`` against
 ``<=``) exactly on it, with numbers that are exact in binary floating point so that "exactly" means exactly.

@@ -35,7 +35,7 @@ pytestmark = pytest.mark.skipif(
 COUNTERS = ("bytes_fed", "packets", "crc_errors", "rejected", "bytes_skipped", "health_frames", "info_frames")
 RULE = ld19.get_model("LD19").plausibility
 LIMITS = (RULE.max_speed, RULE.samples_per_second)
-NOGIL_MIN = 8192  # _native.c scans inputs of at least this many bytes without the GIL
+NOGIL_MIN = 8192  # the C binding (_bind/bind.h) scans inputs of at least this many bytes without the GIL
 MAX_EXAMPLES = settings.default.max_examples
 # Bytes that matter to the scanner: header, the three type bytes; garbage is biased toward them.
 SPECIAL = (0x54, 0x2C, 0xE0, 0x0F)

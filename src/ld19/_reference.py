@@ -1,4 +1,4 @@
-"""The pure-Python backend of the streaming pipeline: the reference twin of ``_c/assemble.c`` and ``_native.c``.
+"""The pure-Python backend of the streaming pipeline: the reference twin of ``_c/assemble.c`` and ``_bind/``.
 
 ``ReferenceStream`` has the interface of ``ld19._native.NativeStream`` (see ``ld19.stream``, which builds both) and
 gives identical scans, bit for bit, and identical counters on any input; the differential tests hold them to it.

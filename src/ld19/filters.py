@@ -1,6 +1,6 @@
 """The flag bits of ``Scan.flags``: why a point is invalid (a point is valid when its flags are 0).
 
-The rules that set them are written once per backend: ``point_flags`` and ``near_filter`` in ``ld19._reference``
+The rules that set them are written once per backend: ``point_flags`` and ``near_filter`` in ``ld19._points``
 (Python) and in ``_c/assemble.c`` (C).
 """
 

@@ -68,7 +68,7 @@ def bin_timing(
     ``delay`` is how long after the scan's first point (robot-frame angle ``first_angle``, rad) the beam sweeps the
     centre of bin 0; ``time_increment`` is ``+-scan_time / bins``, negative when the bins run against the turn
     (the LD19 turns clockwise, so ``"ccw"`` bins run against it unless ``mirrored``). The C backend computes the same
-    in ``build_laserscans`` (``_native.c``), operation for operation.
+    in ``ldb_build_laserscans`` (``_bind/collect.c``), operation for operation.
     """
     stime = 1.0 / frequency if frequency > 0 else 0.0
     sweep = 1.0 if mirrored else -1.0  # the robot-frame angle's change as the sensor turns

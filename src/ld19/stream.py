@@ -6,7 +6,7 @@
 
 One ``feed`` call decodes the bytes (CRC-8, plausibility), cuts revolutions, computes every point's angle, time,
 range and flags (and the near filter, and fixed bins with :meth:`Stream.feed_laserscans`) in one call into the C
-backend (``_native.c`` over ``_c/``), or into its pure-Python twin (``_reference.py``) with ``LD19_PURE_PYTHON=1``
+backend (``_bind/`` over ``_c/``), or into its pure-Python twin (``_reference.py``) with ``LD19_PURE_PYTHON=1``
 or ``backend="python"``. Nothing is compiled at run time. :class:`ScanAssembler` is the same pipeline fed with
 decoded packets instead of bytes. Every scan depends only on the byte (or packet) sequence, never on chunking.
 """
