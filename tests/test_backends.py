@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
@@ -11,7 +12,7 @@ import pytest
 
 import ld19
 from ld19 import decoder as decoder_module
-from ld19._pure import PureCore
+from ld19._pure import COUNTERS, PureCore
 
 REQUIRE_C = os.environ.get("LD19_REQUIRE_C", "") not in ("", "0")
 PURE_FORCED = os.environ.get("LD19_PURE_PYTHON", "") not in ("", "0")
@@ -104,3 +105,22 @@ def test_backends_agree_on_reference_packet(backend: str) -> None:
     assert rec["distance"].tolist() == [224, 220, 217, 213, 211, 208, 205, 202, 199, 197, 194, 192]
     assert rec["intensity"].tolist() == [228, 226, 229, 227, 228, 233, 228, 226, 233, 229, 229, 229]
     assert isinstance(out, np.ndarray)
+
+
+@pytest.mark.parametrize("backend", ld19.BACKENDS)
+def test_counters_named_once(backend: str) -> None:
+    """COUNTERS is the list every stats type and every core follows: the fields of DecoderStats, in order, then
+    the assembler's in StreamStats; each core holds each as an integer."""
+    decoder_fields = tuple(f.name for f in dataclasses.fields(ld19.DecoderStats))
+    assert decoder_fields == (*COUNTERS, "buffered")
+    assert tuple(f.name for f in dataclasses.fields(ld19.StreamStats))[: len(decoder_fields)] == decoder_fields
+    packet = ld19.encode_packet(
+        speed=3600, start_angle=0, end_angle=800, timestamp=0, distances=[1000] * 12, intensities=[200] * 12
+    )
+    data = b"\x00\x54" + packet * 3
+    for obj in (ld19.Decoder(backend=backend), ld19.Stream(backend=backend)):
+        obj.feed(data)
+        core = obj._core
+        assert {name: type(getattr(core, name)) for name in COUNTERS} == dict.fromkeys(COUNTERS, int)
+        stats = dataclasses.asdict(obj.stats)
+        assert (stats["bytes_fed"], stats["packets"], stats["bytes_skipped"]) == (len(data), 3, 2)

@@ -1,4 +1,4 @@
-"""Type stub for the C backend (src/ld19/_native.c over src/ld19/_c/): same interfaces as ld19._pure.PureCore and
+"""Type stub for the C backend (src/ld19/_bind/ over src/ld19/_c/): same interfaces as ld19._pure.PureCore and
 ld19._reference.ReferenceStream."""
 
 from typing import Any
