@@ -6,7 +6,7 @@ from typing import Any
 import numpy as np
 
 class _Decoder:
-    """What both types hold of their decoder: ``ld19._pure.COUNTERS`` and the frames (not a runtime class)."""
+    """What both types hold of their decoder: ``ld19._pure.Counters`` and the frames (not a runtime class)."""
 
     bytes_fed: int
     packets: int

@@ -34,10 +34,6 @@ from .protocol import (
     crc8_rows,
 )
 
-#: The decoder's counters, in the order of ``ld19.DecoderStats``: every decoder core (``PureCore``,
-#: ``_native.NativeCore``) and every stream core holds them as integer attributes.
-COUNTERS: Final = ("bytes_fed", "packets", "crc_errors", "rejected", "bytes_skipped", "health_frames", "info_frames")
-
 _VECTOR_MIN = 8 * PACKET_LEN  # below this, the byte loop is faster than numpy's fixed costs
 _HEADER_BYTE = bytes((HEADER,))
 _HEAD = struct.Struct("<H H").unpack_from  # speed, start_angle at offset 2; end_angle, timestamp at offset 42
@@ -88,10 +84,11 @@ def packets_from_wire(frames: bytes | np.ndarray) -> np.ndarray:
     return out
 
 
-class PureCore:
-    """Decoder state for one byte stream. See ``ld19.Decoder`` for the public interface."""
+class Counters:
+    """The decoder's counters (see ``ld19.DecoderStats``), as every decoder core holds them: ``PureCore``,
+    ``_native.NativeCore`` and the stream cores (``ReferenceStream``, ``_native.NativeStream``)."""
 
-    __slots__ = ("_lock", "_pending", "_rule", "last_health", "last_info", *COUNTERS)
+    __slots__ = ()
     bytes_fed: int
     packets: int
     crc_errors: int
@@ -99,6 +96,16 @@ class PureCore:
     bytes_skipped: int
     health_frames: int
     info_frames: int
+
+
+#: The names of :class:`Counters`, in the order of ``ld19.DecoderStats``.
+COUNTERS: Final = tuple(Counters.__annotations__)
+
+
+class PureCore(Counters):
+    """Decoder state for one byte stream. See ``ld19.Decoder`` for the public interface."""
+
+    __slots__ = ("_lock", "_pending", "_rule", "last_health", "last_info", *COUNTERS)
 
     def __init__(self, max_speed: int, samples_per_second: int) -> None:
         self._rule = Plausibility(max_speed, samples_per_second)
