@@ -187,8 +187,16 @@ def test_background_reader_hands_errors_to_the_consumer(device: PtyLidar) -> Non
 
 
 def test_invalid_options() -> None:
-    with pytest.raises(ValueError, match="no_data_timeout and read_timeout must be > 0 s"):
+    with pytest.raises(ValueError, match=r"no_data_timeout=0 is out of range: expected \(0, 86400\] \(seconds\)"):
         Lidar("/dev/null", no_data_timeout=0)
+    with pytest.raises(TypeError, match="sync_bytes must be an integer"):
+        Lidar("/dev/null", sync_bytes=4096.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="keep=0 is out of range"):
+        BackgroundLidar("/dev/null", keep=0)
+    with pytest.raises(TypeError, match=r"config must be an instance of ld19\.scan_config\.ScanConfig"):
+        Lidar("/dev/null", config={"body_radius": 0.1})  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="body_radius"):  # scan options come as one ScanConfig, not as keywords
+        Lidar("/dev/null", body_radius=0.1)  # type: ignore[call-arg]
     with pytest.raises(ValueError, match="the STL-26 has no published baud rate: pass baudrate"):
         Lidar("/dev/null", "STL-26")
 
@@ -219,3 +227,17 @@ def test_open_at_top_level_is_exclusive_and_yields_complete_scans(device: PtyLid
         assert lidar.stream.stats.scans >= 3
     with ld19.open(device.path) as again:  # free once the first reader closed it
         assert next(iter(again)).complete
+
+
+def test_a_scan_config_reaches_the_stream_whole_and_survives_a_reconnect(device: PtyLidar) -> None:
+    config = ld19.ScanConfig(yaw_offset=0.5, masked_sectors=((-3.0, 3.0),))  # only a 0.28 rad arc left unmasked
+    with ld19.open(device.path, config=config) as lidar:
+        assert isinstance(lidar, ld19.Lidar)
+        assert lidar.config is config and lidar.stream.config is config
+        scan = next(s for s in lidar if s.complete)
+        assert 0 < scan.valid.sum() < 0.1 * len(scan)  # the mask holds: most points are flagged
+        lidar._reopen(OSError("a test's unplug"))
+        assert lidar.stream.config is config
+    with ld19.open(device.path, background=True, config=config, keep=2) as background:
+        assert isinstance(background, BackgroundLidar)
+        assert background.lidar.stream.config is config

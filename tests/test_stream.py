@@ -271,12 +271,17 @@ def test_decode_refuses_an_ld19_log_and_names_the_reader(tmp_path: object) -> No
 def test_stream_config_is_one_frozen_value_and_options_name_the_field() -> None:
     config = ld19.ScanConfig(yaw_offset=math.pi / 2)
     assert ld19.Stream("LD19", config).config is config
-    asm = ld19.ScanAssembler("LD19", config=config, body_radius=0.1)
-    assert (asm.config.yaw_offset, asm.config.body_radius) == (math.pi / 2, 0.1)
-    with pytest.raises(TypeError, match="unknown scan option"):
-        ld19.ScanAssembler(config=config, body=0.1)
-    with pytest.raises(TypeError, match=r"config must be an ld19\.ScanConfig"):
+    assert ld19.ScanAssembler("LD19", config=config).config is config
+    asm = ld19.ScanAssembler("LD19", yaw_offset=math.pi / 2, body_radius=0.1)  # the keyword convenience
+    assert asm.config == ld19.ScanConfig(yaw_offset=math.pi / 2, body_radius=0.1)
+    with pytest.raises(TypeError, match="pass either config=ScanConfig"):
+        ld19.ScanAssembler("LD19", config=config, body_radius=0.1)
+    with pytest.raises(TypeError, match="unknown scan option.*body: expected some of"):
+        ld19.ScanAssembler(body=0.1)
+    with pytest.raises(TypeError, match=r"config must be an instance of ld19\.scan_config\.ScanConfig"):
         ld19.Stream("LD19", {"yaw_offset": 1.0})  # type: ignore[arg-type]
+    with pytest.raises(ld19.LD19Error, match="min_intensity=300"):
+        ld19.ScanConfig(min_intensity=300)  # checked when made, not only when used
 
 
 @given(

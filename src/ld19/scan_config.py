@@ -7,35 +7,15 @@ metres, all times seconds. ``ScanConfig.resolve(model)`` checks every field and 
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Iterable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
+from .errors import LD19TypeError, LD19ValueError
 from .protocol import Model
+from .validation import flag, integer, options_config, real
 
 __all__ = ["ResolvedConfig", "ScanConfig"]
-
-
-def _real(name: str, value: object, lo: float, hi: float, what: str, *, lo_open: bool = False) -> float:
-    """A real number (Python or numpy; not a bool, not a string) within its range, else an error naming it."""
-    if type(value).__name__ in ("bool", "bool_") or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number ({what}), got {type(value).__name__}")
-    v = float(value)
-    if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
-        left = "(" if lo_open else "["
-        raise ValueError(f"{name}={value!r} is out of range: expected {left}{lo}, {hi}] ({what})")
-    return v
-
-
-def _integer(name: str, value: object, lo: int, hi: int) -> int:
-    """A whole number (Python or numpy; not a bool) in ``lo..hi``, else an error naming it."""
-    if type(value).__name__ in ("bool", "bool_") or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an integer {lo}..{hi}, got {type(value).__name__}")
-    v = int(value)
-    if not lo <= v <= hi:
-        raise ValueError(f"{name}={v} is out of range: expected {lo}..{hi}")
-    return v
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,63 +51,65 @@ class ScanConfig:
     include_incomplete: bool = False
     host_window: float = 10.0
 
+    def __post_init__(self) -> None:
+        self._checked(None)
+
     @classmethod
     def from_kwargs(cls, config: dict[str, Any]) -> ScanConfig:
         """Build from keyword arguments, rejecting unknown names with the list of valid ones."""
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(config) - names)
-        if unknown:
-            raise TypeError(f"unknown scan option(s) {', '.join(unknown)}: expected some of {', '.join(sorted(names))}")
-        return cls(**config)
+        return options_config(cls, None, config, "config")
 
-    def resolve(self, model: Model) -> ResolvedConfig:
-        """Validate every field (``ValueError``/``TypeError`` naming it) and fill the defaults of ``model``."""
-        for flag in ("mirrored", "near_filter", "include_incomplete"):
-            if not isinstance(getattr(self, flag), bool):
-                raise TypeError(f"{flag} must be a bool, got {type(getattr(self, flag)).__name__}")
-        yaw = _real("yaw_offset", self.yaw_offset, -2 * math.pi, 2 * math.pi, "radians")
+    def _checked(self, model: Model | None) -> ResolvedConfig:
+        """Every field checked (``TypeError``/``ValueError`` naming it); ranges filled from ``model`` (``None``: the
+        widest any model has, so that a config is checked once it is made)."""
+        for name in ("mirrored", "near_filter", "include_incomplete"):
+            flag(name, getattr(self, name))
+        yaw = real("yaw_offset", self.yaw_offset, -2 * math.pi, 2 * math.pi, "radians")
         hi_range = 1000.0
-        rmin = model.range_m[0] if self.range_min is None else _real("range_min", self.range_min, 0, hi_range, "m")
-        rmax = model.range_m[1] if self.range_max is None else _real("range_max", self.range_max, 0, hi_range, "m")
+        default = (0.0, hi_range) if model is None else model.range_m
+        rmin = default[0] if self.range_min is None else real("range_min", self.range_min, 0, hi_range, "m")
+        rmax = default[1] if self.range_max is None else real("range_max", self.range_max, 0, hi_range, "m")
         if rmax <= rmin:
-            raise ValueError(f"range_max={rmax} must be greater than range_min={rmin} (metres)")
-        body = _real("body_radius", self.body_radius, 0, hi_range, "metres from the sensor")
-        min_intensity = _integer("min_intensity", self.min_intensity, 0, 255)
-        gap_t = _real("max_gap_time", self.max_gap_time, 0, 15.0, "seconds of device time", lo_open=True)
-        gap_a = _real("max_gap_angle", self.max_gap_angle, 0, 2 * math.pi, "radians", lo_open=True)
-        window = _real("host_window", self.host_window, 0, 86400.0, "seconds", lo_open=True)
+            raise LD19ValueError(f"range_max={rmax} must be greater than range_min={rmin} (metres)")
         return ResolvedConfig(
             mirrored=self.mirrored,
             yaw_offset=yaw,
             masked_sectors=_sectors(self.masked_sectors),
-            body_radius=body,
+            body_radius=real("body_radius", self.body_radius, 0, hi_range, "metres from the sensor"),
             range_min=rmin,
             range_max=rmax,
-            min_intensity=min_intensity,
+            min_intensity=integer("min_intensity", self.min_intensity, 0, 255),
             near_filter=self.near_filter,
-            max_gap_ms=gap_t * 1000.0,
-            max_gap_units=math.degrees(gap_a) * 100.0,
+            max_gap_ms=real("max_gap_time", self.max_gap_time, 0, 15.0, "seconds of device time", lo_open=True) * 1e3,
+            max_gap_units=math.degrees(
+                real("max_gap_angle", self.max_gap_angle, 0, 2 * math.pi, "radians", lo_open=True)
+            )
+            * 100.0,
             include_incomplete=self.include_incomplete,
-            host_window=window,
+            host_window=real("host_window", self.host_window, 0, 86400.0, "seconds", lo_open=True),
         )
+
+    def resolve(self, model: Model) -> ResolvedConfig:
+        """Validate every field (``ValueError``/``TypeError`` naming it) and fill the defaults of ``model``."""
+        return self._checked(model)
 
 
 def _sectors(value: Iterable[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
     try:
         items = list(value)
     except TypeError:
-        raise TypeError("masked_sectors must be a sequence of (start, end) pairs in radians") from None
+        raise LD19TypeError("masked_sectors must be a sequence of (start, end) pairs in radians") from None
     out = []
     for k, item in enumerate(items):
         try:
             start, end = item
         except (TypeError, ValueError):
-            raise TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}") from None
-        s = _real(f"masked_sectors[{k}][0]", start, -2 * math.pi, 2 * math.pi, "radians, robot frame")
-        e = _real(f"masked_sectors[{k}][1]", end, -2 * math.pi, 2 * math.pi, "radians, robot frame")
+            raise LD19TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}") from None
+        s = real(f"masked_sectors[{k}][0]", start, -2 * math.pi, 2 * math.pi, "radians, robot frame")
+        e = real(f"masked_sectors[{k}][1]", end, -2 * math.pi, 2 * math.pi, "radians, robot frame")
         width = (e - s) % (2 * math.pi)
         if width == 0.0:
-            raise ValueError(f"masked_sectors[{k}]=({start}, {end}) has zero width: start and end must differ")
+            raise LD19ValueError(f"masked_sectors[{k}]=({start}, {end}) has zero width: start and end must differ")
         out.append((s, width))
     return tuple(out)
 

@@ -25,6 +25,7 @@ from .decoder import NATIVE, BackendName, DecoderStats, FrameState, backend_name
 from .protocol import PACKET_LEN, Model, get_model
 from .scan import DEFAULT_BINS, Direction, LaserScans, Scan, check_bins
 from .scan_config import ScanConfig
+from .validation import options_config
 
 __all__ = ["ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"]
 
@@ -110,14 +111,8 @@ def _make_core(
 
 
 def _config(config: ScanConfig | None, options: dict[str, Any]) -> ScanConfig:
-    """``config`` (default ``ScanConfig()``) with the keyword ``options`` applied over it."""
-    if config is not None and not isinstance(config, ScanConfig):
-        raise TypeError(f"config must be an ld19.ScanConfig or None, got {type(config).__name__}")
-    base = config if config is not None else ScanConfig()
-    if not options:
-        return base
-    ScanConfig.from_kwargs(options)  # unknown names are refused with the list of valid ones
-    return dataclasses.replace(base, **options)
+    """``config`` (default ``ScanConfig()``), or a ``ScanConfig`` of the keyword ``options`` (not both)."""
+    return options_config(ScanConfig, config, options, "config")
 
 
 @dataclass(frozen=True, slots=True)
@@ -257,7 +252,9 @@ class ScanAssembler(_Pipeline):
     """The pipeline of :class:`Stream` fed with decoded packets (``PACKET_DTYPE`` arrays) instead of bytes.
 
     ``ScanAssembler(model="LD19", config=None, *, bins=360, angle_min=-pi, direction="ccw", backend=None,
-    **options)``: ``options`` are :class:`ld19.ScanConfig` fields, applied over ``config``.
+    **options)``: as :class:`Stream`; instead of ``config`` the :class:`ld19.ScanConfig` fields may be given as
+    keywords (a convenience: ``ScanAssembler(body_radius=0.12)`` is ``ScanAssembler(config=ScanConfig(
+    body_radius=0.12))``; both at once is a ``TypeError``).
     ``push(packets, host_time=None) -> list[Scan]`` and ``push_laserscans(packets, host_time=None) -> LaserScans``
     take packets in any chunking. Any packet values are safe: a packet with impossible fields
     (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
@@ -299,7 +296,7 @@ def scans(
 ) -> list[Scan]:
     """Every scan of a whole raw capture (bytes) or of decoded packets (a ``PACKET_DTYPE`` array).
 
-    ``config``/``options`` as for :class:`ScanAssembler`; ``flush`` also closes the trailing partial revolution
+    ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the trailing partial revolution
     (returned only with ``include_incomplete=True``). An ld19 log is refused: read it with ``ld19.io.read_log``.
     """
     is_packets, source = _source(data)

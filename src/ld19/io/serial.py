@@ -12,7 +12,6 @@ port's group (``sudo usermod -aG dialout $USER``, then log in again).
 
 from __future__ import annotations
 
-import errno
 import threading
 import time
 from collections import deque
@@ -21,7 +20,19 @@ from dataclasses import dataclass
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
+from ..errors import (
+    LD19ValueError,
+    LidarDisconnectedError,
+    LidarError,
+    NoDataError,
+    NoPacketsError,
+    PortBusyError,
+    PortNotFoundError,
+    PortPermissionError,
+)
 from ..protocol import MODELS, Model, get_model
+from ..validation import integer, real
+from .port import open_serial, send_frame, write_frame
 
 if TYPE_CHECKING:
     from ..scan import Scan
@@ -44,34 +55,6 @@ __all__ = [
 ]
 
 
-class LidarError(RuntimeError):
-    """Base class of the serial adapter's errors."""
-
-
-class PortNotFoundError(LidarError):
-    """The serial port does not exist."""
-
-
-class PortPermissionError(LidarError):
-    """The serial port exists but this user may not open it."""
-
-
-class PortBusyError(LidarError):
-    """The serial port is already opened (exclusively) by another reader."""
-
-
-class NoDataError(LidarError):
-    """The port opened but no byte arrived in time."""
-
-
-class NoPacketsError(LidarError):
-    """Bytes arrive but none form a valid packet (wrong baud rate, wrong model, or noise on the line)."""
-
-
-class LidarDisconnectedError(LidarError):
-    """The port went away and did not come back within the reconnect timeout."""
-
-
 @dataclass(frozen=True, slots=True)
 class LinkStats:
     """Counters of a :class:`Lidar`: reads, reconnects, scans produced, and (background) scans dropped."""
@@ -82,65 +65,6 @@ class LinkStats:
     dropped_scans: int
 
 
-def _list_ports() -> str:
-    try:
-        from serial.tools import list_ports
-
-        names = sorted(p.device for p in list_ports.comports())
-    except Exception:  # pragma: no cover - listing is a courtesy in an error message
-        names = []
-    return ", ".join(names) if names else "none found"
-
-
-def open_serial(port: str, baudrate: int, timeout: float) -> Any:
-    """Open ``port`` exclusively with pyserial (8N1, ``timeout`` s per read); failures become a clear
-    :class:`LidarError`."""
-    import serial
-
-    try:
-        return serial.Serial(port, baudrate=baudrate, timeout=timeout, exclusive=True)
-    except serial.SerialException as exc:
-        code = getattr(exc, "errno", None)
-        if code in (errno.EAGAIN, errno.EWOULDBLOCK, errno.EBUSY):
-            raise PortBusyError(
-                f"{port} is already open by another reader (an ld19 process, ld19 record, a ROS node?): a second "
-                "reader would get only part of the bytes. Stop the other one, or share its scans."
-            ) from exc
-        if code == errno.ENOENT:
-            raise PortNotFoundError(
-                f"serial port {port} does not exist (ports present: {_list_ports()}): is the lidar's USB adapter "
-                "plugged in, and is the path right?"
-            ) from exc
-        if code in (errno.EACCES, errno.EPERM):
-            raise PortPermissionError(
-                f"permission denied opening {port}: add your user to the port's group "
-                "(usually: sudo usermod -aG dialout $USER, then log in again) or run with access to the device"
-            ) from exc
-        raise LidarError(f"could not open {port}: {exc}") from exc
-
-
-def send_frame(port: str, frame: bytes | bytearray, baudrate: int, timeout: float = 1.0) -> None:
-    """Open ``port`` at ``baudrate``, write ``frame`` (a command from ``ld19.commands``), wait until it has left
-    the port (at most ``timeout`` s) and close it again. Failures are a :class:`LidarError` saying what went wrong.
-    """
-    serial_port = open_serial(port, baudrate, timeout)
-    try:
-        serial_port.write_timeout = timeout
-        _write(serial_port, port, frame)
-    finally:
-        serial_port.close()
-
-
-def _write(serial_port: Any, port: str, frame: bytes | bytearray) -> None:
-    import serial
-
-    try:
-        serial_port.write(bytes(frame))
-        serial_port.flush()
-    except (serial.SerialException, OSError) as exc:
-        raise LidarError(f"could not send to {port}: {exc}") from exc
-
-
 class Lidar:
     """An LD19-family lidar on a serial port, read in the caller's thread.
 
@@ -148,9 +72,10 @@ class Lidar:
     ``ld19.MODELS``; ``baudrate`` defaults to the model's. ``no_data_timeout`` (s): how long silence is tolerated
     before :class:`NoDataError`; ``sync_bytes``: how many bytes may arrive without one valid packet before
     :class:`NoPacketsError`. ``reconnect``: when the port disappears, retry opening it for up to
-    ``reconnect_timeout`` seconds (the revolution in progress is then discarded). ``config`` (a
-    :class:`ld19.ScanConfig`) and keyword options (its fields) configure the scans: mounting, masks, filters.
-    ``clock`` gives the host time that stamps each read (seconds; default ``time.monotonic``).
+    ``reconnect_timeout`` seconds (the revolution in progress is then discarded). ``read_timeout`` (s): the
+    longest one read waits. ``config`` (a :class:`ld19.ScanConfig`; default ``ScanConfig()``) configures the
+    scans: mounting (rad, robot frame), masks, range limits (m), filters. ``clock`` gives the host time that stamps
+    each read (seconds; default ``time.monotonic``).
 
     Iterating yields complete revolutions (:class:`ld19.Scan`) as they arrive; :attr:`stream` is the
     :class:`ld19.Stream` behind it, with its counters (``lidar.stream.stats``).
@@ -169,26 +94,23 @@ class Lidar:
         read_timeout: float = 0.05,
         clock: Callable[[], float] = time.monotonic,
         config: ScanConfig | None = None,
-        **scan_options: Any,
     ) -> None:
+        from ..scan_config import ScanConfig
+        from ..validation import options_config
+
         self.port = port
         self.model = get_model(model)
         baud = baudrate if baudrate is not None else self.model.baud
         if baud is None:
-            raise ValueError(f"the {self.model.name} has no published baud rate: pass baudrate=...")
-        if no_data_timeout <= 0 or reconnect_timeout < 0 or read_timeout <= 0 or sync_bytes < 47:
-            raise ValueError(
-                "no_data_timeout and read_timeout must be > 0 s, reconnect_timeout >= 0 s and sync_bytes >= 47"
-            )
-        self.baudrate: int = baud
-        self.no_data_timeout = no_data_timeout
-        self.sync_bytes = sync_bytes
+            raise LD19ValueError(f"the {self.model.name} has no published baud rate: pass baudrate=...")
+        self.baudrate: int = integer("baudrate", baud, 1, 1 << 24, "bits per second")
+        self.no_data_timeout = real("no_data_timeout", no_data_timeout, 0, 86400, "seconds", lo_open=True)
+        self.sync_bytes = integer("sync_bytes", sync_bytes, 47, 1 << 30, "bytes")
         self.reconnect = reconnect
-        self.reconnect_timeout = reconnect_timeout
-        self.read_timeout = read_timeout
+        self.reconnect_timeout = real("reconnect_timeout", reconnect_timeout, 0, 86400, "seconds")
+        self.read_timeout = real("read_timeout", read_timeout, 0, 60, "seconds", lo_open=True)
         self._clock = clock
-        self._config = config
-        self._scan_options = scan_options
+        self.config: ScanConfig = options_config(ScanConfig, config, {}, "config")
         self.stream: Stream = self._new_stream()
         self._serial: Any = None
         self._reads = 0
@@ -199,9 +121,9 @@ class Lidar:
         self.open()
 
     def _new_stream(self) -> Stream:
-        from ..stream import Stream, _config
+        from ..stream import Stream
 
-        return Stream(self.model, _config(self._config, self._scan_options))
+        return Stream(self.model, self.config)
 
     # -- connection ------------------------------------------------------------------------------------------
     def open(self) -> None:
@@ -317,22 +239,29 @@ class Lidar:
         """Write a command frame (from ``ld19.commands``) to the sensor, waiting until it has left the port."""
         if self._serial is None:
             raise LidarError(f"{self.port} is closed: call open() first")
-        _write(self._serial, self.port, frame)
+        write_frame(self._serial, self.port, frame)
 
 
 class BackgroundLidar:
     """A :class:`Lidar` read by a background thread, so a slow consumer never lags behind the sensor.
 
     At most ``keep`` scans wait (default 1: the newest); older ones are dropped and counted in
-    ``stats.dropped_scans``. An error in the thread is raised in the consumer's next call.
+    ``stats.dropped_scans``. An error in the thread is raised in the consumer's next call. ``config`` (a
+    :class:`ld19.ScanConfig`) and ``link_options`` (``baudrate``, the timeouts in s...) are those of :class:`Lidar`.
     """
 
-    def __init__(self, port: str, model: str | Model = "LD19", *, keep: int = 1, **kwargs: Any) -> None:
-        if keep < 1:
-            raise ValueError(f"keep={keep}: at least one scan must be kept")
-        self.lidar = Lidar(port, model, **kwargs)
+    def __init__(
+        self,
+        port: str,
+        model: str | Model = "LD19",
+        *,
+        keep: int = 1,
+        config: ScanConfig | None = None,
+        **link_options: Any,
+    ) -> None:
+        self._keep = integer("keep", keep, 1, 1 << 20, "scans kept waiting: at least one")
+        self.lidar = Lidar(port, model, config=config, **link_options)
         self._queue: deque[Scan] = deque()
-        self._keep = keep
         self._dropped = 0
         self._error: BaseException | None = None
         self._cond = threading.Condition()
@@ -407,10 +336,18 @@ class BackgroundLidar:
         self.close()
 
 
-def open(port: str, model: str | Model = "LD19", *, background: bool = False, **kwargs: Any) -> Lidar | BackgroundLidar:
+def open(
+    port: str,
+    model: str | Model = "LD19",
+    *,
+    background: bool = False,
+    config: ScanConfig | None = None,
+    **link_options: Any,
+) -> Lidar | BackgroundLidar:
     """Open a lidar on ``port``: a :class:`Lidar` (read in your thread) or, with ``background=True``, a
-    :class:`BackgroundLidar`. Keyword arguments are those of :class:`Lidar` (and ``keep`` for the background one).
+    :class:`BackgroundLidar`. ``config`` is the :class:`ld19.ScanConfig` of its scans; the other keyword arguments
+    are those of :class:`Lidar` (and ``keep`` for the background one).
     """
     if background:
-        return BackgroundLidar(port, model, **kwargs)
-    return Lidar(port, model, **kwargs)
+        return BackgroundLidar(port, model, config=config, **link_options)
+    return Lidar(port, model, config=config, **link_options)
