@@ -141,3 +141,19 @@ def test_motor_refuses_with_one_clear_line(argv: list[str], message: str, capsys
         assert read(0.1) == b""  # nothing was sent
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_an_explicit_model_overrides_the_one_a_log_names(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--model LD19`` is a request like any other: it is not mistaken for "not given" (the default)."""
+    log = tmp_path / "stl.ld19"
+    sensor = VirtualLD19(room("default"), model="STL-27L", keep_truth=False)
+    with LogWriter(log, model="STL-27L") as writer:
+        for k in range(10):
+            writer.write(sensor.advance(0.1), host_time=0.1 * (k + 1))
+    outputs = {}
+    for given in ([], ["--model", "STL-27L"], ["--model", "LD19"]):
+        assert main(["replay", str(log), *given]) == 0
+        outputs[" ".join(given)] = capsys.readouterr().out
+    assert outputs[""] == outputs["--model STL-27L"]  # the log's own model by default
+    assert " 0 impossible packets rejected" in outputs[""]
+    assert outputs["--model LD19"] != outputs[""]  # decoded as an LD19 (another sample rate: other scans)

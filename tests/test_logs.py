@@ -94,4 +94,6 @@ def test_the_model_a_log_is_decoded_with(tmp_path: Path) -> None:
     raw.write_bytes(b"\x54\x2c")
     assert log_model(named) == "STL-27L"  # the log's own model wins over the default
     assert log_model(named, "LD06") == "LD06"  # an explicit request wins over the log
+    assert log_model(named, "LD19") == "LD19"  # LD19 too: it is a request like any other, not "not given"
+    assert log_model(named, None) == "STL-27L"
     assert log_model(raw) == "LD19" and log_model(raw, "LD14") == "LD14"

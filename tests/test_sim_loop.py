@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ld19.sim import room
+from ld19.sim import SensorConfig, room
 from ld19.sim.demo import run_demo
 from ld19.sim.evaluate import run_evaluation
 from ld19.sim.loop import RunResult, TargetMotion, run
@@ -47,8 +47,8 @@ def test_follow_holds_a_target_at_about_threshold_half_not_at_the_02_band() -> N
 
 
 def test_follow_started_in_the_dead_band_with_a_noise_free_sensor_never_moves() -> None:
-    quiet = {"noise_sigma_m": 0.0, "near_noise_sigma_m": 0.0}
-    res = run(room("default"), "follow", seconds=10, seed=0, target=_target(0.2, 0.0), sensor_options=quiet)
+    quiet = SensorConfig(noise_sigma_m=0.0, near_noise_sigma_m=0.0)
+    res = run(room("default"), "follow", seconds=10, seed=0, target=_target(0.2, 0.0), sensor=quiet)
     assert res.distance == 0.0  # 0.2 m is inside |0.2 - d| <= 0.02: no linear command, ever
     # with the sensor's real noise the minimum reading leaves the band and it backs off to about 0.3 m
     noisy = run(room("default"), "follow", seconds=10, seed=0, target=_target(0.2, 0.0))
@@ -142,3 +142,32 @@ def test_run_demo_without_matplotlib_names_the_extra(
     captured = capsys.readouterr()
     assert "pip install matplotlib" in captured.err
     assert "scans" in captured.out
+
+
+def test_a_run_result_is_built_once_and_frozen() -> None:
+    import dataclasses
+
+    res = run(room("default"), "avoid", seconds=1, seed=0)
+    assert res.wall_time > 0 and res.speedup < math.inf  # measured, not a placeholder
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.wall_time = 0.0  # type: ignore[misc]
+    later = dataclasses.replace(res, wall_time=2 * res.wall_time)
+    assert later.speedup == pytest.approx(res.speedup / 2)
+
+
+def test_the_sensor_config_reaches_the_sensor_whole() -> None:
+    """A faulty link (bit errors) shows in the run's counters; the run's seed replaces the config's."""
+    faulty = SensorConfig(bit_error_rate=1e-3, seed=99)
+    a = run(room("default"), "avoid", seconds=2, seed=1, sensor=faulty)
+    b = run(room("default"), "avoid", seconds=2, seed=1, sensor=dataclasses_replace_seed(faulty, 5))
+    clean = run(room("default"), "avoid", seconds=2, seed=1)
+    assert a.crc_errors > 0 and clean.crc_errors == 0
+    assert a.summary() | {"wall_time_s": 0} == b.summary() | {"wall_time_s": 0}  # only the run's seed counts
+    with pytest.raises(TypeError, match="sensor_options"):
+        run(room("default"), "avoid", seconds=1, sensor_options={"seed": 1})  # type: ignore[call-arg]
+
+
+def dataclasses_replace_seed(config: SensorConfig, seed: int) -> SensorConfig:
+    import dataclasses
+
+    return dataclasses.replace(config, seed=seed)

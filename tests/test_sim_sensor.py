@@ -240,8 +240,8 @@ def test_validation() -> None:
 
 
 def test_numpy_backend_gives_the_same_bytes() -> None:
-    a = VirtualLD19(room("table_legs"), backend="numba").advance(0.5)
-    b = VirtualLD19(room("table_legs"), backend="numpy").advance(0.5)
+    a = VirtualLD19(room("table_legs"), caster="numba").advance(0.5)
+    b = VirtualLD19(room("table_legs"), caster="numpy").advance(0.5)
     assert a == b
 
 

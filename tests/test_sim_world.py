@@ -27,8 +27,8 @@ def test_import_ld19_sim_does_not_import_numba() -> None:
 def test_segment_hit_distance_and_incidence() -> None:
     segs = np.array([[2.0, -1.0, 2.0, 1.0]])  # a wall at x = 2
     angles = np.array([0.0, math.atan2(1.0, 2.0), math.pi, math.pi / 2])
-    for backend in ("numba", "numpy"):
-        hits = cast_rays((0.0, 0.0), angles, segs, np.empty((0, 3)), backend=backend)  # type: ignore[arg-type]
+    for caster in ("numba", "numpy"):
+        hits = cast_rays((0.0, 0.0), angles, segs, np.empty((0, 3)), caster=caster)  # type: ignore[arg-type]
         np.testing.assert_allclose(hits.distance[:2], [2.0, math.sqrt(5.0)])
         np.testing.assert_allclose(hits.cos_incidence[:2], [1.0, 2.0 / math.sqrt(5.0)])
         assert np.isinf(hits.distance[2:]).all()
@@ -49,8 +49,8 @@ def test_numba_matches_numpy(seed: int, x: float, y: float) -> None:
     world = random_room(seed)
     angles = np.linspace(-math.pi, math.pi, 361)
     circles, _ = world.all_circles()
-    a = cast_rays((x, y), angles, world.segments, circles, backend="numba")
-    b = cast_rays((x, y), angles, world.segments, circles, backend="numpy")
+    a = cast_rays((x, y), angles, world.segments, circles, caster="numba")
+    b = cast_rays((x, y), angles, world.segments, circles, caster="numpy")
     np.testing.assert_allclose(a.distance, b.distance, rtol=1e-12)
     np.testing.assert_allclose(a.cos_incidence, b.cos_incidence, rtol=1e-9, atol=1e-12)
     hit = np.isfinite(a.distance)
@@ -59,9 +59,9 @@ def test_numba_matches_numpy(seed: int, x: float, y: float) -> None:
     assert same[hit].mean() > 0.98
 
 
-def test_unknown_backend() -> None:
-    with pytest.raises(ValueError, match="backend"):
-        cast_rays((0, 0), np.zeros(1), np.zeros((1, 4)), np.zeros((0, 3)), backend="gpu")  # type: ignore[arg-type]
+def test_unknown_caster() -> None:
+    with pytest.raises(ValueError, match="caster='gpu': expected one of numba, numpy"):
+        cast_rays((0, 0), np.zeros(1), np.zeros((1, 4)), np.zeros((0, 3)), caster="gpu")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("name", list(ROOMS))
@@ -150,8 +150,8 @@ def test_one_origin_per_ray() -> None:
     origins = rng.uniform(-1.0, 1.0, (500, 2))
     angles = rng.uniform(-math.pi, math.pi, 500)
     circles = world.all_circles()[0]
-    a = cast_rays(origins, angles, world.segments, circles, backend="numba")
-    b = cast_rays(origins, angles, world.segments, circles, backend="numpy")
+    a = cast_rays(origins, angles, world.segments, circles, caster="numba")
+    b = cast_rays(origins, angles, world.segments, circles, caster="numpy")
     np.testing.assert_allclose(a.distance, b.distance, rtol=1e-12)
     single = [
         cast_rays(o, np.array([ang]), world.segments, circles).distance[0]

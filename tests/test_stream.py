@@ -276,7 +276,7 @@ def test_stream_config_is_one_frozen_value_and_options_name_the_field() -> None:
     assert asm.config == ld19.ScanConfig(yaw_offset=math.pi / 2, body_radius=0.1)
     with pytest.raises(TypeError, match="pass either config=ScanConfig"):
         ld19.ScanAssembler("LD19", config=config, body_radius=0.1)
-    with pytest.raises(TypeError, match="unknown scan option.*body: expected some of"):
+    with pytest.raises(TypeError, match=r"unknown scan option.*body: expected some of"):
         ld19.ScanAssembler(body=0.1)
     with pytest.raises(TypeError, match=r"config must be an instance of ld19\.scan_config\.ScanConfig"):
         ld19.Stream("LD19", {"yaw_offset": 1.0})  # type: ignore[arg-type]

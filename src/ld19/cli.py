@@ -61,14 +61,28 @@ def _model_name(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from exc
 
 
+class _GivenModel(argparse.Action):
+    """``--model`` stores the name and records that it was given, so that a log's own model wins only by default."""
+
+    def __call__(self, parser: argparse.ArgumentParser, ns: argparse.Namespace, value: Any, opt: Any = None) -> None:
+        ns.model, ns.model_given = value, True
+
+
 def _add_model(p: argparse.ArgumentParser, default: str = "LD19") -> None:
     p.add_argument(
         "--model",
         default=default,
         type=_model_name,
+        action=_GivenModel,
         metavar="MODEL",
         help=f"sensor model: {', '.join(MODELS)} (any case, 'LDROBOT-' prefix allowed; default: {default})",
     )
+    p.set_defaults(model_given=False)
+
+
+def _requested_model(args: argparse.Namespace) -> str | None:
+    """``--model`` if given, else ``None``: an ld19 log is then decoded with the model it names."""
+    return str(args.model) if args.model_given else None
 
 
 def _epoch(text: str) -> float:
@@ -141,10 +155,11 @@ def _cmd_scan(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .io.serial import Lidar
+    from .scan_config import ScanConfig
 
     deadline = None if args.seconds is None else time.monotonic() + args.seconds
     last_print = 0.0
-    with Lidar(args.port, args.model, baudrate=args.baud, **scan_config(args)) as lidar:
+    with Lidar(args.port, args.model, baudrate=args.baud, config=ScanConfig(**scan_config(args))) as lidar:
         print(f"reading {args.model} on {args.port} at {lidar.baudrate} baud (Ctrl-C to stop)")
         try:
             while deadline is None or time.monotonic() < deadline:
@@ -239,7 +254,9 @@ class _RecordStatus:
         sys.stderr.flush()
 
 
-def _log_scans(chunks: GoodChunks, model: str, include_incomplete: bool = False) -> tuple[Iterator[Scan], Stream]:
+def _log_scans(
+    chunks: GoodChunks, model: str | None, include_incomplete: bool = False
+) -> tuple[Iterator[Scan], Stream]:
     """The scans of a log, decoded as they are read (memory does not grow with the log), and the stream whose
     ``stats`` count them; a model stored in an ld19 log wins over the default ``--model``."""
     from .io.logs import log_model
@@ -264,7 +281,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from .io.salvage import GoodChunks
 
     chunks = GoodChunks(args.file)
-    scans, stream = _log_scans(chunks, args.model, include_incomplete=True)
+    scans, stream = _log_scans(chunks, _requested_model(args), include_incomplete=True)
     freqs = array("d")  # complete scans' rates (8 bytes each: an hour at 10 Hz is 288 kB)
     partial = 0
     for k, s in enumerate(scans):
@@ -313,7 +330,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     chunks = GoodChunks(args.file)
-    scans, _ = _log_scans(chunks, args.model)
+    scans, _ = _log_scans(chunks, _requested_model(args))
     chosen = _pick_scan(scans, args.scan, args.file)
     with safe_output(out, force=args.force) as tmp:
         plot_scans([chosen], tmp, title=f"{Path(args.file).name}: scan at t = {chosen.start_time:.2f} s")
@@ -383,6 +400,7 @@ _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
 def _cmd_export(args: argparse.Namespace) -> int:
     try:
         from .io.ros import export_log
+        from .scan_config import ScanConfig
     except ImportError as exc:  # MissingExtraError: the message names the pip command
         print(f"ld19: {exc}", file=sys.stderr)
         return 2
@@ -405,9 +423,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
             clock=args.clock,
             start_time=args.start_time,
             behaviour=args.behaviour,
-            model=args.model,
+            model=_requested_model(args),
             progress=lambda done, total: bar(done, total, "export"),
-            **scan_config(args),
+            config=ScanConfig(**scan_config(args)),
             strict=False,
         )
     except BaseException:
@@ -424,19 +442,20 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     try:
         from .io.foxglove import HOST, FoxgloveStream, log_scans, serial_scans, virtual_scans
+        from .scan_config import ScanConfig
     except ImportError as exc:  # MissingExtraError: the message names the pip command
         print(f"ld19: {exc}", file=sys.stderr)
         return 2
     until = None if args.seconds is None else time.monotonic() + args.seconds
-    config = scan_config(args)
+    config = ScanConfig(**scan_config(args))
     if args.log is not None:
-        source = log_scans(args.log, model=args.model, speed=args.speed, until=until, **config)
+        source = log_scans(args.log, model=_requested_model(args), speed=args.speed, until=until, config=config)
         what = args.log
     elif args.serial is not None:
-        source = serial_scans(args.serial, model=args.model, baudrate=args.baud, until=until, **config)
+        source = serial_scans(args.serial, model=args.model, baudrate=args.baud, until=until, config=config)
         what = args.serial
     else:
-        source = virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until, **config)
+        source = virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until, config=config)
         what = f"the virtual {args.model} in room {args.room!r}"
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, MODELS[args.model], args.hz if args.virtual else None)
@@ -479,7 +498,7 @@ def _view_source(
     from .io.sources import log_scans, serial_scans, virtual_scans
 
     if args.log is not None:
-        return log_scans(args.log, model=args.model, speed=args.speed, until=until, watch=watch), args.log
+        return log_scans(args.log, model=_requested_model(args), speed=args.speed, until=until, watch=watch), args.log
     if args.port is not None:
         return serial_scans(args.port, model=args.model, baudrate=args.baud, until=until, watch=watch), args.port
     scans = virtual_scans(args.room, model=args.model, scan_hz=args.hz, until=until, watch=watch)

@@ -296,8 +296,9 @@ def scans(
 ) -> list[Scan]:
     """Every scan of a whole raw capture (bytes) or of decoded packets (a ``PACKET_DTYPE`` array).
 
-    ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the trailing partial revolution
-    (returned only with ``include_incomplete=True``). An ld19 log is refused: read it with ``ld19.io.read_log``.
+    ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the
+    trailing partial revolution (returned only with ``include_incomplete=True``). An ld19 log is refused: read it
+    with ``ld19.io.read_log``.
     """
     is_packets, source = _source(data)
     asm = ScanAssembler(model, config, backend=backend, **options)

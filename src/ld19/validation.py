@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 
 from .errors import LD19TypeError, LD19ValueError
 
-__all__ = ["flag", "integer", "options_config", "real", "choice"]
+__all__ = ["choice", "flag", "integer", "options_config", "real"]
 
 T = TypeVar("T")
 
@@ -95,7 +95,7 @@ def options_config(kind: type[T], config: T | None, options: Mapping[str, Any], 
     names = {f.name for f in fields(kind)}  # type: ignore[arg-type]
     unknown = sorted(set(options) - names)
     if unknown:
-        raise LD19TypeError(
-            f"unknown {kind.__name__.removesuffix('Config').lower()} option(s) {', '.join(unknown)}: expected some of {', '.join(sorted(names))}"
-        )
+        label = kind.__name__.removesuffix("Config").lower()
+        expected = ", ".join(sorted(names))
+        raise LD19TypeError(f"unknown {label} option(s) {', '.join(unknown)}: expected some of {expected}")
     return kind(**options)

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
+from ..errors import MissingExtraError
+
 __all__ = ["MissingExtraError", "missing"]
-
-
-class MissingExtraError(ImportError):
-    """An optional dependency is missing; the message names the ``pip install`` command that brings it."""
 
 
 def missing(package: str, feature: str, extra: str = "ros") -> MissingExtraError:

@@ -23,6 +23,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import BinaryIO, Final
 
+from ..errors import LD19ValueError, LogFormatError
 from ..protocol import LOG_MAGIC
 
 __all__ = [
@@ -41,10 +42,6 @@ _HEADER = struct.Struct("<8sHH4x")
 _RECORDS: Final = {1: struct.Struct("<dI"), 2: struct.Struct("<ddI")}  # format version -> record header
 _RAW_BLOCK = 1 << 16  # raw captures are returned in reads of this size, like a serial port would
 _MAX_RECORD = 1 << 26
-
-
-class LogFormatError(ValueError):
-    """A log file is damaged or not a log: the message names the file, the offset and what to do."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,7 +72,7 @@ class LogWriter:
         payload = bytes(data)
         t, wall = float(host_time), float(wall_time)
         if not math.isfinite(t) or math.isinf(wall):
-            raise ValueError(
+            raise LD19ValueError(
                 f"host_time={host_time!r} must be a finite number of seconds, wall_time={wall_time!r} finite or NaN"
             )
         self._file.write(_RECORDS[LOG_VERSION].pack(t, wall, len(payload)) + payload)
@@ -173,13 +170,15 @@ def read_log_model(path: str | Path | BinaryIO) -> str | None:
         return f.read(name_len).decode("ascii", errors="replace")
 
 
-def log_model(path: str | Path, requested: str = "LD19") -> str:
-    """The model to decode a log with: the one an ld19 log names, unless the caller ``requested`` another than the
-    default LD19 (or the log is a raw capture, or names a model this ld19 does not know)."""
+def log_model(path: str | Path, requested: str | None = None) -> str:
+    """The model to decode a log with: ``requested`` when given (``None``: not given), else the model an ld19 log
+    names (if this ld19 knows it), else ``"LD19"`` (raw captures name no model)."""
     from ..protocol import MODELS
 
+    if requested is not None:
+        return requested
     stored = read_log_model(path)
-    return stored if stored is not None and stored in MODELS and requested == "LD19" else requested
+    return stored if stored is not None and stored in MODELS else "LD19"
 
 
 def read_log_bytes(path: str | Path) -> bytes:

@@ -45,6 +45,7 @@ from typing import TYPE_CHECKING, Any, Final, Literal
 
 import numpy as np
 
+from ..errors import LD19ValueError, OutputExistsError
 from ._extra import missing
 
 try:
@@ -57,6 +58,7 @@ if TYPE_CHECKING:
     from behaviours import Twist
 
     from ..scan import Direction, LaserScan, Scan
+    from ..scan_config import ScanConfig
     from .logs import Chunk
     from .salvage import GoodChunks
 
@@ -118,14 +120,16 @@ class BagWriter:
         cmd_vel_topic: str | None = None,
     ) -> None:
         if storage not in _PLUGINS:
-            raise ValueError(f"storage={storage!r}: expected one of {', '.join(STORAGES)}")
+            raise LD19ValueError(f"storage={storage!r}: expected one of {', '.join(STORAGES)}")
         if not isinstance(frame_id, str) or not frame_id.isascii():
-            raise ValueError(f"frame_id={frame_id!r} must be an ASCII string")
+            raise LD19ValueError(f"frame_id={frame_id!r} must be an ASCII string")
         if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= 1 << 20:
-            raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
+            raise LD19ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
         self.path = Path(path)
         if self.path.exists():
-            raise FileExistsError(f"{self.path} exists already: a bag is never overwritten (remove it or pick a name)")
+            raise OutputExistsError(
+                f"{self.path} exists already: a bag is never overwritten (remove it or pick a name)"
+            )
         self.storage: Storage = storage
         self.frame_id = frame_id
         self.bins = bins
@@ -167,7 +171,7 @@ class BagWriter:
     def write_laserscan(self, ls: LaserScan) -> int:
         """Write an ld19 ``LaserScan`` stamped ``ls.stamp`` (s); return its bag timestamp (ns, = header.stamp)."""
         if not (math.isfinite(ls.stamp) and ls.stamp >= 0):
-            raise ValueError(f"scan stamp {ls.stamp!r} s cannot be a ROS time (it must be finite and >= 0)")
+            raise LD19ValueError(f"scan stamp {ls.stamp!r} s cannot be a ROS time (it must be finite and >= 0)")
         ns = round(ls.stamp * 1e9)
         if self.last_ns is not None and ns <= self.last_ns:
             ns = self.last_ns + 1
@@ -194,7 +198,7 @@ class BagWriter:
     def write_twist(self, twist: Twist, timestamp_ns: int) -> None:
         """Write a velocity command (``linear_x`` m/s, ``angular_z`` rad/s, robot frame) at ``timestamp_ns``."""
         if self._twist_conn is None:
-            raise ValueError("this BagWriter has no cmd_vel topic: pass cmd_vel_topic='/cmd_vel'")
+            raise LD19ValueError("this BagWriter has no cmd_vel topic: pass cmd_vel_topic='/cmd_vel'")
         ns = max(int(timestamp_ns), self._last_twist_ns + 1)
         msg = self._twist_cls(
             linear=self._vector_cls(x=float(twist.linear_x), y=0.0, z=0.0),
@@ -246,9 +250,9 @@ class _Stamper:
 
     def __init__(self, clock: str, start_time: float | None, log: Path) -> None:
         if clock not in CLOCKS:
-            raise ValueError(f"clock={clock!r}: expected one of {', '.join(CLOCKS)}")
+            raise LD19ValueError(f"clock={clock!r}: expected one of {', '.join(CLOCKS)}")
         if start_time is not None and not math.isfinite(start_time):
-            raise ValueError(f"start_time={start_time!r} must be a finite time in seconds since the epoch")
+            raise LD19ValueError(f"start_time={start_time!r} must be a finite time in seconds since the epoch")
         self.clock, self.log = clock, log
         self.anchor = start_time  # s since the epoch, or None: the first read's wall time, else the file's mtime
         self._feed_host: bool | None = None
@@ -261,7 +265,7 @@ class _Stamper:
 
     def _first(self, chunk: Chunk) -> None:
         if self.clock == "monotonic" and chunk.host_time is None:
-            raise ValueError(f"{self.log} is a raw capture with no host times: use clock 'wall' or 'sensor'")
+            raise LD19ValueError(f"{self.log} is a raw capture with no host times: use clock 'wall' or 'sensor'")
         self._feed_host = self.clock != "sensor" and chunk.host_time is not None
         if self.clock == "monotonic":
             self._shift = 0.0
@@ -293,30 +297,30 @@ def export_log(
     clock: Clock = "wall",
     start_time: float | None = None,
     behaviour: str | None = None,
-    model: str = "LD19",
+    model: str | None = None,
     progress: Callable[[int, int], None] | None = None,
     strict: bool = True,
-    **scan_config: Any,
+    config: ScanConfig | None = None,
 ) -> ExportStats:
     """Export the complete scans of a log (ld19 log or raw capture) to a new bag at ``out``; see the module doc.
 
     ``bins``, ``angle_min`` (rad) and ``direction`` shape the LaserScans, ``scan_topic`` names their topic;
     ``clock`` (``"wall"``, ``"monotonic"`` or ``"sensor"``) and ``start_time`` (s since the epoch) choose the
-    stamps. ``model`` is used for raw captures (an ld19 log's own model wins unless ``model`` is given as other
-    than the default); ``scan_config`` are :class:`ld19.ScanConfig` fields. With ``behaviour`` (``avoid``,
-    ``follow`` or ``guard``, default parameters) its command for each scan (``now`` = the scan's stamp, s) goes to
-    ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then while reading. The log is streamed:
-    memory use does not grow with its length. A log holding no complete scan raises ``ValueError`` and leaves no bag.
-    A damaged log (cut short, an impossible record) is exported up to the damage; then ``strict`` raises its
-    :class:`~ld19.io.logs.LogFormatError` (the bag is complete and closed), else the returned ``log.damage`` holds it.
+    stamps. ``model`` decodes the log (default ``None``: the model an ld19 log names, else LD19); ``config`` (a
+    :class:`ld19.ScanConfig`: mounting in rad, range limits in m, masks, filters) shapes the scans. With
+    ``behaviour`` (``avoid``, ``follow`` or ``guard``, default parameters) its command for each scan (``now`` =
+    the scan's stamp, s) goes to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then while
+    reading. The log is streamed: memory use does not grow with its length. A log holding no complete scan raises
+    ``ValueError`` and leaves no bag. A damaged log (cut short, an impossible record) is exported up to the damage;
+    then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag is complete and closed), else the
+    returned ``log.damage`` holds it.
     """
-    from ..scan_config import ScanConfig
     from ..stream import Stream
     from .logs import log_model
     from .salvage import GoodChunks
 
     step = _behaviour(behaviour) if behaviour is not None else None
-    stream = Stream(log_model(log, model), ScanConfig.from_kwargs(scan_config))
+    stream = Stream(log_model(log, model), config)
     stamper = _Stamper(clock, start_time, Path(log))
     total = os.path.getsize(log)
     started = time.perf_counter()
@@ -355,7 +359,9 @@ def export_log(
                     progress(done, total)
             emit(stream.flush())
         if bag.scans_written == 0:
-            raise ValueError(f"{log} holds no complete scan (is it a capture of an LD19-family lidar?); no bag written")
+            raise LD19ValueError(
+                f"{log} holds no complete scan (is it a capture of an LD19-family lidar?); no bag written"
+            )
     except BaseException:
         shutil.rmtree(bag.path, ignore_errors=True)  # the bag directory is ours: BagWriter created it
         raise

@@ -12,10 +12,11 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from ..scan import Scan
+    from ..scan_config import ScanConfig
     from ..stream import Stream
 
 __all__ = ["Watch", "log_scans", "serial_scans", "virtual_scans"]
@@ -37,17 +38,19 @@ def virtual_scans(
     until: float | None = None,
     step: float = 0.02,
     watch: Watch | None = None,
-    **scan_config: Any,
+    config: ScanConfig | None = None,
 ) -> Iterator[tuple[float, Scan]]:
     """Complete scans of the virtual LD19 in ``room``, produced in real time (a read every ``step`` s) until the
-    ``time.monotonic`` deadline ``until``; stamped on the wall clock through the assembler's clock estimate."""
-    from ..scan_config import ScanConfig
-    from ..sim import VirtualLD19
+    ``time.monotonic`` deadline ``until``; stamped on the wall clock through the assembler's clock estimate.
+    ``scan_hz`` (Hz) and ``seed`` are the sensor's; ``config`` (a :class:`ld19.ScanConfig`) its scans'."""
+    from ..sim import SensorConfig, VirtualLD19
     from ..sim import room as make_room
     from ..stream import Stream
 
-    sensor = VirtualLD19(make_room(room), model=model, scan_hz=scan_hz, seed=seed, keep_truth=False)
-    stream = Stream(sensor.model, ScanConfig.from_kwargs(scan_config))
+    sensor = VirtualLD19(
+        make_room(room), config=SensorConfig(model=model, scan_hz=scan_hz, seed=seed, keep_truth=False)
+    )
+    stream = Stream(sensor.model, config)
     if watch is not None:
         watch(stream)
     last = time.monotonic()
@@ -63,21 +66,21 @@ def virtual_scans(
 def log_scans(
     path: str | Path,
     *,
-    model: str = "LD19",
+    model: str | None = None,
     speed: float = 1.0,
     until: float | None = None,
     watch: Watch | None = None,
-    **scan_config: Any,
+    config: ScanConfig | None = None,
 ) -> Iterator[tuple[float, Scan]]:
     """Complete scans of a log (ld19 log or raw capture) replayed at ``speed`` times real time: each is yielded
-    when its last point would have arrived, stamped on today's wall clock (the log's own times only space them)."""
-    from ..scan_config import ScanConfig
+    when its last point would have arrived, stamped on today's wall clock (the log's own times only space them).
+    ``model`` (default: the one an ld19 log names, else LD19) decodes it; ``config`` shapes the scans."""
     from ..stream import Stream
+    from ..validation import real
     from .logs import log_model, read_log
 
-    if not speed > 0:
-        raise ValueError(f"speed={speed!r} must be > 0")
-    stream = Stream(log_model(path, model), ScanConfig.from_kwargs(scan_config))
+    real("speed", speed, 0, 1e6, "times real time", lo_open=True)
+    stream = Stream(log_model(path, model), config)
     if watch is not None:
         watch(stream)
     wall0: float | None = None
@@ -103,12 +106,13 @@ def serial_scans(
     baudrate: int | None = None,
     until: float | None = None,
     watch: Watch | None = None,
-    **scan_config: Any,
+    config: ScanConfig | None = None,
 ) -> Iterator[tuple[float, Scan]]:
-    """Complete scans of a real sensor on a serial port, stamped with the wall clock at each read."""
+    """Complete scans of a real sensor on a serial port, stamped with the wall clock at each read; ``config`` (a
+    :class:`ld19.ScanConfig`) shapes them."""
     from .serial import Lidar
 
-    with Lidar(port, model, baudrate=baudrate, clock=time.time, **scan_config) as lidar:
+    with Lidar(port, model, baudrate=baudrate, clock=time.time, config=config) as lidar:
         watched = None
         while not _expired(until):
             scans = lidar.read_scans()

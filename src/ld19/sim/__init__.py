@@ -4,8 +4,9 @@ Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): us
 
 - :mod:`ld19.sim.world`: 2-D worlds of segments and circles (REP-103 frame, metres), built-in, random and thin-pole
   rooms.
-- :mod:`ld19.sim.raycast`: distance and incidence of many rays (numba kernel or numpy).
-- :mod:`ld19.sim.sensor`: :class:`VirtualLD19`, a sans-I/O generator of the sensor's bytes in device time.
+- :mod:`ld19.sim.raycast`: distance and incidence of many rays (``caster="numba"`` kernel or ``"numpy"``).
+- :mod:`ld19.sim.sensor`: :class:`VirtualLD19`, a sans-I/O generator of the sensor's bytes in device time,
+  configured by one :class:`SensorConfig` (:mod:`ld19.sim.sensor_config`); its ground truth is a :class:`Truth`.
 - :mod:`ld19.sim.encode`: vectorised packet encoding, byte-identical to ``ld19.encode_packet``.
 - :mod:`ld19.sim.pty`: :class:`PtyLidar`, the virtual sensor behind a Linux pseudo-terminal at the real baud rate.
 - :mod:`ld19.sim.robot`: :class:`Robot`, a differential-drive or mecanum base with limits and footprint collisions.
@@ -21,7 +22,9 @@ from .encode import crc8_rows, encode_packets
 from .loop import RunResult, TargetMotion, run
 from .raycast import Hits, cast_rays
 from .robot import Collision, Robot, RobotConfig
-from .sensor import Truth, VirtualLD19
+from .sensor import VirtualLD19
+from .sensor_config import SensorConfig
+from .truth import Truth
 from .world import ROOMS, Pose, Target, World, circular_room, pole_room, random_room, room
 
 __all__ = [
@@ -32,6 +35,7 @@ __all__ = [
     "Robot",
     "RobotConfig",
     "RunResult",
+    "SensorConfig",
     "Target",
     "TargetMotion",
     "Truth",

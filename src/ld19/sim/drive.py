@@ -21,10 +21,12 @@ from typing import Any
 
 import behaviours
 
+from ..errors import LD19ValueError
 from ..scan_config import ScanConfig
 from ..stream import Stream
 from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
+from .sensor_config import SensorConfig
 from .world import Pose, World
 
 __all__ = ["DRIVES", "DrivenLD19", "Path", "parse_drive"]
@@ -53,13 +55,14 @@ class Path:
             try:
                 t, x, y, yaw = (float(v) for v in fields)
             except ValueError:
-                raise ValueError(f"{path}:{number}: expected 'time_s x_m y_m yaw_rad', got {line.strip()!r}") from None
+                expected = "expected 'time_s x_m y_m yaw_rad'"
+                raise LD19ValueError(f"{path}:{number}: {expected}, got {line.strip()!r}") from None
             if not all(math.isfinite(v) for v in (t, x, y, yaw)) or (times and t <= times[-1]):
-                raise ValueError(f"{path}:{number}: times must be finite and strictly increasing (s), got {t!r}")
+                raise LD19ValueError(f"{path}:{number}: times must be finite and strictly increasing (s), got {t!r}")
             times.append(t)
             poses.append((x, y, yaw))
         if not times:
-            raise ValueError(f"{path}: no poses (lines of 'time_s x_m y_m yaw_rad')")
+            raise LD19ValueError(f"{path}: no poses (lines of 'time_s x_m y_m yaw_rad')")
         return cls(tuple(times), tuple(poses))
 
     def at(self, t: float) -> Pose:
@@ -82,14 +85,16 @@ def parse_drive(text: str) -> str | Path:
         return text
     if text.startswith("path:"):
         return Path.read(text[5:])
-    raise ValueError(f"--drive {text!r}: expected one of {', '.join(DRIVES)} or path:FILE")
+    raise LD19ValueError(f"--drive {text!r}: expected one of {', '.join(DRIVES)} or path:FILE")
 
 
 class DrivenLD19(VirtualLD19):
     """A virtual LD19 on a moving robot in ``world``; ``drive`` is a behaviour's name or a :class:`Path`.
 
-    ``params`` are the behaviour's (default ``behaviours.Params()``), ``robot`` the base's limits and the lidar's
-    mount. Other keywords go to :class:`~ld19.sim.VirtualLD19`. :attr:`robot_pose` is where the robot is now.
+    ``params`` are the behaviour's (default ``behaviours.Params()``), ``robot`` (a
+    :class:`~ld19.sim.RobotConfig`) the base's limits and the lidar's mount (m, m, rad; robot frame). ``config``
+    (a :class:`~ld19.sim.SensorConfig`), or its fields as keywords, is the sensor's, as for
+    :class:`~ld19.sim.VirtualLD19`. :attr:`robot_pose` is where the robot is now.
     """
 
     def __init__(
@@ -99,17 +104,18 @@ class DrivenLD19(VirtualLD19):
         *,
         params: behaviours.Params | None = None,
         robot: RobotConfig | None = None,
-        **sensor_options: Any,
+        config: SensorConfig | None = None,
+        **options: Any,
     ) -> None:
-        config = RobotConfig() if robot is None else robot
+        base = RobotConfig() if robot is None else robot
         start = drive.at(0.0) if isinstance(drive, Path) else world.start_pose
-        super().__init__(world, start, mount=config.mount, **sensor_options)
+        super().__init__(world, start, mount=base.mount, config=config, **options)
         if isinstance(drive, str) and drive not in DRIVES:
-            raise ValueError(f"drive={drive!r}: expected one of {', '.join(DRIVES)} or a Path")
+            raise LD19ValueError(f"drive={drive!r}: expected one of {', '.join(DRIVES)} or a Path")
         self.drive = drive
         self.params = behaviours.Params() if params is None else params
-        self.base = Robot(world, start, config)
-        self.stream = Stream(self.model, ScanConfig(yaw_offset=config.mount[2]))
+        self.base = Robot(world, start, base)
+        self.stream = Stream(self.model, ScanConfig(yaw_offset=base.mount[2]))
         self._state: Any = None
         self.scans_seen = 0  #: complete scans the behaviour has reacted to
 

@@ -110,9 +110,7 @@ def _scenario_runs(
         for family in families:
             world = world_named(sc.room)
             target, sensor = sc.target(world), sc.sensor or None
-            res = _run(
-                world, family, sc.behaviour, sc.seconds, seed, target=target, robot=sc.robot, sensor_options=sensor
-            )
+            res = _run(world, family, sc.behaviour, sc.seconds, seed, target=target, robot=sc.robot, sensor=sensor)
             rec: dict[str, Any] = {"scenario": sc.name, "family": family, "behaviour": sc.behaviour, "room": sc.room}
             rec |= {"seconds": sc.seconds, "shows": sc.shows, "footprint_radius_m": sc.robot.footprint_radius}
             records.append(rec | evaluate_run(res))

@@ -13,6 +13,7 @@ Nothing is shared between runs: the world is copied, and every random draw comes
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from collections.abc import Callable
@@ -27,8 +28,10 @@ import behaviours
 from ..scan import Scan
 from ..scan_config import ScanConfig
 from ..stream import Stream
+from ..validation import real
 from .robot import Collision, Robot, RobotConfig
 from .sensor import VirtualLD19
+from .sensor_config import SensorConfig
 from .world import Pose, Target, World
 
 __all__ = ["BEHAVIOURS", "Progress", "RunResult", "TargetMotion", "run"]
@@ -72,9 +75,10 @@ class TargetMotion:
         return (self.x + self.vx * moving, self.y + self.vy * moving)
 
 
-@dataclass
+@dataclass(frozen=True, slots=True)
 class RunResult:
-    """What a closed-loop run did. Arrays have one row per step boundary (``len(times)``), world frame, SI units.
+    """What a closed-loop run did (built once, at its end; frozen). Arrays have one row per step boundary
+    (``len(times)``), world frame, SI units.
 
     ``path`` (N, 3) poses (x m, y m, yaw rad); ``commands`` (N, 2) the command in force (linear_x m/s, angular_z
     rad/s) from each boundary on; ``target_distance`` / ``target_bearing`` (N,) the target's nearest surface from
@@ -168,97 +172,152 @@ def run(
     robot: RobotConfig | None = None,
     target: TargetMotion | None = None,
     start_pose: Pose | None = None,
-    scan_hz: float = 10.0,
+    sensor: SensorConfig | None = None,
     step: float = 0.05,
     progress: Progress | None = None,
-    sensor_options: dict[str, Any] | None = None,
 ) -> RunResult:
     """Run ``behaviour`` ("avoid", "follow" or "guard") in closed loop for ``seconds`` of simulated time.
 
     ``world`` is copied (never modified); ``target`` adds a moving circle to the copy; ``start_pose`` (x m, y m,
     yaw rad) defaults to ``world.start_pose``. ``family`` picks the behaviour family (:data:`behaviours.FAMILIES`),
-    ``params`` are the behaviour's (default: the family's defaults), ``robot`` the
-    base's kinematics and lidar mount, ``scan_hz`` the lidar's rotation rate, ``step`` the loop's period (s; the
-    base integrates at ``robot.dt`` within it). ``seed`` seeds the sensor's noise. ``sensor_options`` are passed to
-    :class:`~ld19.sim.VirtualLD19` (e.g. ``bit_error_rate``). ``progress`` is called about once a simulated second.
+    ``params`` are the behaviour's (default: the family's defaults), ``robot`` the base's kinematics and lidar
+    mount, ``step`` the loop's period (s; the base integrates at ``robot.dt`` within it). ``sensor`` (a
+    :class:`~ld19.sim.SensorConfig`, default ``SensorConfig()``: the LD19 at 10 Hz) is the lidar's model, rate
+    (Hz), noise (m) and link faults; ``seed`` seeds its noise (it replaces ``sensor.seed``, so that one seed
+    names the run). ``progress`` is called about once a simulated second.
     """
     policy = behaviours.registry.lookup(family, behaviour)
-    if not (math.isfinite(seconds) and seconds > 0 and math.isfinite(step) and step > 0):
-        raise ValueError("seconds and step must be finite and > 0")
+    real("seconds", seconds, 0, 1e9, "simulated seconds", lo_open=True)
+    real("step", step, 0, 3600, "seconds", lo_open=True)
     wall0 = _time.perf_counter()
     params = behaviours.registry.PARAMS[family]() if params is None else params
     robot_cfg = RobotConfig() if robot is None else robot
     world = world.copy()
-    pose0 = world.start_pose if start_pose is None else start_pose
-    tgt: Target | None = None
+    tgt = None
     if target is not None:
         tgt = world.add_target(*target.position(0.0), radius=target.radius, reflectivity=target.reflectivity)
-    base = Robot(world, pose0, robot_cfg)
-    sensor = VirtualLD19(
-        world, base.pose, mount=robot_cfg.mount, seed=seed, scan_hz=scan_hz, keep_truth=False, **(sensor_options or {})
+    base = Robot(world, world.start_pose if start_pose is None else start_pose, robot_cfg)
+    sensor_cfg = dataclasses.replace(SensorConfig() if sensor is None else sensor, seed=seed, keep_truth=False)
+    lidar = VirtualLD19(world, base.pose, mount=robot_cfg.mount, config=sensor_cfg)
+    stream = Stream(lidar.model, ScanConfig(yaw_offset=robot_cfg.mount[2]))
+
+    def act(scan: Scan, now: float, state: Any) -> tuple[tuple[float, float], Any]:
+        twist, state = policy(scan.to_laserscan(), state, now=now, params=params)
+        return (float(twist.linear_x), float(twist.angular_z)), state
+
+    trace = _drive(
+        base, lidar, stream, act, _Moving(target, tgt), max(1, round(seconds / step)), step, progress, behaviour
     )
-    stream = Stream("LD19", ScanConfig(yaw_offset=robot_cfg.mount[2]))
-    state: Any = None
-    n_steps = max(1, round(seconds / step))
+    run_of = {"behaviour": behaviour, "world": world, "seed": seed, "step": step, "params": params, "target": target}
+    return _result(run_of, robot_cfg, trace, base, stream, wall0)
+
+
+def _result(
+    run_of: dict[str, Any], robot: RobotConfig, trace: _Trace, base: Robot, stream: Stream, wall0: float
+) -> RunResult:
+    """The :class:`RunResult` of a run described by ``run_of`` (the :func:`run` arguments it keeps), built once:
+    the target's geometry, the last scan in the world frame, the counters and the wall time since ``wall0``."""
+    target: TargetMotion | None = run_of["target"]
+    distance, bearing = (None, None)
+    if trace.target_xy is not None and target is not None:
+        distance, bearing = target_geometry(trace.path, trace.target_xy, target.radius, robot)
+    last = trace.last_scan
+    stats = stream.stats
+    return RunResult(
+        **run_of,
+        seconds=float(trace.times[-1]),
+        robot=robot,
+        times=trace.times,
+        path=trace.path,
+        commands=trace.commands,
+        collisions=list(base.collisions),
+        contact_time=base.contact_time,
+        distance=base.distance,
+        scans=trace.scans,
+        published=trace.published,
+        packets=stats.packets,
+        crc_errors=stats.crc_errors,
+        lost_packets=stats.lost_packets,
+        last_scan_xy=np.empty((0, 2)) if last is None else scan_to_world(last, trace.times, trace.path, robot),
+        wall_time=_time.perf_counter() - wall0,
+        target_xy=trace.target_xy,
+        target_distance=distance,
+        target_bearing=bearing,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Moving:
+    """The run's moving target: its motion and the circle that moves with it in the world copy (or neither)."""
+
+    motion: TargetMotion | None
+    circle: Target | None
+
+    def move(self, t: float) -> None:
+        if self.motion is not None and self.circle is not None:
+            self.circle.move(*self.motion.position(t))
+
+    def xy(self) -> tuple[float, float]:
+        return (0.0, 0.0) if self.circle is None else (self.circle.x, self.circle.y)
+
+
+@dataclass(frozen=True, slots=True)
+class _Trace:
+    """What :func:`_drive` recorded: one row per step boundary (see :class:`RunResult`)."""
+
+    times: F64
+    path: F64
+    commands: F64
+    target_xy: F64 | None
+    scans: int
+    published: int
+    last_scan: Scan | None
+
+
+_Act = Callable[[Scan, float, Any], tuple[tuple[float, float], Any]]
+
+
+def _drive(
+    base: Robot,
+    sensor: VirtualLD19,
+    stream: Stream,
+    act: _Act,
+    target: _Moving,
+    n_steps: int,
+    step: float,
+    progress: Progress | None,
+    label: str,
+) -> _Trace:
+    """Step the loop ``n_steps`` times of ``step`` s: move the target, drive the base, measure along the motion,
+    and give each complete scan to ``act`` (``now`` = the step's end, s), whose command drives the base."""
     times = np.arange(n_steps + 1, dtype=np.float64) * step
     path = np.empty((n_steps + 1, 3))
     commands = np.zeros((n_steps + 1, 2))
-    target_xy = np.empty((n_steps + 1, 2)) if tgt is not None else None
+    target_xy = np.empty((n_steps + 1, 2)) if target.circle is not None else None
     path[0] = base.pose
     if target_xy is not None:
-        target_xy[0] = (tgt.x, tgt.y) if tgt is not None else (0, 0)
+        target_xy[0] = target.xy()
     scans = published = 0
     last_scan: Scan | None = None
     report_every = max(1, round(1.0 / step))
-    cmd = (0.0, 0.0)
+    cmd, state = (0.0, 0.0), None
     for k in range(1, n_steps + 1):
         t_end = float(times[k])
-        if tgt is not None and target is not None:
-            tgt.move(*target.position(float(times[k - 1])))
-        pose = base.step(step)
-        data = sensor.advance(step, to_pose=pose)
+        target.move(float(times[k - 1]))
+        data = sensor.advance(step, to_pose=base.step(step))
         for scan in stream.feed(data):
             scans += 1
-            twist, state = policy(scan.to_laserscan(), state, now=t_end, params=params)
+            cmd, state = act(scan, t_end, state)
             published += bool(getattr(state, "published", True))
-            cmd = (float(twist.linear_x), float(twist.angular_z))
             base.command(*cmd)
             last_scan = scan
         path[k] = base.pose
         commands[k] = cmd
-        if target_xy is not None and tgt is not None:
-            target_xy[k] = (tgt.x, tgt.y)
+        if target_xy is not None:
+            target_xy[k] = target.xy()
         if progress is not None and (k % report_every == 0 or k == n_steps):
-            progress(t_end, float(times[-1]), behaviour)
-    stats = stream.stats
-    result = RunResult(
-        behaviour=behaviour,
-        world=world,
-        seconds=float(times[-1]),
-        seed=seed,
-        step=step,
-        robot=robot_cfg,
-        params=params,
-        times=times,
-        path=path,
-        commands=commands,
-        collisions=list(base.collisions),
-        contact_time=base.contact_time,
-        distance=base.distance,
-        scans=scans,
-        published=published,
-        packets=stats.packets,
-        crc_errors=stats.crc_errors,
-        lost_packets=stats.lost_packets,
-        last_scan_xy=np.empty((0, 2)) if last_scan is None else scan_to_world(last_scan, times, path, robot_cfg),
-        wall_time=0.0,
-        target=target,
-        target_xy=target_xy,
-    )
-    if target_xy is not None and target is not None:
-        result.target_distance, result.target_bearing = target_geometry(path, target_xy, target.radius, robot_cfg)
-    result.wall_time = _time.perf_counter() - wall0
-    return result
+            progress(t_end, float(times[-1]), label)
+    return _Trace(times, path, commands, target_xy, scans, published, last_scan)
 
 
 def target_geometry(path: F64, target_xy: F64, radius: float, robot: RobotConfig) -> tuple[F64, F64]:

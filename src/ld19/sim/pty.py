@@ -37,6 +37,7 @@ from typing import Final, Literal
 
 import numpy as np
 
+from ..errors import LD19StateError, LD19ValueError, OutputExistsError
 from .raycast import warm_up
 from .sensor import VirtualLD19
 
@@ -76,7 +77,7 @@ class PtyLidar:
         speed: float = 1.0,
     ) -> None:
         if not speed > 0:
-            raise ValueError(f"speed={speed!r} must be a positive factor of real time")
+            raise LD19ValueError(f"speed={speed!r} must be a positive factor of real time")
         self.speed = float(speed)
         self.sensor = sensor
         self.baud: int = baud if baud is not None else (sensor.model.baud or 230400)
@@ -103,7 +104,7 @@ class PtyLidar:
     def path(self) -> str:
         """The stable device path to open (a symlink to :attr:`slave_path`); valid after :meth:`start`."""
         if self._link is None:
-            raise RuntimeError("the pty is not started")
+            raise LD19StateError("the pty is not started: call start() (or use it as a context manager) first")
         return self._link
 
     @property
@@ -125,7 +126,7 @@ class PtyLidar:
     def set_mode(self, mode: Mode) -> None:
         """Switch to ``"stream"``, ``"garbage"`` or ``"silent"``."""
         if mode not in _MODES:
-            raise ValueError(f"unknown mode {mode!r}: expected one of {', '.join(_MODES)}")
+            raise LD19ValueError(f"unknown mode {mode!r}: expected one of {', '.join(_MODES)}")
         with self.lock:
             self._mode = mode
 
@@ -137,8 +138,8 @@ class PtyLidar:
     def start(self) -> PtyLidar:
         """Open the pty, create the symlink and start streaming; returns ``self``."""
         if self._thread is not None:
-            raise RuntimeError("already started")
-        if self.sensor.backend == "numba":
+            raise LD19StateError("this PtyLidar is already started: stop() it before starting it again")
+        if self.sensor.config.caster == "numba":
             warm_up()  # compile (or load) the ray caster now, not in the paced thread
         if self._link is None:
             self._tmpdir = tempfile.mkdtemp(prefix="ld19-sim-")
@@ -201,7 +202,7 @@ class PtyLidar:
         elif os.path.lexists(link):
             os.close(master)
             self._master = self._slave_path = self._poll = None
-            raise FileExistsError(f"{link} exists and is not a symlink: pick another --link (it is never replaced)")
+            raise OutputExistsError(f"{link} exists and is not a symlink: pick another --link (it is never replaced)")
         os.symlink(self._slave_path, link)
 
     def _close(self) -> None:

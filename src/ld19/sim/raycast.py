@@ -6,8 +6,9 @@ surface (``inf`` if none), the cosine of the angle between the ray and the surfa
 0 when nothing is hit) and the index of the primitive hit (segments first, then circles; -1 when none).
 A ray starting inside a circle hits its inner wall (a round room seen from its centre).
 
-Two backends compute the same thing: ``"numba"`` (an ``@njit(cache=True)`` kernel, compiled on first use; numba
-is imported only then) and ``"numpy"`` (vectorised, chunked; the reference for tests).
+Two casters compute the same thing (``caster=``, a name apart from the decoder's ``backend`` c/python):
+``"numba"`` (an ``@njit(cache=True)`` kernel, compiled on first use; numba is imported only then) and ``"numpy"``
+(vectorised, chunked; the reference for tests).
 """
 
 from __future__ import annotations
@@ -18,12 +19,17 @@ from typing import Any, Final, Literal, NamedTuple
 
 import numpy as np
 
-__all__ = ["Hits", "cast_rays", "numba_kernel", "warm_up"]
+from ..errors import LD19ValueError
+from ..validation import choice
+
+__all__ = ["CASTERS", "Caster", "Hits", "cast_rays", "numba_kernel", "warm_up"]
 
 #: Hits closer than this (m) to the origin are ignored, so a ray leaving a surface does not hit it again.
 EPS: Final = 1e-9
 
-Backend = Literal["numba", "numpy"]
+#: The ray casters by name (see the module docstring).
+Caster = Literal["numba", "numpy"]
+CASTERS: Final = ("numba", "numpy")
 
 
 class Hits(NamedTuple):
@@ -167,14 +173,14 @@ def cast_rays(
     segments: np.ndarray,
     circles: np.ndarray,
     *,
-    backend: Backend = "numba",
+    caster: Caster = "numba",
 ) -> Hits:
     """Cast rays from ``origin`` (x, y m) along world ``angles`` (rad, CCW) against segments and circles.
 
     ``origin`` is one point for all rays, or an (N, 2) array with one origin per ray (a moving sensor).
 
     ``segments`` is (N, 4) ``x0, y0, x1, y1`` m and ``circles`` (M, 3) ``cx, cy, r`` m. See the module docstring
-    for the result. ``backend="numba"`` uses the compiled kernel, ``"numpy"`` the vectorised reference.
+    for the result. ``caster="numba"`` uses the compiled kernel, ``"numpy"`` the vectorised reference.
     """
     ang = np.ascontiguousarray(angles, dtype=np.float64).reshape(-1)
     segs = np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4)
@@ -183,13 +189,11 @@ def cast_rays(
     if org.shape == (2,):
         org = np.broadcast_to(org, (len(ang), 2))
     if org.shape != (len(ang), 2):
-        raise ValueError(f"origin must be (x, y) or an array of shape ({len(ang)}, 2), got shape {org.shape}")
+        raise LD19ValueError(f"origin must be (x, y) or an array of shape ({len(ang)}, 2), got shape {org.shape}")
     ox = np.ascontiguousarray(org[:, 0])
     oy = np.ascontiguousarray(org[:, 1])
-    if backend == "numba":
+    if choice("caster", caster, CASTERS) == "numba":
         d, c, i = numba_kernel()(ox, oy, ang, segs, circ)
-    elif backend == "numpy":
-        d, c, i = _cast_numpy(ox, oy, ang, segs, circ)
     else:
-        raise ValueError(f"unknown ray-casting backend {backend!r}: expected 'numba' or 'numpy'")
+        d, c, i = _cast_numpy(ox, oy, ang, segs, circ)
     return Hits(d, c, i)

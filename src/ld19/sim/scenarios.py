@@ -13,6 +13,7 @@ from typing import Any, Final
 
 from .loop import TargetMotion
 from .robot import RobotConfig
+from .sensor_config import SensorConfig
 from .world import World, pole_room, random_room, room
 
 __all__ = ["SCENARIOS", "TARGET_RADIUS", "CirclingTarget", "Scenario", "world_named"]
@@ -63,7 +64,7 @@ class Scenario:
     target_walk: float = 1.2
     orbit_speed: float = 0.0
     robot: RobotConfig = field(default_factory=RobotConfig)
-    sensor: dict[str, Any] = field(default_factory=dict)
+    sensor: SensorConfig | None = None
 
     def target(self, world: World) -> TargetMotion | None:
         """The scenario's target in ``world`` (placed from the start pose), or None."""
@@ -110,7 +111,7 @@ SCENARIOS: Final[tuple[Scenario, ...]] = (
         "follow-0.20-noiseless",
         "same, noise-free sensor: nothing moves the seed out of its dead band",
         0.2,
-        sensor={"noise_sigma_m": 0.0, "near_noise_sigma_m": 0.0},
+        sensor=SensorConfig(noise_sigma_m=0.0, near_noise_sigma_m=0.0),
     ),
     _follow("follow-30deg", "0.3 m away at 30 deg", 0.3, 30),
     _follow("follow-60deg", "0.3 m away at 60 deg: outside the seed's +-45 window", 0.3, 60),

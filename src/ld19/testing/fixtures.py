@@ -20,7 +20,7 @@ def recorded_stream(
     """
     from ..sim import VirtualLD19, room
 
-    wire = VirtualLD19(room(world), model=model, seed=seed, backend="numpy").advance(seconds)
+    wire = VirtualLD19(room(world), model=model, seed=seed, caster="numpy").advance(seconds)
     frames = [wire[k : k + PACKET_LEN] for k in range(0, len(wire), PACKET_LEN)]
     n = len(frames)
     events: list[tuple[str, int, int, int | bytes]] = []

@@ -98,7 +98,7 @@ def _world_packets(draw: st.DrawFn, m: Model, speed: int, start_deg: float, sour
         pose = (0.0, 0.0, draw(st.floats(-math.pi, math.pi)))
     sensor = VirtualLD19(
         world, pose, model=m, seed=seed, scan_hz=speed / 360, speed_jitter=0.0, start_angle_deg=start_deg,
-        backend="numpy",
+        caster="numpy",
     )  # fmt: skip
     return decode(sensor.packets(_packet_count(m, speed, start_deg)), m)
 
