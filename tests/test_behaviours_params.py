@@ -32,17 +32,32 @@ def test_defaults_are_the_seeds_values() -> None:
         ({"speed": 0.0}, "speed"),
         ({"speed": math.inf}, "speed"),
         ({"yaw_gains": (1.0, math.nan, 0.0)}, "yaw_gains"),
-        ({"dist_gains": (1.0, 2.0)}, "dist_gains"),
         ({"half_angle": 0.0}, "half_angle"),
         ({"turn_rate_factor": 0.0}, "turn_rate_factor"),
         ({"turn_duration_divisor": -1.0}, "turn_duration_divisor"),
         ({"dist_band": -0.1}, "dist_band"),
         ({"z_zero": math.nan}, "z_zero"),
-        ({"threshold": "0.5"}, "threshold"),
     ],
 )
 def test_invalid_values_raise_naming_the_field(kwargs: dict[str, object], field: str) -> None:
     with pytest.raises(ValueError, match=rf"^{field} must be"):
+        Params(**kwargs)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"threshold": "0.5"}, "threshold"),
+        ({"speed": True}, "speed"),
+        ({"dist_band": None}, "dist_band"),
+        ({"yaw_gains": "abc"}, "yaw_gains"),
+        ({"dist_gains": (1.0, 2.0)}, "dist_gains"),
+        ({"dist_gains": (1.0, "2", 0.0)}, r"dist_gains\[1\]"),
+    ],
+)
+def test_wrong_types_raise_type_errors_naming_the_field(kwargs: dict[str, object], field: str) -> None:
+    """The one rule (as ld19's): a wrong type is a TypeError, a wrong value a ValueError."""
+    with pytest.raises(TypeError, match=rf"^{field} must be"):
         Params(**kwargs)  # type: ignore[arg-type]
 
 

@@ -54,9 +54,12 @@ def test_rate_range_ends() -> None:
     for hz in (1.99, 8.01, 0, -6):
         with pytest.raises(ValueError, match=r"outside the LD14P's rotation range 2-8 Hz"):
             encode_scan_hz(hz)
-    for bad in (math.nan, math.inf, True, "6"):
-        with pytest.raises(ValueError, match="must be a finite number of revolutions per second"):
-            encode_scan_hz(bad)  # type: ignore[arg-type]
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"must be a finite number \(revolutions per second\)"):
+            encode_scan_hz(bad)
+    for wrong in (True, "6"):  # the one rule: a wrong type is a TypeError
+        with pytest.raises(TypeError, match=r"hz must be a real number \(revolutions per second\)"):
+            encode_scan_hz(wrong)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("name", ["LD19", "LD06", "STL-27L", "STL-19P"])
@@ -86,5 +89,5 @@ def test_generic_frame_validation() -> None:
         encode_command(256)
     with pytest.raises(ValueError, match=r"value=-1 is out of range"):
         encode_command(0xA2, -1)
-    with pytest.raises(TypeError, match="value must be an integer, got float"):
+    with pytest.raises(TypeError, match=r"value must be an integer 0..4294967295 \(the command.s 32-bit value\)"):
         encode_command(0xA2, 1.5)  # type: ignore[arg-type]

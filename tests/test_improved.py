@@ -51,7 +51,7 @@ def test_params_defaults_and_validation() -> None:
         Params(footprint_radius=0.0)
     with pytest.raises(ValueError, match=r"^speed must be"):
         Params(speed=math.nan)
-    with pytest.raises(ValueError, match=r"^threshold must be"):
+    with pytest.raises(TypeError, match=r"^threshold must be a real number, got str"):
         Params(threshold="1")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"^max_speed must be >= speed"):
         Params(speed=0.5)

@@ -63,6 +63,15 @@ def test_config_validation() -> None:
         RobotConfig(footprint_radius=0.0)
     with pytest.raises(ValueError, match="drive"):
         RobotConfig(drive="tank")  # type: ignore[arg-type]
+    # the one rule: a wrong type is a TypeError, a wrong value a ValueError, both naming the field and its unit
+    with pytest.raises(TypeError, match=r"max_linear must be a real number \(m/s\), got str"):
+        RobotConfig(max_linear="fast")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"dt=inf is out of range: expected a finite number in \(0, inf\) \(s\)"):
+        RobotConfig(dt=math.inf)
+    with pytest.raises(TypeError, match="mount must be an"):
+        RobotConfig(mount=(0.0, 0.0))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"mount\[2\]=nan"):
+        RobotConfig(mount=(0.0, 0.0, math.nan))
 
 
 def test_driving_into_a_wall_stops_at_contact_and_counts_once() -> None:

@@ -7,10 +7,10 @@ speeds in m/s, angular speeds in rad/s, durations in seconds.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, fields
 from typing import TypeVar
 
+from .checks import real, three_reals
 from .pid import INTEGRAL_LIMIT, Gains
 
 YAW_GAINS = Gains(1.6, 0.0, 0.16)
@@ -30,8 +30,10 @@ class Params:
     """Parameters of avoid / follow / guard. Defaults are the values the seed robot runs with after entering a mode.
 
     The three user-settable values are checked first and in the seed's order (``threshold``, ``scan_angle``,
-    ``speed``); any invalid field raises :class:`ValueError` naming it and its allowed range, so an invalid set is
-    rejected as a whole. Use :func:`dataclasses.replace` to derive a changed set (it validates again).
+    ``speed``); a field of the wrong type raises :class:`TypeError` and a value out of range :class:`ValueError`,
+    each naming the field and what it allows (the plain built-in errors: ``behaviours`` imports nothing from ld19,
+    so these are not ``ld19.LD19Error``), so an invalid set is rejected as a whole. Use
+    :func:`dataclasses.replace` to derive a changed set (it validates again).
 
     Attributes:
         threshold: obstacle / target distance (m), in [0.3, 1.5]. Readings ``<=`` (avoid) or ``<`` (follow, guard)
@@ -83,17 +85,10 @@ class Params:
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name.endswith("_gains"):
-                try:
-                    gains = Gains(*(float(g) for g in value))
-                except (TypeError, ValueError):
-                    raise _bad(f.name, value, "three finite numbers (kp, ki, kd)") from None
-                if not all(math.isfinite(g) for g in gains):
-                    raise _bad(f.name, value, "three finite numbers (kp, ki, kd)")
-                object.__setattr__(self, f.name, gains)
-                continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise _bad(f.name, value, "a real number")
-            object.__setattr__(self, f.name, float(value))
+                checked: object = Gains(*three_reals(f.name, value, "kp, ki, kd"))
+            else:
+                checked = real(f.name, value)
+            object.__setattr__(self, f.name, checked)
         # The seed's order: threshold, scan_angle, speed.
         if not 0.3 <= self.threshold <= 1.5:
             raise _bad("threshold", self.threshold, "in [0.3, 1.5] m")

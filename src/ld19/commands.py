@@ -17,10 +17,11 @@ layout is not published); ``ld19.Decoder`` skips them like any other unknown byt
 
 from __future__ import annotations
 
-import math
 from typing import Final
 
+from .errors import CommandNotSupportedError, LD19ValueError
 from .protocol import HEADER, MODELS, Model, crc8, get_model
+from .validation import integer, real
 
 __all__ = [
     "COMMAND_LEN",
@@ -42,17 +43,10 @@ COMMAND_LEN: Final = 8
 _DATA_LEN: Final = 4  # the third byte: length of the value field
 
 
-class CommandNotSupportedError(ValueError):
-    """The model takes no command frames (its speed is set otherwise, e.g. by PWM on a pin)."""
-
-
 def encode_command(code: int, value: int = 0) -> bytes:
     """Encode one 8-byte command frame: command id ``code`` (0..255) and its 32-bit ``value`` (0..2**32-1)."""
-    for name, v, hi in (("code", code, 0xFF), ("value", value, 0xFFFFFFFF)):
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
-        if not 0 <= v <= hi:
-            raise ValueError(f"{name}={v} is out of range: expected 0..{hi}")
+    integer("code", code, 0, 0xFF, "a command id")
+    integer("value", value, 0, 0xFFFFFFFF, "the command's 32-bit value")
     body = bytes((HEADER, code, _DATA_LEN)) + value.to_bytes(_DATA_LEN, "little")
     return body + bytes((crc8(body),))
 
@@ -92,9 +86,8 @@ def encode_scan_hz(hz: float, model: str | Model = "LD14P") -> bytes:
     The frame carries whole degrees per second (``round(360 * hz)``), so the rate is set to 1/360 Hz.
     """
     m = require_commands(model)
-    if isinstance(hz, bool) or not isinstance(hz, int | float) or not math.isfinite(hz):
-        raise ValueError(f"hz={hz!r} must be a finite number of revolutions per second")
+    real("hz", hz, what="revolutions per second")
     lo, hi = m.scan_hz
     if not lo <= hz <= hi:
-        raise ValueError(f"hz={hz:g} is outside the {m.name}'s rotation range {lo:g}-{hi:g} Hz")
+        raise LD19ValueError(f"hz={hz:g} is outside the {m.name}'s rotation range {lo:g}-{hi:g} Hz")
     return encode_command(SET_SCAN_HZ, round(360 * hz))

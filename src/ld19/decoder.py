@@ -16,6 +16,7 @@ from typing import Any, Final, Literal, Protocol
 import numpy as np
 
 from ._pure import PureCore
+from .errors import BackendUnavailableError
 from .protocol import LOG_MAGIC, DeviceInfo, Health, Model, get_model
 
 __all__ = ["BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"]
@@ -85,7 +86,7 @@ def backend_name(backend: str | None) -> BackendName:
         return "python"
     if name == "c":
         if NATIVE is None:
-            raise RuntimeError(
+            raise BackendUnavailableError(
                 "the C backend (ld19._native) is not built in this installation; reinstall with a C compiler "
                 "available (pip install --force-reinstall --no-binary ld19 ld19), or use backend='python'"
             )

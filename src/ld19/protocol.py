@@ -13,6 +13,9 @@ from typing import Any, Final, Literal
 
 import numpy as np
 
+from .errors import LD19TypeError, LD19ValueError
+from .validation import integer
+
 __all__ = [
     "DEVICE_INFO_LEN",
     "HEADER",
@@ -238,10 +241,10 @@ def get_model(model: str | Model) -> Model:
     if isinstance(model, Model):
         return model
     if not isinstance(model, str):
-        raise TypeError(f"model must be a model name (str) or an ld19.Model, got {type(model).__name__}")
+        raise LD19TypeError(f"model must be a model name (str) or an ld19.Model, got {type(model).__name__}")
     found = _BY_KEY.get(_name_key(model))
     if found is None:
-        raise ValueError(
+        raise LD19ValueError(
             f"unknown lidar model {model!r}: expected one of {', '.join(MODELS)} (any case; '-', '_', spaces and "
             "a vendor prefix such as 'LDROBOT-' are optional), or an ld19.Model"
         )
@@ -271,18 +274,13 @@ def crc8(data: bytes | bytearray | memoryview) -> int:
     return crc
 
 
-def _check_int(name: str, value: object, lo: int, hi: int, what: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an integer ({what}), got {type(value).__name__}")
-    if not lo <= int(value) <= hi:
-        raise ValueError(f"{name}={value} is out of range: expected {lo}..{hi} ({what})")
-    return int(value)
+_check_int = integer  # the one rule (ld19.validation): a TypeError for a non-integer, a ValueError out of range
 
 
 def _check_points(name: str, values: Sequence[int] | np.ndarray, hi: int, what: str) -> list[int]:
     seq = list(values)
     if len(seq) != POINTS_PER_PACKET:
-        raise ValueError(f"{name} must hold exactly {POINTS_PER_PACKET} values, got {len(seq)}")
+        raise LD19ValueError(f"{name} must hold exactly {POINTS_PER_PACKET} values, got {len(seq)}")
     return [_check_int(f"{name}[{i}]", v, 0, hi, what) for i, v in enumerate(seq)]
 
 

@@ -46,9 +46,16 @@ def real(
     if _is_bool(value) or not isinstance(value, numbers.Real):
         raise LD19TypeError(f"{name} must be a real number{_unit(what)}, got {type(value).__name__}")
     v = float(value)
-    if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
-        left, right = "(" if lo_open else "[", ")" if hi_open else "]"
-        raise LD19ValueError(f"{name}={value!r} is out of range: expected {left}{lo:g}, {hi:g}{right}{_unit(what)}")
+    if lo == -math.inf and hi == math.inf and not (lo_open or hi_open):
+        if not math.isfinite(v):
+            raise LD19ValueError(f"{name}={value!r} must be a finite number{_unit(what)}")
+    elif not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
+        left = "(" if lo_open or lo == -math.inf else "["
+        right = ")" if hi_open or hi == math.inf else "]"
+        finite = "a finite number in " if math.isinf(lo) or math.isinf(hi) else ""
+        raise LD19ValueError(
+            f"{name}={value!r} is out of range: expected {finite}{left}{lo:g}, {hi:g}{right}{_unit(what)}"
+        )
     return v
 
 

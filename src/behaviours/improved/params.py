@@ -7,8 +7,9 @@ rad, rad/s, s.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, fields
+
+from ..checks import real
 
 __all__ = ["Params"]
 
@@ -42,7 +43,9 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
 @dataclass(frozen=True, slots=True)
 class Params:
     """Parameters of :func:`~behaviours.improved.avoid`, :func:`~behaviours.improved.follow` and
-    :func:`~behaviours.improved.guard`. Invalid values raise :class:`ValueError` naming the field and its range.
+    :func:`~behaviours.improved.guard`. A field of the wrong type raises :class:`TypeError`, a value out of range
+    :class:`ValueError`, each naming the field and its range (plain built-in errors: ``behaviours`` imports nothing
+    from ld19).
 
     Attributes:
         threshold: follow and guard acquire a target whose nearest point is within this distance (m).
@@ -97,11 +100,8 @@ class Params:
         for f in fields(self):
             value = getattr(self, f.name)
             lo, hi, closed = _RANGES[f.name]
-            ok = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(value)
-            if ok:
-                value = float(value)
-                ok = (lo <= value if closed else lo < value) and value <= hi
-            if not ok:
+            value = real(f.name, value)
+            if not (math.isfinite(value) and (lo <= value if closed else lo < value) and value <= hi):
                 bracket = "[" if closed else "("
                 raise ValueError(f"{f.name} must be a finite number in {bracket}{lo:g}, {hi:g}], got {value!r}")
             object.__setattr__(self, f.name, value)

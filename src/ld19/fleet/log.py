@@ -21,6 +21,7 @@ import pyarrow.parquet as pq
 from fsspec.implementations.local import LocalFileSystem
 
 from .. import __version__
+from ..errors import LD19ValueError
 from ..io.logs import LogFormatError, read_log, read_log_model
 from ..protocol import MODELS
 from ..scan import LaserScans
@@ -186,7 +187,7 @@ def _model_and_clock(f: BinaryIO, job: Job) -> tuple[str, str]:
     stored = read_log_model(f)
     f.seek(0)
     if stored is None and job.clock == "host":
-        raise ValueError(f"{job.source} is a raw capture, which has no host times: use clock='auto' or 'sensor'")
+        raise LD19ValueError(f"{job.source} is a raw capture, which has no host times: use clock='auto' or 'sensor'")
     clock = "host" if stored is not None and job.clock != "sensor" else "sensor"
     return (stored if stored is not None and stored in MODELS and job.model == "LD19" else job.model), clock
 
@@ -194,7 +195,7 @@ def _model_and_clock(f: BinaryIO, job: Job) -> tuple[str, str]:
 def _stream(job: Job, model: str) -> Stream:
     config = job.config or ScanConfig()
     if config.include_incomplete:
-        raise ValueError("ld19.fleet keeps complete scans only: pass a ScanConfig with include_incomplete=False")
+        raise LD19ValueError("ld19.fleet keeps complete scans only: pass a ScanConfig with include_incomplete=False")
     return Stream(model, config, bins=job.bins)
 
 

@@ -12,6 +12,7 @@ import fsspec
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..errors import LD19ValueError
 from ..scan import check_bins
 from ..scan_config import ScanConfig
 from .log import CLOCKS, Clock, Job, convert_log, tmp_name
@@ -32,7 +33,7 @@ def _ids(source: str) -> tuple[str, str]:
     robot, log = path.parent.name, path.stem
     for what, value in (("robot", robot), ("log", log)):
         if not value or value[0] in "._":
-            raise ValueError(
+            raise LD19ValueError(
                 f"{source}: the {what} id {value!r} (from the log's {'directory' if what == 'robot' else 'file'} "
                 "name) must be non-empty and not start with '.' or '_': keep each robot's logs in a folder of its name"
             )
@@ -52,18 +53,20 @@ def plan(
     """The :class:`~ld19.fleet.log.Job` of each log in ``paths``; ``ValueError`` if two would write one file."""
     check_bins(bins, -math.pi)
     if compression not in CODECS:
-        raise ValueError(f"compression={compression!r}: expected one of {', '.join(CODECS)}")
+        raise LD19ValueError(f"compression={compression!r}: expected one of {', '.join(CODECS)}")
     if clock not in CLOCKS:
-        raise ValueError(f"clock={clock!r}: expected one of {', '.join(CLOCKS)}")
+        raise LD19ValueError(f"clock={clock!r}: expected one of {', '.join(CLOCKS)}")
     if config is not None and config.include_incomplete:
-        raise ValueError("ld19.fleet keeps complete scans only: pass a ScanConfig with include_incomplete=False")
+        raise LD19ValueError("ld19.fleet keeps complete scans only: pass a ScanConfig with include_incomplete=False")
     jobs: list[Job] = []
     seen: dict[tuple[str, str], str] = {}
     run = uuid.uuid4().hex[:12]
     for source in map(str, paths):
         robot, log = _ids(source)
         if (robot, log) in seen:
-            raise ValueError(f"{source} and {seen[robot, log]} would both be robot {robot!r} log {log!r}: rename one")
+            raise LD19ValueError(
+                f"{source} and {seen[robot, log]} would both be robot {robot!r} log {log!r}: rename one"
+            )
         seen[robot, log] = source
         jobs.append(Job(source, robot, log, str(out), int(bins), clock, config, model, run, compression))
     return jobs

@@ -24,6 +24,8 @@ import threading
 from collections.abc import Iterable
 from typing import Final
 
+from ..errors import LD19ValueError
+
 __all__ = ["LOCAL_HOSTS", "WsGuard"]
 
 LOCAL_HOSTS: Final = frozenset({"localhost", "127.0.0.1", "[::1]", "::1"})
@@ -68,7 +70,9 @@ class WsGuard:
         max_backlog: int = 8 << 20,
     ) -> None:
         if max_clients < 1 or max_backlog < _READ:
-            raise ValueError(f"max_clients={max_clients} must be >= 1 and max_backlog={max_backlog} >= {_READ} bytes")
+            raise LD19ValueError(
+                f"max_clients={max_clients} must be >= 1 and max_backlog={max_backlog} >= {_READ} bytes"
+            )
         self.upstream = upstream
         self.allow_origins = frozenset(o.rstrip("/").lower() for o in allow_origins)
         self.max_clients = max_clients

@@ -15,15 +15,27 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Final, Literal
 
 import numpy as np
 
+from ..errors import LD19TypeError, LD19ValueError
+from ..validation import choice, real
 from .world import Pose, World
 
 __all__ = ["Collider", "Collision", "Robot", "RobotConfig"]
 
 Drive = Literal["diff", "mecanum"]
+_DRIVES: Final = ("diff", "mecanum")
+#: The limits of a :class:`RobotConfig`, each a finite number > 0, and their units.
+_LIMITS: Final = {
+    "max_linear": "m/s",
+    "max_angular": "rad/s",
+    "max_linear_accel": "m/s^2",
+    "max_angular_accel": "rad/s^2",
+    "footprint_radius": "m",
+    "dt": "s",
+}
 
 _BISECT = 10  # bisection steps when a move is cut at the contact: 2**-10 of one step's displacement
 
@@ -53,14 +65,13 @@ class RobotConfig:
     dt: float = 0.01
 
     def __post_init__(self) -> None:
-        if self.drive not in ("diff", "mecanum"):
-            raise ValueError(f"drive must be 'diff' or 'mecanum', got {self.drive!r}")
-        for name in ("max_linear", "max_angular", "max_linear_accel", "max_angular_accel", "footprint_radius", "dt"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if len(self.mount) != 3 or not all(math.isfinite(float(v)) for v in self.mount):
-            raise ValueError(f"mount must be a finite (x m, y m, yaw rad) triple, got {self.mount!r}")
+        choice("drive", self.drive, _DRIVES)
+        for name, unit in _LIMITS.items():
+            real(name, getattr(self, name), 0, math.inf, unit, lo_open=True)
+        if not isinstance(self.mount, tuple | list) or len(self.mount) != 3:
+            raise LD19TypeError(f"mount must be an (x m, y m, yaw rad) triple, got {self.mount!r}")
+        for k, unit in enumerate(("m", "m", "rad")):
+            real(f"mount[{k}]", self.mount[k], what=unit)
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,7 +182,7 @@ class Robot:
     def step(self, duration: float) -> Pose:
         """Advance simulated time by ``duration`` s in steps of ``config.dt`` (the last one shorter); the new pose."""
         if not (math.isfinite(duration) and duration >= 0):
-            raise ValueError(f"duration must be a finite number of seconds >= 0, got {duration!r}")
+            raise LD19ValueError(f"duration must be a finite number of seconds >= 0, got {duration!r}")
         n = math.ceil(duration / self.config.dt - 1e-9)
         for k in range(n):
             h = min(self.config.dt, duration - k * self.config.dt)
