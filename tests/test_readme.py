@@ -45,3 +45,15 @@ def test_the_robot_program_stops_the_base_when_the_port_is_wrong(tmp_path: Path)
     assert run.returncode != 0
     assert "PortNotFoundError" in run.stderr and "does not exist" in run.stderr
     assert run.stdout.splitlines() == ["drive +0.00 m/s +0.00 rad/s"]
+
+
+def test_the_configuration_and_errors_program_names_what_is_wrong(tmp_path: Path) -> None:
+    program = tmp_path / "config.py"
+    program.write_text(block_after("config-and-errors"))
+    run = subprocess.run(
+        [sys.executable, str(program), str(tmp_path / "ttyNONE")], capture_output=True, text=True, timeout=60
+    )
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert lines[0].startswith(f"no lidar: serial port {tmp_path / 'ttyNONE'} does not exist")
+    assert lines[1] == "min_intensity=300 is out of range: expected 0..255"
