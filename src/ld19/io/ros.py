@@ -59,6 +59,7 @@ if TYPE_CHECKING:
 
     from ..scan import Direction, LaserScan, Scan
     from ..scan_config import ScanConfig
+    from ..stream import Stream
     from .logs import Chunk
     from .salvage import GoodChunks
 
@@ -322,11 +323,7 @@ def export_log(
     step = _behaviour(behaviour) if behaviour is not None else None
     stream = Stream(log_model(log, model), config)
     stamper = _Stamper(clock, start_time, Path(log))
-    total = os.path.getsize(log)
     started = time.perf_counter()
-    done = 0
-    next_report = 0.0
-    state: Any = None
     bag = BagWriter(
         out,
         storage,
@@ -339,25 +336,7 @@ def export_log(
     )
     try:
         with bag:
-
-            def emit(scans: list[Scan]) -> None:
-                nonlocal state
-                for scan in scans:
-                    ls = scan.to_laserscan(bins, angle_min, direction)
-                    ls = dataclasses.replace(ls, stamp=ls.stamp + stamper.shift(scan))
-                    ns = bag.write_laserscan(ls)
-                    if step is not None:
-                        twist, state = step(ls, state, now=ls.stamp)
-                        bag.write_twist(twist, ns)
-
-            reads = GoodChunks(log)
-            for chunk in reads:
-                emit(stream.feed(chunk.data, host_time=stamper.host(chunk)))
-                done += len(chunk.data)
-                if progress is not None and (now := time.perf_counter()) >= next_report:
-                    next_report = now + 0.1
-                    progress(done, total)
-            emit(stream.flush())
+            reads = _copy(GoodChunks(log), stream, stamper, bag, step, progress)
         if bag.scans_written == 0:
             raise LD19ValueError(
                 f"{log} holds no complete scan (is it a capture of an LD19-family lidar?); no bag written"
@@ -366,6 +345,7 @@ def export_log(
         shutil.rmtree(bag.path, ignore_errors=True)  # the bag directory is ours: BagWriter created it
         raise
     if progress is not None:
+        total = os.path.getsize(log)
         progress(total, total)
     if strict and reads.damage is not None:
         raise reads.damage
@@ -379,3 +359,38 @@ def export_log(
         time.perf_counter() - started,
         reads,
     )
+
+
+def _copy(
+    reads: GoodChunks,
+    stream: Stream,
+    stamper: _Stamper,
+    bag: BagWriter,
+    step: Callable[..., tuple[Twist, Any]] | None,
+    progress: Callable[[int, int], None] | None,
+) -> GoodChunks:
+    """Feed the log's good ``reads`` through ``stream`` into ``bag``: each complete scan as a LaserScan stamped on
+    the bag's clock, and with a behaviour ``step`` its command; ``progress(bytes_done, bytes_total)`` now and then.
+    Returns ``reads`` (with ``reads.damage`` if the log stopped at damage)."""
+    total = os.path.getsize(reads.path)
+    done, next_report, state = 0, 0.0, None
+    bins, angle_min, direction = bag.bins, bag.angle_min, bag.direction
+
+    def emit(scans: list[Scan]) -> None:
+        nonlocal state
+        for scan in scans:
+            ls = scan.to_laserscan(bins, angle_min, direction)
+            ls = dataclasses.replace(ls, stamp=ls.stamp + stamper.shift(scan))
+            ns = bag.write_laserscan(ls)
+            if step is not None:
+                twist, state = step(ls, state, now=ls.stamp)
+                bag.write_twist(twist, ns)
+
+    for chunk in reads:
+        emit(stream.feed(chunk.data, host_time=stamper.host(chunk)))
+        done += len(chunk.data)
+        if progress is not None and (now := time.perf_counter()) >= next_report:
+            next_report = now + 0.1
+            progress(done, total)
+    emit(stream.flush())
+    return reads
