@@ -1,7 +1,8 @@
 """Scan-assembly configuration: mounting, masks, range and intensity limits, filters, gap rules (validated).
 
 All angles are radians in the **robot frame** (REP-103: x forward, y left, counter-clockwise positive), all lengths
-metres, all times seconds. ``ScanConfig.resolve(model)`` checks every field and fills the model's defaults.
+metres, all times seconds. A ``ScanConfig`` is checked when it is made (:mod:`ld19.validation`'s rule);
+``ScanConfig.resolve(model)`` checks it against the model and fills the model's defaults.
 """
 
 from __future__ import annotations
@@ -20,7 +21,10 @@ __all__ = ["ResolvedConfig", "ScanConfig"]
 
 @dataclass(frozen=True, slots=True)
 class ScanConfig:
-    """How packets become scans. Every field is optional; see :class:`ld19.Stream` for how they are used.
+    """How packets become scans. Every field is optional; see :class:`ld19.Stream` for how they are used. Every
+    field is checked when the config is made (``TypeError`` for a wrong type, ``ValueError`` for a wrong value, both
+    :class:`ld19.LD19Error`, naming the field); ``range_max > range_min`` is checked again against the model's
+    own range when a stream is made with it.
 
     - ``mirrored``: the sensor is mounted upside down (its clockwise becomes counter-clockwise seen from above).
     - ``yaw_offset``: rad, rotation of the sensor's 0 deg direction from the robot's +x axis, counter-clockwise.
