@@ -14,6 +14,22 @@ if TYPE_CHECKING:
     from .decoder import Decoder as Decoder
     from .decoder import DecoderStats as DecoderStats
     from .decoder import decode as decode
+    from .errors import BackendUnavailableError as BackendUnavailableError
+    from .errors import CommandNotSupportedError as CommandNotSupportedError
+    from .errors import LD19Error as LD19Error
+    from .errors import LD19StateError as LD19StateError
+    from .errors import LD19TypeError as LD19TypeError
+    from .errors import LD19ValueError as LD19ValueError
+    from .errors import LidarDisconnectedError as LidarDisconnectedError
+    from .errors import LidarError as LidarError
+    from .errors import LogFormatError as LogFormatError
+    from .errors import MissingExtraError as MissingExtraError
+    from .errors import NoDataError as NoDataError
+    from .errors import NoPacketsError as NoPacketsError
+    from .errors import OutputExistsError as OutputExistsError
+    from .errors import PortBusyError as PortBusyError
+    from .errors import PortNotFoundError as PortNotFoundError
+    from .errors import PortPermissionError as PortPermissionError
     from .io.serial import Lidar as Lidar
     from .io.serial import open as open
     from .protocol import MODELS as MODELS
@@ -46,6 +62,24 @@ if TYPE_CHECKING:
 _LAZY = exports(
     {
         "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
+        "errors": (
+            "BackendUnavailableError",
+            "CommandNotSupportedError",
+            "LD19Error",
+            "LD19StateError",
+            "LD19TypeError",
+            "LD19ValueError",
+            "LidarDisconnectedError",
+            "LidarError",
+            "LogFormatError",
+            "MissingExtraError",
+            "NoDataError",
+            "NoPacketsError",
+            "OutputExistsError",
+            "PortBusyError",
+            "PortNotFoundError",
+            "PortPermissionError",
+        ),
         "io.serial": ("Lidar", "open"),
         "protocol": (
             "MODELS",
