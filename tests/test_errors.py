@@ -28,13 +28,8 @@ PENDING = {
     "cli.py",
     "cli_options.py",
     "plot.py",  # matplotlib missing: should be MissingExtraError
-    "decoder.py",  # unknown backend, a log given as bytes
-    "_pure.py",  # the busy and buffer errors shared with the C binding (_native.c raises RuntimeError/TypeError too)
-    "_reference.py",
-    "_clock.py",  # host_time's type and value, shared with the C binding
     "_lazy.py",  # AttributeError from a module __getattr__
     "testing/damaged.py",
-    "scan.py",
     "__init__.py",
     "testing/__init__.py",
     "testing/_hypothesis.py",
@@ -176,3 +171,19 @@ def test_a_pty_used_before_start_is_an_ld19_error() -> None:
 
     with pytest.raises(ld19.LD19StateError, match="not started"):
         _ = PtyLidar(VirtualLD19(room("default"))).path
+
+
+@pytest.mark.parametrize("backend", ld19.BACKENDS)
+def test_both_backends_raise_the_library_errors(backend: str) -> None:
+    """The C binding raises the same ld19.errors classes as the pure twin: wrong data, a bad host_time, busy."""
+    stream = ld19.Stream(backend=backend)
+    with pytest.raises(ld19.LD19TypeError, match="bytes-like"):
+        stream.feed(1.5)  # type: ignore[arg-type]
+    with pytest.raises(ld19.LD19TypeError, match="host_time"):
+        stream.feed(b"", host_time="now")  # type: ignore[arg-type]
+    with pytest.raises(ld19.LD19ValueError, match="finite"):
+        stream.feed(b"", host_time=float("nan"))
+    with pytest.raises(ld19.LD19TypeError, match="PACKET_DTYPE"):
+        ld19.ScanAssembler(backend=backend).push(b"\x00" * 44)  # type: ignore[arg-type]
+    with pytest.raises(ld19.LD19ValueError, match="unknown backend"):
+        ld19.Stream(backend="fortran")  # type: ignore[arg-type]

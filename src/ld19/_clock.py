@@ -9,6 +9,8 @@ import math
 from collections import deque
 from typing import Final
 
+from .errors import LD19TypeError, LD19ValueError
+
 __all__ = ["HOST_SAMPLES", "HostClock", "check_host_time"]
 
 #: The host-clock window keeps at most this many samples (the oldest goes first); ``LD_HOST_SAMPLES`` in C.
@@ -62,11 +64,11 @@ def check_host_time(host_time: object) -> float | None:
         return None
     kind = type(host_time)
     if isinstance(host_time, bool) or not (hasattr(kind, "__float__") or hasattr(kind, "__index__")):
-        raise TypeError(f"host_time must be a real number of seconds or None, got {kind.__name__}")
+        raise LD19TypeError(f"host_time must be a real number of seconds or None, got {kind.__name__}")
     try:
         value = float(host_time)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise TypeError(f"host_time must be a real number of seconds or None, got {kind.__name__}") from None
+        raise LD19TypeError(f"host_time must be a real number of seconds or None, got {kind.__name__}") from None
     if not math.isfinite(value):
-        raise ValueError(f"host_time={host_time!r} must be a finite time in seconds (or None)")
+        raise LD19ValueError(f"host_time={host_time!r} must be a finite time in seconds (or None)")
     return value

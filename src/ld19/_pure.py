@@ -22,6 +22,7 @@ from typing import Final
 
 import numpy as np
 
+from .errors import LD19StateError, LD19TypeError
 from .protocol import (
     FRAME_LENGTHS,
     HEADER,
@@ -48,16 +49,16 @@ def as_bytes(data: object) -> bytes:
     except TypeError:
         view = None
     if view is None or not view.c_contiguous:
-        raise TypeError(
+        raise LD19TypeError(
             "data must be a C-contiguous bytes-like object (bytes, bytearray, memoryview, a numpy array), "
             f"got {type(data).__name__}"
         )
     return view.tobytes()
 
 
-def busy_error(what: str) -> RuntimeError:
+def busy_error(what: str) -> LD19StateError:
     """The error both backends raise when one decoder or stream is used by two threads at once."""
-    return RuntimeError(
+    return LD19StateError(
         f"{what} called while another call on the same object is running (one decoder or stream is for one byte "
         "stream: feed it from one thread at a time)"
     )

@@ -32,6 +32,7 @@ import numpy as np
 from ._clock import HostClock, check_host_time
 from ._points import bin_min, near_filter, packet_points, point_flags
 from ._pure import COUNTERS, PureCore, as_bytes, busy_error
+from .errors import LD19TypeError
 from .filters import NEAR_FILTER
 from .protocol import (
     ANGLE_MODULO,
@@ -149,7 +150,9 @@ class ReferenceStream:
 
     def _call(self, what: str, data: object, host_time: object, *, bins: bool, raw: bool) -> Any:
         if not raw and (not isinstance(data, np.ndarray) or data.dtype != PACKET_DTYPE or data.ndim != 1):
-            raise TypeError("packets must be a 1-D numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)")
+            raise LD19TypeError(
+                "packets must be a 1-D numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)"
+            )
         host = check_host_time(host_time)
         chunk = as_bytes(data) if raw else b""
         if not self._lock.acquire(blocking=False):

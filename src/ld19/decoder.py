@@ -16,7 +16,7 @@ from typing import Any, Final, Literal, Protocol
 import numpy as np
 
 from ._pure import COUNTERS, PureCore
-from .errors import BackendUnavailableError
+from .errors import BackendUnavailableError, LD19ValueError
 from .protocol import LOG_MAGIC, DeviceInfo, Health, Model, get_model
 
 __all__ = ["BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"]
@@ -83,13 +83,13 @@ def backend_name(backend: str | None) -> BackendName:
                 "available (pip install --force-reinstall --no-binary ld19 ld19), or use backend='python'"
             )
         return "c"
-    raise ValueError(f"unknown backend {backend!r}: expected 'c', 'python' or None (the default)")
+    raise LD19ValueError(f"unknown backend {backend!r}: expected 'c', 'python' or None (the default)")
 
 
 def refuse_log(data: object) -> None:
     """Raise when raw-byte input is an ld19 log file, whose record framing would be decoded as garbage."""
     if isinstance(data, bytes | bytearray) and data[: len(LOG_MAGIC)] == LOG_MAGIC:
-        raise ValueError(
+        raise LD19ValueError(
             "these bytes are an ld19 log (they start with the ld19 log header), not a raw byte stream: read it with "
             "ld19.io.read_log(path) (reads with host times) or ld19.io.read_log_bytes(path) (the stream's bytes)"
         )

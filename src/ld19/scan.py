@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .decoder import BACKEND, NATIVE
+from .errors import LD19ValueError
 
 __all__ = ["DEFAULT_BINS", "DIRECTIONS", "Direction", "LaserScan", "LaserScans", "Scan", "bin_timing"]
 
@@ -52,11 +53,11 @@ def check_bins(bins: int, angle_min: float, direction: str = "ccw") -> float:
     """Raise ``ValueError`` unless ``bins`` is an integer 1..2**20, ``angle_min`` a finite angle (rad) and
     ``direction`` one of :data:`DIRECTIONS`; return the direction's sign (+1.0 ccw, -1.0 cw)."""
     if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or not 1 <= bins <= 1 << 20:
-        raise ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
+        raise LD19ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
     if not isinstance(angle_min, int | float | np.floating) or not math.isfinite(angle_min):
-        raise ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
+        raise LD19ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
     if direction not in DIRECTIONS:
-        raise ValueError(f"direction={direction!r}: expected 'ccw' (REP-103 bins) or 'cw' (the sensor's own turn)")
+        raise LD19ValueError(f"direction={direction!r}: expected 'ccw' (REP-103 bins) or 'cw' (the sensor's own turn)")
     return 1.0 if direction == "ccw" else -1.0
 
 

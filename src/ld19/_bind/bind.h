@@ -39,6 +39,9 @@
 
 /* ld19.protocol.PACKET_DTYPE, one reference held by the module (set by module.c). */
 extern PyArray_Descr *ldb_packet_descr;
+/* ld19.errors.LD19TypeError, LD19ValueError and LD19StateError (set by module.c): the binding raises the library's
+ * own errors, as the pure twin does. */
+extern PyObject *ldb_TypeError, *ldb_ValueError, *ldb_StateError;
 
 /* convert.c */
 int ldb_get_bytes(PyObject *data, Py_buffer *view);

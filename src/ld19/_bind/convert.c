@@ -19,7 +19,7 @@ ldb_get_bytes(PyObject *data, Py_buffer *view)
             PyObject *msg = PyUnicode_FromFormat("data must be a C-contiguous bytes-like object (bytes, bytearray, "
                                                  "memoryview, a numpy array), got %U", name);
             if (msg != NULL) {
-                PyErr_SetObject(PyExc_TypeError, msg);
+                PyErr_SetObject(ldb_TypeError, msg);
                 Py_DECREF(msg);
             }
             Py_DECREF(name);
@@ -36,7 +36,7 @@ ldb_get_limits(PyObject *args, ld_limits *limits)
         return -1;
     }
     if (max_speed < 0 || sps <= 0) {
-        PyErr_SetString(PyExc_ValueError, "max_speed must be >= 0 and samples_per_second > 0");
+        PyErr_SetString(ldb_ValueError, "max_speed must be >= 0 and samples_per_second > 0");
         return -1;
     }
     limits->max_speed = max_speed;
@@ -106,7 +106,7 @@ host_type_error(PyObject *obj)
 {
     PyObject *name = PyType_GetName(Py_TYPE(obj));
     if (name != NULL) {
-        PyErr_Format(PyExc_TypeError, "host_time must be a real number of seconds or None, got %U", name);
+        PyErr_Format(ldb_TypeError, "host_time must be a real number of seconds or None, got %U", name);
         Py_DECREF(name);
     }
     return -1;
@@ -131,7 +131,7 @@ ldb_parse_host_time(PyObject *obj, int *has, double *value)
     if (!isfinite(v)) {
         PyObject *r = PyObject_Repr(obj);
         if (r != NULL) {
-            PyErr_Format(PyExc_ValueError, "host_time=%U must be a finite time in seconds (or None)", r);
+            PyErr_Format(ldb_ValueError, "host_time=%U must be a finite time in seconds (or None)", r);
             Py_DECREF(r);
         }
         return -1;
@@ -149,7 +149,7 @@ ldb_parse_call(const char *name, PyObject *const *args, Py_ssize_t nargs, PyObje
     Py_ssize_t nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
     *host = NULL;
     if (nargs < 1 || nargs + nkw > 2 || nargs > 2) {
-        PyErr_Format(PyExc_TypeError, "%s() takes data and an optional host_time", name);
+        PyErr_Format(ldb_TypeError, "%s() takes data and an optional host_time", name);
         return -1;
     }
     *data = args[0];
@@ -159,7 +159,7 @@ ldb_parse_call(const char *name, PyObject *const *args, Py_ssize_t nargs, PyObje
     if (nkw == 1) {
         PyObject *key = PyTuple_GET_ITEM(kwnames, 0);
         if (!PyUnicode_Check(key) || PyUnicode_CompareWithASCIIString(key, "host_time") != 0) {
-            PyErr_Format(PyExc_TypeError, "%s() got an unexpected keyword argument %R", name, key);
+            PyErr_Format(ldb_TypeError, "%s() got an unexpected keyword argument %R", name, key);
             return -1;
         }
         *host = args[nargs];

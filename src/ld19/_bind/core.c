@@ -14,7 +14,7 @@ static int
 NativeCore_init(NativeCore *self, PyObject *args, PyObject *kwds)
 {
     if (kwds != NULL && PyDict_GET_SIZE(kwds) > 0) {
-        PyErr_SetString(PyExc_TypeError, "NativeCore(max_speed, samples_per_second) takes no keywords");
+        PyErr_SetString(ldb_TypeError, "NativeCore(max_speed, samples_per_second) takes no keywords");
         return -1;
     }
     memset(&self->dec, 0, sizeof self->dec);
@@ -26,7 +26,7 @@ NativeCore_feed(NativeCore *self, PyObject *data)
 {
     Py_buffer view;
     if (self->busy) {
-        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, "feed()");
+        return PyErr_Format(ldb_StateError, BUSY_ERROR, "feed()");
     }
     if (ldb_get_bytes(data, &view) < 0) {
         return NULL;

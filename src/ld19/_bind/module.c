@@ -18,6 +18,7 @@
 #include "bind.h"
 
 PyArray_Descr *ldb_packet_descr;
+PyObject *ldb_TypeError, *ldb_ValueError, *ldb_StateError;
 
 /* Check that PACKET_DTYPE has the layout the cores read and write, so a change in protocol.py cannot go unnoticed. */
 static int
@@ -67,7 +68,7 @@ native_bin_min(PyObject *Py_UNUSED(module), PyObject *args)
         return NULL;
     }
     if (bins < 1 || bins > (1 << 20)) {
-        PyErr_SetString(PyExc_ValueError, "bins must be 1..2**20");
+        PyErr_SetString(ldb_ValueError, "bins must be 1..2**20");
         return NULL;
     }
     PyArrayObject *angle = (PyArrayObject *)PyArray_FROMANY(angle_obj, NPY_FLOAT64, 1, 1, NPY_ARRAY_IN_ARRAY);
@@ -81,7 +82,7 @@ native_bin_min(PyObject *Py_UNUSED(module), PyObject *args)
     }
     npy_intp n = PyArray_DIM(angle, 0);
     if (PyArray_DIM(range, 0) != n || PyArray_DIM(inten, 0) != n) {
-        PyErr_SetString(PyExc_ValueError, "angle, range and intensity must have the same length");
+        PyErr_SetString(ldb_ValueError, "angle, range and intensity must have the same length");
         goto done;
     }
     ranges = PyArray_SimpleNew(1, &dim, NPY_FLOAT32);
@@ -130,10 +131,28 @@ add_type(PyObject *module, PyType_Spec *spec)
     return 0;
 }
 
+/* The library's error classes from ld19.errors, into the binding's globals. */
+static int
+get_errors(void)
+{
+    PyObject *errors = PyImport_ImportModule("ld19.errors");
+    if (errors == NULL) {
+        return -1;
+    }
+    Py_XSETREF(ldb_TypeError, PyObject_GetAttrString(errors, "LD19TypeError"));
+    Py_XSETREF(ldb_ValueError, PyObject_GetAttrString(errors, "LD19ValueError"));
+    Py_XSETREF(ldb_StateError, PyObject_GetAttrString(errors, "LD19StateError"));
+    Py_DECREF(errors);
+    return ldb_TypeError && ldb_ValueError && ldb_StateError ? 0 : -1;
+}
+
 PyMODINIT_FUNC
 PyInit__native(void)
 {
     import_array();
+    if (get_errors() < 0) {
+        return NULL;
+    }
 
     PyObject *protocol = PyImport_ImportModule("ld19.protocol");
     if (protocol == NULL) {

@@ -52,7 +52,7 @@ parse_config(PyObject *config, ld_config *cfg)
         return -1;
     }
     if (limit < 1 || limit > (1 << 24) || !(cfg->host_window > 0.0)) {
-        PyErr_SetString(PyExc_ValueError, "NativeStream: limit or host_window out of range");
+        PyErr_SetString(ldb_ValueError, "NativeStream: limit or host_window out of range");
         return -1;
     }
     cfg->limit = limit;
@@ -101,7 +101,7 @@ NativeStream_init(NativeStream *self, PyObject *args, PyObject *kwds)
     static char *kwlist[] = {"limits", "config",    "sectors", "scan_type", "laserscans_type", "empty_laserscans",
                              "bins",   "angle_min", "sign",    NULL};
     if (self->ready) {
-        PyErr_SetString(PyExc_RuntimeError, "NativeStream is already initialised");
+        PyErr_SetString(ldb_StateError, "NativeStream is already initialised");
         return -1;
     }
     if (!PyArg_ParseTupleAndKeywords(args, kwds, "O!O!OOOOLd|d:NativeStream", kwlist, &PyTuple_Type,
@@ -115,7 +115,7 @@ NativeStream_init(NativeStream *self, PyObject *args, PyObject *kwds)
         return -1;
     }
     if (bins < 1 || bins > (1 << 20)) {
-        PyErr_SetString(PyExc_ValueError, "NativeStream: bins out of range");
+        PyErr_SetString(ldb_ValueError, "NativeStream: bins out of range");
         return -1;
     }
     self->best = PyMem_Malloc((size_t)bins * sizeof(double));
@@ -158,7 +158,7 @@ stream_feed(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObjec
         return NULL;
     }
     if (self->busy) {
-        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, name);
+        return PyErr_Format(ldb_StateError, BUSY_ERROR, name);
     }
     if (ldb_get_bytes(data, &view) < 0) {
         return NULL;
@@ -194,7 +194,7 @@ stream_push(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObjec
     }
     if (!PyArray_Check(packets) || !PyArray_EquivTypes(PyArray_DESCR((PyArrayObject *)packets), ldb_packet_descr) ||
         PyArray_NDIM((PyArrayObject *)packets) != 1) {
-        PyErr_SetString(PyExc_TypeError,
+        PyErr_SetString(ldb_TypeError,
                         "packets must be a 1-D numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)");
         return NULL;
     }
@@ -202,7 +202,7 @@ stream_push(NativeStream *self, PyObject *const *args, Py_ssize_t nargs, PyObjec
         return NULL;
     }
     if (self->busy) {
-        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, name);
+        return PyErr_Format(ldb_StateError, BUSY_ERROR, name);
     }
     PyArrayObject *arr = PyArray_GETCONTIGUOUS((PyArrayObject *)packets);
     if (arr == NULL) {
@@ -231,7 +231,7 @@ static PyObject *
 NativeStream_flush(NativeStream *self, PyObject *Py_UNUSED(ignored))
 {
     if (self->busy) {
-        return PyErr_Format(PyExc_RuntimeError, BUSY_ERROR, "flush()");
+        return PyErr_Format(ldb_StateError, BUSY_ERROR, "flush()");
     }
     collector c;
     memset(&c, 0, sizeof c);
