@@ -12,7 +12,7 @@ import numpy as np
 
 import ld19
 from ld19.io import read_log
-from ld19.plot import plot_scans
+from ld19.apps.plot import plot_scans
 
 
 def main() -> int:

@@ -19,7 +19,7 @@ from rosbags.typesys import Stores, get_typestore
 from ruamel.yaml import YAML
 
 import ld19
-from ld19.cli import main
+from ld19.apps.cli import main
 from ld19.io import read_log
 from ld19.sim import VirtualLD19, room
 from ld19.sim.pty import PtyLidar

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from ld19.cli import build_parser, main
+from ld19.apps.cli import build_parser, main
 from ld19.io import LogWriter
 from ld19.sim import VirtualLD19, room
 from raw_pty import raw_pty

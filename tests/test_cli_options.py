@@ -13,7 +13,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 import ld19
-from ld19.cli import _Progress, build_parser, main
+from ld19.apps.cli import build_parser, main
+from ld19.apps.cli.progress import ProgressBar as _Progress
 from ld19.sim import VirtualLD19, room
 
 
@@ -109,7 +110,7 @@ def test_progress_bar_redraws_clear_the_rest_of_the_line(monkeypatch: pytest.Mon
 def test_demo_picture_legend_and_summary_box(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     import matplotlib.figure
 
-    from ld19.plot import plot_run
+    from ld19.apps.plot import plot_run
 
     saved: list[matplotlib.figure.Figure] = []
     original = matplotlib.figure.Figure.savefig

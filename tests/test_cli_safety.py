@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from ld19.cli import main
+from ld19.apps.cli import main
 from ld19.io import LogWriter
 from ld19.io.logs import LogFormatError, read_log, read_log_bytes
 from ld19.sim import VirtualLD19, room

@@ -28,7 +28,7 @@ from distributed import Client, LocalCluster
 import ld19
 import ld19.fleet as fleet
 from fleet_logs import MIDNIGHT, FleetLog, make_fleet
-from ld19.cli import main
+from ld19.apps.cli import main
 from ld19.io import read_log
 
 

@@ -19,7 +19,7 @@ from ruamel.yaml import YAML
 import ld19
 import ld19.io
 from behaviours import Twist, avoid, follow, guard
-from ld19.cli import main
+from ld19.apps.cli import main
 from ld19.io.logs import LogWriter, read_log
 from ld19.sim import VirtualLD19, room
 
@@ -256,7 +256,7 @@ def test_missing_extra_names_the_pip_command(
 
 def test_import_ld19_does_not_import_the_extras() -> None:
     code = (
-        "import sys, ld19, ld19.io, ld19.cli; ld19.cli.build_parser(); "
+        "import sys, ld19, ld19.io, ld19.apps.cli; ld19.apps.cli.build_parser(); "
         "bad = [m for m in sys.modules if m.split('.')[0] in ('rosbags', 'foxglove', 'mcap')]; "
         "assert not bad, bad"
     )

@@ -1,9 +1,9 @@
-"""A short soak (2 minutes of device time at 40x; `python -m ld19.sim.soak` runs the hour): the virtual LD19 on
+"""A short soak (2 minutes of device time at 40x; `python -m ld19.apps.soak` runs the hour): the virtual LD19 on
 a pty with unplugs, garbage bursts and silences; every byte accounted for, every fault reported by name."""
 
 from __future__ import annotations
 
-from ld19.sim.soak import FAULTS, REPORTED_AS, main, run_soak
+from ld19.apps.soak import FAULTS, REPORTED_AS, main, run_soak
 
 
 def test_short_soak_accounts_for_every_byte_and_reports_every_fault() -> None:

@@ -28,7 +28,7 @@ from websockets.sync.client import ClientConnection, connect
 
 import ld19
 from behaviours import Twist
-from ld19.cli import build_parser
+from ld19.apps.cli import build_parser
 from ld19.io.view import HEADER, BehaviourRunner, ViewServer, encode_scan
 from ld19.scan import Scan
 from ld19.sim import VirtualLD19, room
@@ -230,7 +230,7 @@ def _publish_and_measure(server: ViewServer, scans: list[Scan], slow: _Reader) -
 
 def test_view_without_websockets_names_the_extra() -> None:
     code = (
-        "import sys; sys.modules['websockets'] = None; from ld19.cli import main; sys.exit(main(['view', '--virtual']))"
+        "import sys; sys.modules['websockets'] = None; from ld19.apps.cli import main; sys.exit(main(['view', '--virtual']))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2

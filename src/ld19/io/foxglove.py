@@ -11,8 +11,9 @@ fixed-bin :meth:`ld19.Scan.to_laserscan` of a scan: ``start_angle`` = ``angle_mi
 ``ranges`` in metres (NaN = empty bin), ``intensities`` 0..255, in frame ``frame_id`` with an identity ``pose``,
 ``timestamp`` = the scan's first point on the wall clock (``time.time``).
 
-The sources (:func:`virtual_scans`, :func:`log_scans`, :func:`serial_scans`, defined in :mod:`ld19.io.sources` and
-re-exported here) yield ``(wall_time_s, scan)`` pairs in real time.
+The sources (:func:`log_scans`, :func:`serial_scans`, defined in :mod:`ld19.io.sources` and re-exported here) yield
+``(wall_time_s, scan)`` pairs in real time; the application builds any other source, such as the virtual LD19
+(:func:`ld19.apps.virtual.virtual_scans`), and publishes its scans.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING
 
 from ._extra import missing
-from .sources import log_scans, serial_scans, virtual_scans
+from .sources import log_scans, serial_scans
 from .ws_guard import WsGuard
 
 try:
@@ -36,7 +37,7 @@ except ImportError as exc:  # pragma: no cover - exercised by a test that hides 
 if TYPE_CHECKING:
     from ..scan import Direction, LaserScan, Scan
 
-__all__ = ["HOST", "FoxgloveStream", "foxglove_laserscan", "log_scans", "serial_scans", "virtual_scans"]
+__all__ = ["HOST", "FoxgloveStream", "foxglove_laserscan", "log_scans", "serial_scans"]
 
 HOST = "127.0.0.1"  #: the only address the server binds to
 _IDENTITY = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))

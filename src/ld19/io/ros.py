@@ -44,6 +44,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any, Final, Literal
 
 import numpy as np
+from behaviours.registry import BEHAVIOUR_NAMES
 
 from ._extra import missing
 
@@ -77,7 +78,7 @@ Storage = Literal["sqlite3", "mcap"]
 STORAGES: Final = ("sqlite3", "mcap")
 Clock = Literal["wall", "monotonic", "sensor"]
 CLOCKS: Final = ("wall", "monotonic", "sensor")
-BEHAVIOURS: Final = ("avoid", "follow", "guard")
+BEHAVIOURS: Final = BEHAVIOUR_NAMES
 BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later
 SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
 TWIST_TYPE: Final = "geometry_msgs/msg/Twist"

@@ -1,4 +1,6 @@
-"""Live sources of complete scans for the servers (``ld19 serve``, ``ld19 view``): virtual, log replay, serial.
+"""Live sources of complete scans for the servers (``ld19 serve``, ``ld19 view``): a log replayed, a serial port.
+
+(The virtual LD19's source is built by the application: :func:`ld19.apps.virtual.virtual_scans`.)
 
 Each source is a generator of ``(wall_time_s, scan)`` pairs produced in real time until the ``time.monotonic``
 deadline ``until`` (``None``: forever). ``watch``, when given, is called once with the :class:`ld19.Stream` the
@@ -18,7 +20,7 @@ if TYPE_CHECKING:
     from ..scan import Scan
     from ..stream import Stream
 
-__all__ = ["Watch", "log_scans", "serial_scans", "virtual_scans"]
+__all__ = ["Watch", "log_scans", "serial_scans"]
 
 #: ``watch(stream)``: told the stream a source decodes with (see the module docstring).
 Watch = Callable[["Stream"], None]
@@ -26,38 +28,6 @@ Watch = Callable[["Stream"], None]
 
 def _expired(until: float | None) -> bool:
     return until is not None and time.monotonic() >= until
-
-
-def virtual_scans(
-    room: str = "default",
-    *,
-    model: str = "LD19",
-    scan_hz: float = 10.0,
-    seed: int = 0,
-    until: float | None = None,
-    step: float = 0.02,
-    watch: Watch | None = None,
-    **scan_config: Any,
-) -> Iterator[tuple[float, Scan]]:
-    """Complete scans of the virtual LD19 in ``room``, produced in real time (a read every ``step`` s) until the
-    ``time.monotonic`` deadline ``until``; stamped on the wall clock through the assembler's clock estimate."""
-    from ..scan_config import ScanConfig
-    from ..sim import VirtualLD19
-    from ..sim import room as make_room
-    from ..stream import Stream
-
-    sensor = VirtualLD19(make_room(room), model=model, scan_hz=scan_hz, seed=seed, keep_truth=False)
-    stream = Stream(sensor.model, ScanConfig.from_kwargs(scan_config))
-    if watch is not None:
-        watch(stream)
-    last = time.monotonic()
-    while not _expired(until):
-        time.sleep(step)
-        now = time.monotonic()
-        data = sensor.advance(now - last)
-        last = now
-        for scan in stream.feed(data, host_time=time.time()):
-            yield scan.stamp, scan
 
 
 def log_scans(

@@ -134,8 +134,8 @@ class BehaviourRunner:
     def __init__(self, name: str) -> None:
         import behaviours
 
-        if name not in ("avoid", "follow", "guard"):
-            raise ValueError(f"behaviour={name!r}: expected one of avoid, follow, guard")
+        if name not in behaviours.registry.BEHAVIOUR_NAMES:
+            raise ValueError(f"behaviour={name!r}: expected one of {', '.join(behaviours.registry.BEHAVIOUR_NAMES)}")
         self.name = name
         self.params = behaviours.Params()
         self._step: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)

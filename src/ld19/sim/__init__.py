@@ -12,7 +12,9 @@ Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): us
 - :mod:`ld19.sim.loop`: :func:`run`, the closed loop sensor bytes -> decoder -> scans -> behaviour -> base.
 - :mod:`ld19.sim.drive`: :class:`DrivenLD19`, a virtual LD19 on a robot that moves (``ld19 emulate --drive``).
 - :mod:`ld19.sim.scenarios` / :mod:`ld19.sim.metrics`: the evaluation's named cases and what it measures.
-- :mod:`ld19.sim.evaluate` / :mod:`ld19.sim.demo`: ``run_evaluation`` and ``run_demo`` (the CLI's engines).
+
+The applications built on it (the demo, the evaluation and its report, the pictures, the soak test) are in
+:mod:`ld19.apps`.
 """
 
 from __future__ import annotations

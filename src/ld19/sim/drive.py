@@ -30,7 +30,7 @@ from .world import Pose, World
 __all__ = ["DRIVES", "DrivenLD19", "Path", "parse_drive"]
 
 #: The closed-loop drives (behaviours); ``"path:FILE"`` is the scripted one.
-DRIVES = ("avoid", "follow", "guard")
+DRIVES = behaviours.registry.BEHAVIOUR_NAMES
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,7 +1,7 @@
 """The ``ld19`` command's safety machinery: one place for errors, signals that stop cleanly, outputs written under
 a temporary name and renamed on success, logs read up to their first damage, argument types that refuse nonsense.
 
-Kept apart from ``cli.py`` so that the commands there stay short; nothing here is public API.
+Kept apart from the commands so that they stay short; nothing here is public API.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from types import FrameType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .io.salvage import GoodChunks
+    from ...io.salvage import GoodChunks
 
 __all__ = [
     "baud_rate",
@@ -133,8 +133,8 @@ def damage_status(chunks: GoodChunks, strict: bool) -> int:
 def run_guarded(func: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Run one command: ld19's own errors and ``OSError`` become one line ``ld19: ...`` and exit status 2; a
     closed stdout ends quietly (status 141); anything else is a bug and keeps its traceback."""
-    from .io.logs import LogFormatError
-    from .io.serial import LidarError
+    from ...io.logs import LogFormatError
+    from ...io.serial import LidarError
 
     try:
         with stop_on_signals():

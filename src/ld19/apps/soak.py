@@ -1,8 +1,8 @@
 """Soak test: the virtual LD19 through a pty at many times real speed, read by :class:`ld19.Lidar`, with unplugs,
 garbage bursts and silences injected; every byte accounted for, memory flat, every fault reported by name.
 
-    python -m ld19.sim.soak                       # an hour of device time at 50x (about 75 s of wall time)
-    python -m ld19.sim.soak --minutes 5 --speed 50
+    python -m ld19.apps.soak                       # an hour of device time at 50x (about 75 s of wall time)
+    python -m ld19.apps.soak --minutes 5 --speed 50
 
 Only loopback: a pseudo-terminal on this machine. The fault schedule is fixed by ``seed``; each fault lasts long
 enough to be noticed and is then lifted:
@@ -34,9 +34,9 @@ import numpy as np
 
 from ..io.serial import Lidar, LidarError
 from ..stream import Stream
-from .pty import PtyLidar
-from .sensor import VirtualLD19
-from .world import room
+from ..sim.pty import PtyLidar
+from ..sim.sensor import VirtualLD19
+from ..sim.world import room
 
 __all__ = ["SoakReport", "main", "run_soak"]
 
@@ -224,9 +224,9 @@ def _fill(report: SoakReport, reader: _Reader, kinds: list[str]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m ld19.sim.soak``: run the soak and print its figures; exit 1 unless every byte was accounted
+    """``python -m ld19.apps.soak``: run the soak and print its figures; exit 1 unless every byte was accounted
     for, every fault reported and RSS grew by less than ``--rss-limit`` MB."""
-    p = argparse.ArgumentParser(prog="python -m ld19.sim.soak", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m ld19.apps.soak", description=__doc__.split("\n")[0])
     p.add_argument("--minutes", type=float, default=60.0, help="device time, minutes (default: 60)")
     p.add_argument("--speed", type=float, default=50.0, help="times real time (default: 50)")
     p.add_argument("--faults", type=int, default=30, help="faults to inject (default: 30)")

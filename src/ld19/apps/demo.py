@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .loop import Progress, RunResult, TargetMotion, run
-from .world import World, room
+from ..sim.loop import Progress, RunResult, TargetMotion, run
+from ..sim.world import World, room
 
 __all__ = ["demo_target", "format_summary", "run_demo"]
 
@@ -71,7 +71,7 @@ def run_demo(
         print(PLOT_HINT, file=sys.stderr)
         status = 2
     else:
-        from ..plot import plot_run
+        from .plot import plot_run
 
         targets = (
             [] if result.target_xy is None or result.target is None else [(*result.target_xy[-1], result.target.radius)]

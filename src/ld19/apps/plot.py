@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from .scan import Scan
-    from .sim.world import World
+    from ..scan import Scan
+    from ..sim.world import World
 
 __all__ = ["plot_run", "plot_scans"]
 

@@ -1,4 +1,4 @@
-"""Markdown tables of an evaluation report (the dict :func:`ld19.sim.evaluate.run_evaluation` writes as JSON).
+"""Markdown tables of an evaluation report (the dict :func:`ld19.apps.evaluate.run_evaluation` writes as JSON).
 
 With more than one family every table has a ``family`` column, the families' rows side by side for the same rooms,
 targets and scenarios.

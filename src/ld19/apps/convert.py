@@ -9,8 +9,8 @@ from typing import Any
 
 import pyarrow as pa
 
-from .log import Clock
-from .run import convert
+from ..fleet.log import Clock
+from ..fleet.run import convert
 
 __all__ = ["run_convert"]
 

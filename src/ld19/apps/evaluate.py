@@ -29,12 +29,12 @@ import numpy as np
 
 import behaviours
 
-from .loop import Progress, RunResult, TargetMotion, run
-from .metrics import FOLLOW_BEARING_TOL, FOLLOW_GOAL, FOLLOW_TOL, evaluate_run
+from ..sim.loop import Progress, RunResult, TargetMotion, run
+from ..sim.metrics import FOLLOW_BEARING_TOL, FOLLOW_GOAL, FOLLOW_TOL, evaluate_run
 from .report import render_tables
-from .robot import RobotConfig
-from .scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
-from .world import World, pole_room, random_room
+from ..sim.robot import RobotConfig
+from ..sim.scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
+from ..sim.world import World, pole_room, random_room
 
 __all__ = ["AVOID_SECONDS", "FAMILY_CHOICES", "FOLLOW_SECONDS", "FOOTPRINTS", "GUARD_SECONDS", "run_evaluation"]
 

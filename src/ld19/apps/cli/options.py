@@ -1,0 +1,326 @@
+"""The ``ld19`` command's options, each defined once here and shared by the commands that take it.
+
+The scan options are named after the vendor's ROS 2 node (``ldlidar_stl_ros2``) where it has one. The vendor node's launch parameters and their options here (degrees where the vendor uses degrees):
+
+=========================================  ==================================================================
+vendor parameter                           ld19 option
+=========================================  ==================================================================
+``topic_name`` (``scan``)                  ``--topic-name`` (default ``/scan``)
+``frame_id`` (``base_laser``)              ``--frame-id`` (default ``laser``)
+``laser_scan_dir`` (``True``: ccw)         ``--laser-scan-dir true|false`` (or ``ccw|cw``; default ``true``)
+``enable_angle_crop_func``                 ``--enable-angle-crop-func``
+``angle_crop_min``, ``angle_crop_max``     ``--angle-crop-min``, ``--angle-crop-max`` (degrees)
+(range limits: fixed in the node)          ``--range-min``, ``--range-max`` (m)
+(none: a static transform)                 ``--yaw-offset`` (degrees, counter-clockwise), ``--mirrored``
+(0..360 degrees)                           ``--angle-min`` (degrees; ld19: -180, the vendor's layout: 0)
+=========================================  ==================================================================
+
+The crop is in the published scan's frame, counted in its direction from 0 as the vendor node counts it:
+counter-clockwise degrees with ``--laser-scan-dir true``, clockwise degrees with ``false``; points with
+``angle_crop_min <= angle <= angle_crop_max`` become NaN.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import TYPE_CHECKING, Any
+
+from .safety import baud_rate
+
+if TYPE_CHECKING:
+    from ...protocol import Model
+    from ...scan import Direction
+
+__all__ = [
+    "add_baud",
+    "add_behaviour",
+    "add_bins",
+    "add_config_options",
+    "add_force",
+    "add_frame_id",
+    "add_hz",
+    "add_layout_options",
+    "add_model",
+    "add_noise_seed",
+    "add_port",
+    "add_port_options",
+    "add_room",
+    "add_seconds",
+    "add_source_options",
+    "add_strict",
+    "layout",
+    "scan_config",
+    "warn_empty_bins",
+]
+
+_DIRECTIONS = {"true": "ccw", "ccw": "ccw", "false": "cw", "cw": "cw"}
+
+
+def _direction(text: str) -> str:
+    try:
+        return _DIRECTIONS[text.lower()]
+    except KeyError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected true (counter-clockwise) or false (clockwise)") from None
+
+
+#: What the helpers add options to: a parser, or one of its argument groups.
+Container = argparse._ActionsContainer
+
+
+def _model_name(text: str) -> str:
+    """``--model``: any spelling :func:`ld19.get_model` accepts, turned into the model's own name."""
+    from ...protocol import get_model
+
+    try:
+        return get_model(text).name
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+
+
+def epoch(text: str) -> float:
+    """``--start-time``: seconds since the Unix epoch, or an ISO 8601 date and time (UTC unless it says)."""
+    import datetime
+
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        when = datetime.datetime.fromisoformat(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected seconds since the epoch or ISO 8601") from None
+    return (when if when.tzinfo else when.replace(tzinfo=datetime.UTC)).timestamp()
+
+
+def add_model(p: Container, default: str = "LD19") -> None:
+    """``--model``: the sensor model, by any name :func:`ld19.get_model` accepts (choices: ``ld19.MODELS``)."""
+    from ...protocol import MODELS
+
+    p.add_argument(
+        "--model",
+        default=default,
+        type=_model_name,
+        metavar="MODEL",
+        help=f"sensor model: {', '.join(MODELS)} (any case, 'LDROBOT-' prefix allowed; default: {default})",
+    )
+
+
+def add_port(p: Container, note: str = "(or a path from `ld19 emulate`)", **kwargs: Any) -> None:
+    """``port``: the serial port of a real sensor (``kwargs`` as for ``add_argument``, e.g. ``nargs="?"``)."""
+    p.add_argument("port", help=f"serial port of the lidar, e.g. /dev/ttyUSB0 {note}", **kwargs)
+
+
+def add_baud(p: Container, what: str = "") -> None:
+    """``--baud``: the UART rate in bit/s, default the model's; ``what`` names the source it is for, if any."""
+    p.add_argument(
+        "--baud",
+        type=baud_rate,
+        default=None,
+        help=f"{what}baud rate, bit/s (default: the model's, 230400 for the LD19)",
+    )
+
+
+def add_seconds(p: Container) -> None:
+    """``--seconds``: stop a long-running command after this many (wall-clock) seconds."""
+    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
+
+
+def add_port_options(p: Container) -> None:
+    """A real sensor on a serial port: ``port``, ``--model``, ``--baud``, ``--seconds``."""
+    add_port(p)
+    add_model(p)
+    add_baud(p)
+    add_seconds(p)
+
+
+def add_room(p: Container, what: str = "") -> None:
+    """``--room``: a built-in room of the simulator (choices: ``ld19.sim.ROOMS``)."""
+    from ...sim.world import ROOMS
+
+    p.add_argument(
+        "--room",
+        default="default",
+        choices=list(ROOMS),
+        help=f"{what}built-in room: {', '.join(ROOMS)} (default: default)",
+    )
+
+
+def add_hz(p: Container, what: str = "") -> None:
+    """``--hz``: the virtual sensor's rotation rate in Hz, default the model's own."""
+    p.add_argument(
+        "--hz",
+        type=float,
+        default=None,
+        help=f"{what}rotation rate within the model's range, Hz (default: its own, LD19: 10)",
+    )
+
+
+def add_noise_seed(p: Container) -> None:
+    """``--seed``: the random seed of the virtual sensor's noise and dropouts."""
+    p.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise and dropouts (default: 0)")
+
+
+def add_behaviour(p: Container, help: str, default: str | None = None) -> None:
+    """``--behaviour`` (or ``--behavior``): a behaviour by name (choices: ``behaviours.registry.BEHAVIOUR_NAMES``);
+    ``help`` says what the command does with it."""
+    from behaviours.registry import BEHAVIOUR_NAMES
+
+    p.add_argument("--behaviour", "--behavior", default=default, choices=list(BEHAVIOUR_NAMES), help=help)
+
+
+def add_source_options(p: Container, serial: str) -> None:
+    """The options of the live scan sources (``serve``, ``view``); ``serial`` names the serial port's argument."""
+    add_seconds(p)
+    add_room(p, "--virtual: ")
+    add_hz(p, "--virtual: ")
+    p.add_argument("--speed", type=float, default=1.0, help="--log: replay speed factor (default: 1)")
+    add_baud(p, f"{serial}: ")
+    add_model(p)
+
+
+def add_frame_id(p: Container, field: str = "frame_id") -> None:
+    """``--frame-id``: the vendor node's ``frame_id``, written to the scans' ``field``."""
+    p.add_argument("--frame-id", default="laser", help=f"vendor frame_id: {field} of the scans (default: laser)")
+
+
+def add_bins(p: Container) -> None:
+    """``--bins``: fixed bins per turn of a LaserScan."""
+    p.add_argument(
+        "--bins",
+        type=int,
+        default=360,
+        help="fixed bins per turn (default: 360, 1 degree each; an LD19 at 10 Hz measures 450 points a turn)",
+    )
+
+
+def add_force(p: Container) -> None:
+    """``--force``: overwrite an existing output."""
+    p.add_argument("--force", action="store_true", help="overwrite the output if it exists (default: refuse)")
+
+
+def add_strict(p: Container) -> None:
+    """``--strict``: a damaged log is an error (exit status 2) instead of a warning."""
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="a damaged log (cut short, impossible record) is an error: exit 2 (default: use the good part, warn)",
+    )
+
+
+def add_config_options(p: Container) -> None:
+    """Mounting and range limits: ``--range-min``/``--range-max`` (m), ``--yaw-offset`` (deg), ``--mirrored``."""
+    g = p.add_argument_group("scan options (the robot frame: REP-103, x forward, y left)")
+    g.add_argument(
+        "--range-min",
+        type=float,
+        default=None,
+        metavar="M",
+        help="shortest valid range, m (default: the model's, LD19: 0.02)",
+    )
+    g.add_argument(
+        "--range-max",
+        type=float,
+        default=None,
+        metavar="M",
+        help="longest valid range, m (default: the model's, LD19: 12)",
+    )
+    g.add_argument(
+        "--yaw-offset",
+        type=float,
+        default=0.0,
+        metavar="DEG",
+        help="mounting yaw: the sensor's 0 degrees from the robot's x axis, degrees counter-clockwise (default: 0)",
+    )
+    g.add_argument(
+        "--mirrored",
+        action="store_true",
+        help="the sensor is mounted upside down (it then turns counter-clockwise seen from above)",
+    )
+    g.add_argument(
+        "--enable-angle-crop-func",
+        action="store_true",
+        help="vendor enable_angle_crop_func: blank (NaN) the points from --angle-crop-min to --angle-crop-max",
+    )
+    g.add_argument(
+        "--angle-crop-min",
+        type=float,
+        default=135.0,
+        metavar="DEG",
+        help="vendor angle_crop_min: degrees in the scan's direction from 0 (default: 135)",
+    )
+    g.add_argument(
+        "--angle-crop-max",
+        type=float,
+        default=225.0,
+        metavar="DEG",
+        help="vendor angle_crop_max: degrees, at least --angle-crop-min (default: 225)",
+    )
+
+
+def add_layout_options(p: Container, topic: bool = True) -> None:
+    """The LaserScan layout: ``--bins``, ``--angle-min`` (deg), ``--laser-scan-dir``, and ``--topic-name``."""
+    g = p.add_argument_group("LaserScan layout (sensor_msgs/LaserScan fields)")
+    if topic:
+        g.add_argument("--topic-name", default="/scan", help="vendor topic_name: the LaserScan topic (default: /scan)")
+    add_bins(g)
+    g.add_argument(
+        "--angle-min",
+        type=float,
+        default=-180.0,
+        metavar="DEG",
+        help="angle_min: where bin 0 starts, degrees (default: -180, REP-103 [-180, 180); the vendor node: 0). "
+        "stamp + i*time_increment is bin i's time for every bin when this equals --yaw-offset; otherwise the bins "
+        "past the sensor's 0 degrees were swept one scan_time later",
+    )
+    g.add_argument(
+        "--laser-scan-dir",
+        type=_direction,
+        default="ccw",
+        metavar="true|false",
+        help="vendor "
+        "laser_scan_dir: true = bins counter-clockwise (REP-103, the default), false = clockwise, the "
+        "sensor's own order (angle_increment < 0)",
+    )
+
+
+def scan_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The :class:`ld19.ScanConfig` fields the options give (SI units: radians, metres)."""
+    config: dict[str, Any] = {
+        "range_min": args.range_min,
+        "range_max": args.range_max,
+        "yaw_offset": math.radians(args.yaw_offset),
+        "mirrored": args.mirrored,
+    }
+    if args.enable_angle_crop_func:
+        lo, hi = args.angle_crop_min, args.angle_crop_max
+        if not (0.0 <= lo < hi <= 360.0):
+            raise ValueError(f"--angle-crop-min {lo:g} and --angle-crop-max {hi:g} must be 0 <= min < max <= 360 deg")
+        ccw = getattr(args, "laser_scan_dir", "ccw") == "ccw"
+        config["masked_sectors"] = [
+            (math.radians(lo), math.radians(hi)) if ccw else (-math.radians(hi), -math.radians(lo))
+        ]
+    return config
+
+
+def layout(args: argparse.Namespace) -> tuple[int, float, Direction]:
+    """``(bins, angle_min in radians, direction)`` from the layout options."""
+    direction: Direction = "ccw" if args.laser_scan_dir == "ccw" else "cw"
+    return args.bins, math.radians(args.angle_min), direction
+
+
+def warn_empty_bins(bins: int, model: str | Model, hz: float | None = None) -> None:
+    """One line on stderr when ``bins`` exceeds the points a turn of ``model`` holds at ``hz`` (Hz; default: the
+    model's rate)."""
+    from ...protocol import get_model
+
+    model = get_model(model)
+    rate = model.default_hz if hz is None else hz
+    points = int(model.samples_per_second / rate)
+    if bins > points:
+        print(
+            f"ld19: warning: --bins {bins} is more than the {points} points a {rate:g} Hz {model.name} measures per "
+            f"turn: at least {bins - points} bins stay empty (NaN) in every scan",
+            file=sys.stderr,
+        )

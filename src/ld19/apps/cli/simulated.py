@@ -1,0 +1,157 @@
+"""The commands of the virtual LD19: ``demo``, ``evaluate`` and ``emulate`` (no hardware needed).
+
+World frame REP-103 (metres, radians counter-clockwise); ``demo`` and ``evaluate`` count simulated seconds,
+``emulate`` runs in real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .options import add_behaviour, add_hz, add_model, add_noise_seed, add_room, add_seconds
+from .parser import Command
+from .progress import ProgressBar
+
+if TYPE_CHECKING:
+    from ...sim.pty import PtyLidar
+
+__all__ = ["DEMO", "EMULATE", "EVALUATE"]
+
+
+def _demo_options(p: argparse.ArgumentParser) -> None:
+    add_behaviour(
+        p,
+        "the behaviour driving the robot: avoid obstacles, follow the nearest object, or guard (turn to face it) "
+        "(default: avoid)",
+        default="avoid",
+    )
+    add_room(p)
+    p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds (default: 60)")
+    add_noise_seed(p)
+    p.add_argument("--out", default="ld19-demo.png", help="PNG picture to write (default: ld19-demo.png)")
+    p.add_argument("--json", default=None, help="also write the summary as JSON to this file")
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from ..demo import run_demo
+
+    return run_demo(
+        behaviour=args.behaviour,
+        room_name=args.room,
+        seconds=args.seconds,
+        seed=args.seed,
+        out_png=Path(args.out),
+        out_json=Path(args.json) if args.json else None,
+        progress=ProgressBar(),
+    )
+
+
+DEMO = Command("demo", "closed-loop demo on the virtual LD19 (no hardware needed)", _demo_options, _demo)
+
+
+def _evaluate_options(p: argparse.ArgumentParser) -> None:
+    from ..evaluate import FAMILY_CHOICES
+
+    p.add_argument("--rooms", type=int, default=100, help="random rooms per behaviour (default: 100, ~8 min)")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="random seed of the first room; room i has seed + i, which also seeds its sensor noise (default: 0)",
+    )
+    p.add_argument(
+        "--json",
+        default="ld19-evaluation.json",
+        help="JSON file to write the results to (default: ld19-evaluation.json in the current directory)",
+    )
+    p.add_argument(
+        "--family",
+        default="seed",
+        choices=list(FAMILY_CHOICES),
+        help="behaviour family: seed (the seed robot's exact behaviours), improved (behaviours.improved), or both "
+        "side by side (default: seed)",
+    )
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from ..evaluate import run_evaluation
+
+    return run_evaluation(
+        rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=ProgressBar(), family=args.family
+    )
+
+
+EVALUATE = Command(
+    "evaluate",
+    "evaluate the behaviours over many random rooms and named scenarios (default 100 rooms: minutes)",
+    _evaluate_options,
+    _evaluate,
+    description="Run avoid, follow and guard in closed loop in --rooms random rooms each, and the named "
+    "scenarios, and write the results as JSON. The default of 100 rooms takes about 8 minutes per family on "
+    "2 cores; the time grows with --rooms.",
+)
+
+
+def _emulate_options(p: argparse.ArgumentParser) -> None:
+    from behaviours.registry import BEHAVIOUR_NAMES
+
+    add_model(p)
+    add_room(p)
+    add_hz(p)
+    add_noise_seed(p)
+    p.add_argument(
+        "--drive",
+        default=None,
+        metavar="|".join((*BEHAVIOUR_NAMES, "path:FILE")),
+        help="move the robot the sensor sits on: closed loop on a behaviour (its commands drive a simulated base "
+        "from the scans the sensor sends), or path:FILE, lines of 'time_s x_m y_m yaw_rad' (world frame) followed "
+        "exactly; the pose is printed on stderr each second (default: the robot stands still)",
+    )
+    p.add_argument("--link", default=None, help="path of the symlink to create (default: a temporary ttyLD19)")
+    add_seconds(p)
+
+
+def _emulate(args: argparse.Namespace) -> int:
+    from ...sim import VirtualLD19, room
+    from ...sim.drive import DrivenLD19, parse_drive
+    from ...sim.pty import PtyLidar
+
+    world = room(args.room)
+    options = {"model": args.model, "scan_hz": args.hz, "seed": args.seed, "keep_truth": False}
+    drive = None if args.drive is None else parse_drive(args.drive)
+    sensor = VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
+    with PtyLidar(sensor, link=args.link) as pty:
+        try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
+            print(pty.path, flush=True)
+            moving = "" if args.drive is None else f", robot driven by {args.drive}"
+            print(
+                f"virtual {args.model} in room {args.room!r} at {sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
+                f"{pty.slave_path} (Ctrl-C to stop)",
+                file=sys.stderr,
+            )
+            _emulate_until(pty, args.seconds, args.drive is not None)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
+    """Wait ``seconds`` (``None``: forever); with a moving robot print its pose on stderr once a second."""
+    end = math.inf if seconds is None else time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        time.sleep(min(left, 1.0))
+        if report:
+            with pty.lock:
+                t, (x, y, yaw) = pty.sensor.time, pty.sensor.pose
+            print(f"t={t:.1f} s pose x={x:+.3f} m y={y:+.3f} m yaw={math.degrees(yaw):+.1f} deg", file=sys.stderr)
+            sys.stderr.flush()
+
+
+EMULATE = Command(
+    "emulate", "run the virtual LD19 on a pseudo-terminal and print its path", _emulate_options, _emulate
+)
