@@ -230,7 +230,8 @@ def _publish_and_measure(server: ViewServer, scans: list[Scan], slow: _Reader) -
 
 def test_view_without_websockets_names_the_extra() -> None:
     code = (
-        "import sys; sys.modules['websockets'] = None; from ld19.apps.cli import main; sys.exit(main(['view', '--virtual']))"
+        "import sys; sys.modules['websockets'] = None; from ld19.apps.cli import main; "
+        "sys.exit(main(['view', '--virtual']))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2

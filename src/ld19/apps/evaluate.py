@@ -31,10 +31,10 @@ import behaviours
 
 from ..sim.loop import Progress, RunResult, TargetMotion, run
 from ..sim.metrics import FOLLOW_BEARING_TOL, FOLLOW_GOAL, FOLLOW_TOL, evaluate_run
-from .report import render_tables
 from ..sim.robot import RobotConfig
 from ..sim.scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
 from ..sim.world import World, pole_room, random_room
+from .report import render_tables
 
 __all__ = ["AVOID_SECONDS", "FAMILY_CHOICES", "FOLLOW_SECONDS", "FOOTPRINTS", "GUARD_SECONDS", "run_evaluation"]
 

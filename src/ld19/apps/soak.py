@@ -33,10 +33,10 @@ from types import MappingProxyType
 import numpy as np
 
 from ..io.serial import Lidar, LidarError
-from ..stream import Stream
 from ..sim.pty import PtyLidar
 from ..sim.sensor import VirtualLD19
 from ..sim.world import room
+from ..stream import Stream
 
 __all__ = ["SoakReport", "main", "run_soak"]
 

@@ -44,6 +44,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any, Final, Literal
 
 import numpy as np
+
 from behaviours.registry import BEHAVIOUR_NAMES
 
 from ._extra import missing

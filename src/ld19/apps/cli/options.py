@@ -1,6 +1,7 @@
 """The ``ld19`` command's options, each defined once here and shared by the commands that take it.
 
-The scan options are named after the vendor's ROS 2 node (``ldlidar_stl_ros2``) where it has one. The vendor node's launch parameters and their options here (degrees where the vendor uses degrees):
+The scan options are named after the vendor's ROS 2 node (``ldlidar_stl_ros2``) where it has one. The vendor
+node's launch parameters and their options here (degrees where the vendor uses degrees):
 
 =========================================  ==================================================================
 vendor parameter                           ld19 option

@@ -152,6 +152,4 @@ def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
             sys.stderr.flush()
 
 
-EMULATE = Command(
-    "emulate", "run the virtual LD19 on a pseudo-terminal and print its path", _emulate_options, _emulate
-)
+EMULATE = Command("emulate", "run the virtual LD19 on a pseudo-terminal and print its path", _emulate_options, _emulate)
