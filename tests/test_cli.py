@@ -141,3 +141,38 @@ def test_motor_refuses_with_one_clear_line(argv: list[str], message: str, capsys
         assert read(0.1) == b""  # nothing was sent
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_import_and_top_level_help_load_no_numpy() -> None:
+    code = (
+        "import sys, contextlib, io\n"
+        "import ld19.apps.cli\n"
+        "assert 'numpy' not in sys.modules, 'import ld19.apps.cli loaded numpy'\n"
+        "with contextlib.redirect_stdout(io.StringIO()) as out, contextlib.suppress(SystemExit):\n"
+        "    ld19.apps.cli.main(['--help'])\n"
+        "assert 'convert' in out.getvalue()\n"
+        "assert 'numpy' not in sys.modules, 'ld19 --help loaded numpy'\n"
+        "ld19.apps.cli.build_parser().parse_args(['replay', 'x.bin'])\n"  # a command's options load its registries
+        "assert 'numpy' in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+@pytest.mark.parametrize("command", ["demo", "emulate", "serve", "view", "export"])
+def test_names_come_from_the_registries(command: str) -> None:
+    from behaviours.registry import BEHAVIOUR_NAMES
+    from ld19 import MODELS
+    from ld19.sim import ROOMS
+
+    sub = build_parser()._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
+    text = " ".join(sub.format_help().split())  # (a command's options are added on first use)
+    options = {a.dest: a for a in sub._actions}
+    if "model" in options:
+        assert f"sensor model: {', '.join(MODELS)} " in text
+    if "room" in options:
+        assert options["room"].choices == list(ROOMS)
+    if "behaviour" in options:
+        assert options["behaviour"].choices == list(BEHAVIOUR_NAMES)
+    if command == "emulate":
+        assert options["drive"].metavar == "|".join((*BEHAVIOUR_NAMES, "path:FILE"))
+    assert {"room", "behaviour"} & set(options)
