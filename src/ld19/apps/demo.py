@@ -1,6 +1,7 @@
 """The demo: one closed-loop run of a behaviour in a built-in room, a printed summary, a PNG and an optional JSON.
 
-World frame REP-103 (m, rad); simulated seconds. For follow a leg-sized target (r = 0.1 m) stands with its near
+The behaviour is the seed family's (``behaviours.FAMILIES["seed"]``) with its default parameters. World frame
+REP-103 (m, rad); simulated seconds. For follow a leg-sized target (r = 0.1 m) stands with its near
 surface 0.4 m straight ahead of the start (centre 0.5 m); for guard 0.3 m away, 30 degrees to the left.
 """
 
@@ -54,7 +55,8 @@ def run_demo(
     out_json: Path | None,
     progress: Progress | None = None,
 ) -> int:
-    """Run ``behaviour`` for ``seconds`` simulated s in built-in room ``room_name`` with sensor noise ``seed``.
+    """Run ``behaviour`` for ``seconds`` simulated s in built-in room ``room_name``, the sensor's noise drawn from
+    random seed ``seed``.
 
     Prints the summary, writes ``out_png`` (world-frame picture: room, path, last scan, summary box) and, if given,
     ``out_json`` (:meth:`RunResult.summary` plus the wall time). ``progress(done_s, total_s, label)`` is called about
@@ -84,7 +86,7 @@ def run_demo(
             footprint_radius=result.robot.footprint_radius,
             collisions=result.collision_xy,
             targets=[(float(x), float(y), float(r)) for x, y, r in targets],
-            title=f"ld19 closed loop: {behaviour} in {room_name!r} (seed {seed}, seed-default parameters)",
+            title=f"ld19 closed loop: {behaviour} in {room_name!r} (noise seed {seed}, the seed family's defaults)",
             summary=text,
         )
         text = format_summary(result, time.perf_counter() - wall0)

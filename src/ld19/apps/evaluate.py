@@ -1,11 +1,11 @@
 """Evaluation of the behaviour families (``seed``, ``improved``) in seeded random rooms and named scenarios.
 
 Every run is the full closed loop of :func:`ld19.sim.loop.run` (sensor bytes, decoder, assembler, behaviour, base).
-Parameters are never tuned here: each family's defaults (``behaviours.Params()``: threshold 0.6 m, window +-45 deg,
-speed 0.2 m/s; ``behaviours.improved.Params()``), except that the improved family is told the robot's footprint
-radius (``footprint_radius``), which the seed has no parameter for. The robot is the default
-:class:`~ld19.sim.robot.RobotConfig` (footprint radius 0.10 m) unless a run says otherwise. The metrics are those of
-:mod:`ld19.sim.metrics`.
+Parameters are never tuned here: each family's defaults, ``behaviours.registry.PARAMS[family]()`` (the JSON's
+``params`` records each family's values as run, read from the classes that define them), except that the improved
+family is told the robot's footprint radius (``footprint_radius``), which the seed has no parameter for. The robot
+is the default :class:`~ld19.sim.robot.RobotConfig` unless a run says otherwise. The metrics are those of
+:mod:`ld19.sim.metrics`; random seeds name rooms (``random_room(seed)``) and the sensor noise of their runs.
 
 Random rooms (:func:`~ld19.sim.world.random_room` seeds ``seed .. seed + rooms - 1``): avoid with each footprint of
 :data:`FOOTPRINTS`; follow with a 0.1 m target at a gap of 0.1-0.6 m and a bearing within +-120 deg; guard with one
@@ -44,7 +44,7 @@ GUARD_SECONDS: Final = 10.0  #: simulated seconds of each random-room guard run
 FOOTPRINTS: Final = (0.10, 0.30, 0.45)  #: m, the footprint radii of the random-room avoid runs
 FOLLOW_TARGETS: Final = ((0.1, 0.6), 120.0)  #: gap range (m) and bearing bound (deg) of follow's targets
 GUARD_TARGETS: Final = ((0.2, 0.5), 180.0)  #: the same for guard
-FAMILY_CHOICES: Final = ("seed", "improved", "both")
+FAMILY_CHOICES: Final = (*behaviours.FAMILIES, "both")  #: ``--family``: one family, or every one side by side
 
 Tick = Callable[[RunResult | None, float, str], None]
 

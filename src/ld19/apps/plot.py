@@ -78,52 +78,20 @@ def plot_run(
     """Draw a simulated run: the room, the robot's path, its final footprint and the last scan (world frame, m).
 
     ``path`` is an (N, 3) array of poses (x m, y m, yaw rad); ``last_scan_xy`` an (M, 2) array of the last scan's
-    points already in the world frame; ``collisions`` an (K, 2) array of where the footprint touched something;
-    ``targets`` (x, y, radius) circles drawn as the targets; ``summary`` a text box in the corner.
+    points already in the world frame (m); ``collisions`` an (K, 2) array of where the footprint touched something
+    (m); ``targets`` (x m, y m, radius m) circles drawn as the targets; ``footprint_radius`` in m; ``summary`` a
+    text box below the picture. Writes ``out`` (PNG) and returns it.
     """
     plt = _pyplot()
-    from matplotlib.patches import Circle
-
     fig, ax = plt.subplots(figsize=(9, 7.5), dpi=110)
-    seg = world.segments
-    for k, (x0, y0, x1, y1) in enumerate(seg):
-        ax.plot([x0, x1], [y0, y1], color="0.15", linewidth=2, label="walls and boxes" if k == 0 else None)
-    for k, (cx, cy, r) in enumerate(world.circles):
-        ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="0.15", label="pillar" if k == 0 else None))
-    for tx, ty, tr in targets:
-        ax.add_patch(Circle((tx, ty), tr, facecolor="tab:orange", edgecolor="k", alpha=0.8, label="target"))
+    _draw_world(ax, world, targets)
     if last_scan_xy is not None and len(last_scan_xy):
         ax.scatter(last_scan_xy[:, 0], last_scan_xy[:, 1], s=3, color="tab:red", label="last scan", zorder=3)
     if len(path):
-        ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=1.2, label="robot path", zorder=2)
-        ax.plot(path[0, 0], path[0, 1], "o", color="tab:green", label="start", zorder=4)
-        x, y, yaw = path[-1]
-        robot = f"robot at the end ({footprint_radius:g} m footprint, arrow: heading)"
-        ax.add_patch(
-            Circle((x, y), footprint_radius, fill=False, edgecolor="tab:blue", linewidth=1.5, zorder=4, label=robot)
-        )
-        ax.annotate(
-            "",
-            xy=(x + 2 * footprint_radius * math.cos(yaw), y + 2 * footprint_radius * math.sin(yaw)),
-            xytext=(x, y),
-            arrowprops={"arrowstyle": "->", "color": "tab:blue"},
-            zorder=4,
-        )
+        _draw_path(ax, path, footprint_radius)
     if collisions is not None and len(collisions):
         ax.scatter(collisions[:, 0], collisions[:, 1], marker="x", color="k", s=30, label="collision", zorder=5)
-    if len(seg):
-        xs = np.concatenate([seg[:, 0], seg[:, 2]])
-        ys = np.concatenate([seg[:, 1], seg[:, 3]])
-        pad = 0.3
-        ax.set_xlim(xs.min() - pad, xs.max() + pad)
-        ax.set_ylim(ys.min() - pad, ys.max() + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.grid(True, alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=True))
-    ax.legend(unique.values(), unique.keys(), loc="upper right", fontsize=8, framealpha=0.9)
+    _frame(ax, world.segments)
     if summary:  # below the axes, where it hides no wall
         ax.text(
             0.0,
@@ -140,3 +108,52 @@ def plot_run(
     fig.savefig(out, bbox_inches="tight")
     plt.close(fig)
     return out
+
+
+def _draw_world(ax: Any, world: World, targets: Sequence[tuple[float, float, float]]) -> None:
+    """The walls and boxes (segments), pillars (circles) and targets (x, y, radius), metres in the world frame."""
+    from matplotlib.patches import Circle
+
+    for k, (x0, y0, x1, y1) in enumerate(world.segments):
+        ax.plot([x0, x1], [y0, y1], color="0.15", linewidth=2, label="walls and boxes" if k == 0 else None)
+    for k, (cx, cy, r) in enumerate(world.circles):
+        ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="0.15", label="pillar" if k == 0 else None))
+    for tx, ty, tr in targets:
+        ax.add_patch(Circle((tx, ty), tr, facecolor="tab:orange", edgecolor="k", alpha=0.8, label="target"))
+
+
+def _draw_path(ax: Any, path: np.ndarray, footprint_radius: float) -> None:
+    """The robot's path (poses x m, y m, yaw rad), its start, and its footprint (m) and heading at the end."""
+    from matplotlib.patches import Circle
+
+    ax.plot(path[:, 0], path[:, 1], color="tab:blue", linewidth=1.2, label="robot path", zorder=2)
+    ax.plot(path[0, 0], path[0, 1], "o", color="tab:green", label="start", zorder=4)
+    x, y, yaw = path[-1]
+    robot = f"robot at the end ({footprint_radius:g} m footprint, arrow: heading)"
+    ax.add_patch(
+        Circle((x, y), footprint_radius, fill=False, edgecolor="tab:blue", linewidth=1.5, zorder=4, label=robot)
+    )
+    ax.annotate(
+        "",
+        xy=(x + 2 * footprint_radius * math.cos(yaw), y + 2 * footprint_radius * math.sin(yaw)),
+        xytext=(x, y),
+        arrowprops={"arrowstyle": "->", "color": "tab:blue"},
+        zorder=4,
+    )
+
+
+def _frame(ax: Any, segments: np.ndarray) -> None:
+    """Axes in metres around the walls (0.3 m of margin), equal scales, a grid and one legend entry per label."""
+    if len(segments):
+        xs = np.concatenate([segments[:, 0], segments[:, 2]])
+        ys = np.concatenate([segments[:, 1], segments[:, 3]])
+        pad = 0.3
+        ax.set_xlim(xs.min() - pad, xs.max() + pad)
+        ax.set_ylim(ys.min() - pad, ys.max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), loc="upper right", fontsize=8, framealpha=0.9)
