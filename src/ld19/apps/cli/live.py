@@ -89,11 +89,8 @@ def _serve_options(p: argparse.ArgumentParser) -> None:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    try:
-        from ...io.foxglove import HOST, FoxgloveStream
-    except ImportError as exc:  # MissingExtraError: the message names the pip command
-        print(f"ld19: {exc}", file=sys.stderr)
-        return 2
+    from ...io.foxglove import HOST, FoxgloveStream
+
     source, what = _source(args, args.serial, None, **scan_config(args))
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, args.model, args.hz if args.virtual else None)
@@ -148,12 +145,9 @@ def _view_options(p: argparse.ArgumentParser) -> None:
 
 
 def _view(args: argparse.Namespace) -> int:
-    try:
-        from ...io.view import BehaviourRunner, ViewServer
-    except ImportError as exc:  # MissingExtraError: the message names the pip command
-        print(f"ld19: {exc}", file=sys.stderr)
-        return 2
     import webbrowser
+
+    from ...io.view import BehaviourRunner, ViewServer
 
     streams: list[Stream] = []  # the source's stream, for its counters (a serial source renews it on reconnecting)
     source, what = _source(args, args.port, streams.append)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -189,12 +188,9 @@ def _export_options(p: argparse.ArgumentParser) -> None:
 
 
 def _export(args: argparse.Namespace) -> int:
-    try:
-        from ...io.ros import export_log
-    except ImportError as exc:  # MissingExtraError: the message names the pip command
-        print(f"ld19: {exc}", file=sys.stderr)
-        return 2
     import shutil
+
+    from ...io.ros import export_log
 
     bar = ProgressBar()
     bins, angle_min, direction = layout(args)
@@ -259,9 +255,8 @@ def _convert(args: argparse.Namespace) -> int:
     from ...io._extra import missing
 
     absent = [name for name in ("pyarrow", "fsspec") if find_spec(name) is None]
-    if absent:  # the message names the pip command
-        print(f"ld19: {missing(absent[0], 'ld19 convert', extra='fleet')}", file=sys.stderr)
-        return 2
+    if absent:
+        raise missing(absent[0], "ld19 convert", extra="fleet")
     from ..convert import run_convert
 
     bar = ProgressBar()

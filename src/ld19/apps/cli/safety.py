@@ -131,8 +131,10 @@ def damage_status(chunks: GoodChunks, strict: bool) -> int:
 
 
 def run_guarded(func: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
-    """Run one command: ld19's own errors and ``OSError`` become one line ``ld19: ...`` and exit status 2; a
-    closed stdout ends quietly (status 141); anything else is a bug and keeps its traceback."""
+    """Run one command: ld19's own errors, a missing optional extra (the line names the pip command) and
+    ``OSError`` become one line ``ld19: ...`` and exit status 2; a closed stdout ends quietly (status 141);
+    anything else is a bug and keeps its traceback."""
+    from ...io._extra import MissingExtraError
     from ...io.logs import LogFormatError
     from ...io.serial import LidarError
 
@@ -149,7 +151,7 @@ def run_guarded(func: Callable[[argparse.Namespace], int], args: argparse.Namesp
     except KeyboardInterrupt:
         print("ld19: stopped", file=sys.stderr)
         return EXIT_STOPPED
-    except (LidarError, LogFormatError, ValueError, OSError) as exc:
+    except (LidarError, LogFormatError, MissingExtraError, ValueError, OSError) as exc:
         print(f"ld19: {_one_line(exc)}", file=sys.stderr)
         return EXIT_ERROR
 
