@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 import ld19
-from ld19.io import read_log
 from ld19.apps.plot import plot_scans
+from ld19.io import read_log
 
 
 def main() -> int:
