@@ -51,6 +51,7 @@ __all__ = [
     "add_seconds",
     "add_source_options",
     "add_strict",
+    "epoch",
     "layout",
     "scan_config",
     "warn_empty_bins",
