@@ -24,10 +24,14 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "ld19"
 #: handler, ``SystemExit``/``argparse.ArgumentTypeError`` in the command line, ``AssertionError`` for a bug).
 #: Shrink it, never grow it.
 PENDING = {
-    "_cli_safety.py",  # the command line's argument types and output guards
-    "cli.py",
-    "cli_options.py",
-    "plot.py",  # matplotlib missing: should be MissingExtraError
+    "apps/cli/hardware.py",
+    "apps/cli/logs.py",
+    "apps/cli/options.py",
+    "apps/cli/safety.py",
+    "apps/convert.py",
+    "apps/evaluate.py",
+    "apps/plot.py",  # matplotlib missing: should be MissingExtraError
+    "apps/soak.py",
     "_lazy.py",  # AttributeError from a module __getattr__
     "testing/damaged.py",
     "__init__.py",
@@ -35,11 +39,8 @@ PENDING = {
     "testing/_hypothesis.py",
     "testing/scan_strategies.py",
     "testing/strategies.py",
-    "sim/evaluate.py",
-    "sim/soak.py",
     "io/ros.py",  # the behaviour name check (its registry is another part's line)
     "io/view.py",  # the same
-    "fleet/command.py",  # the command line's worker count
     "sim/world.py",  # the rooms (their registry and start poses are other parts' lines)
 }
 PLAIN = {name for name, value in vars(builtins).items() if isinstance(value, type) and issubclass(value, BaseException)}

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 import ld19
-from ld19.io.sources import log_scans, serial_scans, virtual_scans
+from ld19.apps.virtual import virtual_scans
+from ld19.io.sources import log_scans, serial_scans
 from ld19.sim import VirtualLD19, room
 from ld19.sim.pty import PtyLidar
 

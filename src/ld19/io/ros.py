@@ -45,6 +45,8 @@ from typing import TYPE_CHECKING, Any, Final, Literal
 
 import numpy as np
 
+from behaviours.registry import BEHAVIOUR_NAMES
+
 from ..errors import LD19ValueError, OutputExistsError
 from ._extra import missing
 
@@ -80,7 +82,7 @@ Storage = Literal["sqlite3", "mcap"]
 STORAGES: Final = ("sqlite3", "mcap")
 Clock = Literal["wall", "monotonic", "sensor"]
 CLOCKS: Final = ("wall", "monotonic", "sensor")
-BEHAVIOURS: Final = ("avoid", "follow", "guard")
+BEHAVIOURS: Final = BEHAVIOUR_NAMES
 BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later
 SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
 TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
