@@ -52,7 +52,8 @@ COMMANDS: Final[tuple[Command, ...]] = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ld19`` command."""
-    parser = argparse.ArgumentParser(prog="ld19", description=__doc__.split("\n")[0] if __doc__ else None)
+    summary = __doc__.split("\n")[0].replace("``", "") if __doc__ else None  # the docstring's first line, as text
+    parser = argparse.ArgumentParser(prog="ld19", description=summary)
     parser.add_argument("--version", action="version", version=f"ld19 {__version__}")
     add_commands(parser, COMMANDS)
     return parser
