@@ -11,7 +11,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ld19.sim import ROOMS, World, cast_rays, circular_room, random_room, room
+from ld19.sim import ROOMS, World, cast_rays, circular_room, pole_room, random_room, room
+from ld19.sim.world import reach
 
 
 def test_import_ld19_does_not_import_sim_or_numba() -> None:
@@ -114,6 +115,38 @@ def test_random_rooms_deterministic_varied_and_free() -> None:
         # and inside no circle
         inside = np.hypot(world.circles[:, 0] - x, world.circles[:, 1] - y) < world.circles[:, 2]
         assert not inside.any(), seed
+
+
+def test_reach_of_a_disc_by_hand() -> None:
+    # inside a round room of radius 1 m a disc of 0.5 m keeps its centre within 0.5 m of the middle (on the 2 cm
+    # grid: the last grid point inside, 0.48 m, or up to one diagonal step more)
+    assert reach(circular_room(1.0), 0.0, 0.0, 0.5, 2.0) == pytest.approx(0.5, abs=0.03)
+    assert reach(circular_room(1.0), 0.0, 0.0, 1.1, 2.0) == 0.0  # it does not fit at all
+    # the corridor is 1.6 m wide: a disc of 0.75 m goes along it as far as asked, one of 0.81 m does not fit
+    assert reach(room("corridor"), 0.0, 0.0, 0.75, 2.0) == 2.0
+    assert reach(room("corridor"), 0.0, 0.0, 0.81, 2.0) == 0.0
+    # clearances agree with clearance, point by point
+    w = random_room(3)
+    pts = np.array([[1.0, 1.0], [2.5, 0.3], w.start_pose[:2]])
+    assert w.clearances(pts).tolist() == [w.clearance(x, y) for x, y in pts]
+    with pytest.raises(ValueError, match="limit and step must be > 0"):
+        reach(w, 1.0, 1.0, 0.1, 0.0)
+
+
+def test_random_room_starts_are_never_in_a_pocket() -> None:
+    # every start of the evaluation's rooms lets a 0.5 m disc (the widest footprint, 0.45 m, with 5 cm to spare)
+    # get 2 m away; drawn with a tiny escape distance, room 93's first start is one the rule redraws
+    for seed in range(100):
+        w = random_room(seed)
+        assert reach(w, *w.start_pose[:2], 0.5, 2.0) == 2.0, seed
+    first = random_room(93, escape=0.01)
+    assert reach(first, *first.start_pose[:2], 0.5, 2.0) < 2.0
+    assert first.start_pose != random_room(93).start_pose
+    assert np.array_equal(first.segments, random_room(93).segments)  # the same furniture, another start
+    for seed in (11, 12, 17):
+        w = pole_room(seed)
+        assert reach(w, *w.start_pose[:2], 0.5, 2.0) == 2.0, seed
+        assert w.start_pose == random_room(seed).start_pose
 
 
 def test_targets_move_between_casts() -> None:
