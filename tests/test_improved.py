@@ -15,6 +15,7 @@ import pytest
 
 from behaviours import STOP, Twist
 from behaviours.improved import AvoidState, Params, TargetState, avoid, follow, guard
+from behaviours.improved.avoid import TRAIL_LENGTH
 from behaviours.improved.geometry import cloud, clusters, free_travel, ramp, shape
 
 INC = math.radians(1.0)
@@ -165,7 +166,7 @@ def test_avoid_does_not_aim_at_a_gap_only_just_wider_than_the_robot() -> None:
     assert abs(math.degrees(st.heading)) == pytest.approx(21.0, abs=1e-9)
 
 
-def test_avoid_keeps_a_trail_and_leaves_an_area_it_keeps_going_round_in() -> None:
+def test_avoid_keeps_a_trail_and_escapes_an_area_it_makes_no_progress_in() -> None:
     open_room = ring({}, base=5.0)
     st = None
     for k in range(13):  # one call every 0.1 s: a sample at 0.0 and one at 1.0 s (TRAIL_EVERY = 1 s)
@@ -173,8 +174,33 @@ def test_avoid_keeps_a_trail_and_leaves_an_area_it_keeps_going_round_in() -> Non
     assert st is not None and len(st.trail) == 2 and st.sampled == pytest.approx(1.0)
     # driving at 0.2 m/s: the 0.0 s sample is now about 1.2 m * 0.2 behind (dead-reckoned from the commands)
     assert st.trail[0][0] == pytest.approx(-0.2 * 1.1, abs=0.03) and st.trail[1][0] == pytest.approx(-0.04, abs=0.01)
-    # a full trail (12 samples) around a point 0.3 m ahead: going on straight now costs escape_cost = 1 m, so the
-    # best heading is the first with no cost left, +-90 deg: 2 - 0.25 * pi/2 - 0.15 * pi/2 = 1.37 (vs 1.0 ahead)
-    confined = AvoidState(trail=((0.3, 0.0),) * 12, sampled=None)
+    assert st.escape is None
+    # a full trail (TRAIL_LENGTH samples, 8 s) all at one point 0.3 m ahead: no progress, so it commits to the
+    # heading whose end point (free travel 4.82 m, capped at the 2 m lookahead) is farthest from there: straight
+    # back, -pi; then 2 - 0.25 pi = 1.21 there beats 2 - 0.25 * 177 deg - 1.0 * 3 deg = 1.18 next to it
+    confined = AvoidState(trail=((0.3, 0.0),) * TRAIL_LENGTH, sampled=4.5)
     _, st = avoid(open_room, confined, now=5.0)
-    assert abs(math.degrees(st.heading)) == pytest.approx(90.0, abs=1e-9)
+    assert st.escape == pytest.approx((-math.pi, 0.3, 0.0)) and st.heading == pytest.approx(-math.pi)
+    assert st.trail == ((0.3, 0.0),)  # the trail starts again: another full window before the next escape
+    # a trail 1.05 m wide is progress: no escape
+    _, st = avoid(
+        open_room, AvoidState(trail=((0.3, 0.0),) * (TRAIL_LENGTH - 1) + ((-0.75, 0.0),), sampled=4.5), now=5.0
+    )
+    assert st.escape is None and st.heading == 0.0
+    # while escaping, only headings within 90 deg of the escape heading: a half ring 0.4 m behind (85-275 deg)
+    # leaves each of them 0.4 - 0.18 = 0.22 m < brake_distance, so it picks again from the same centre (0.3, 0):
+    # a heading of the front half, the widest one turned furthest from the centre
+    wall = ring({d: 0.4 for d in range(85, 276)}, base=5.0)
+    _, st = avoid(wall, AvoidState(escape=(-math.pi, 0.3, 0.0)), now=5.0)
+    assert st.escape is not None and st.escape[1:] == (0.3, 0.0) and 45 < abs(math.degrees(st.escape[0])) < 85
+    # the escape ends 1 m from that centre, and the trail starts again
+    _, st = avoid(open_room, AvoidState(trail=((0.0, 0.0),) * 3, escape=(-math.pi, 1.0, 0.0), sampled=4.5), now=5.0)
+    assert st.escape is None and len(st.trail) == 1
+
+
+def test_avoid_drives_on_through_a_gap_it_has_chosen() -> None:
+    # the two poles of the test above, 0.165 m either side 1 m ahead: standing, it aims past them (slack); driving on
+    # at 0.2 m/s toward them, the heading it holds is judged without the slack (0.165 > 0.15 m): it keeps it
+    gap = SimpleNamespace(angle=np.array([math.atan2(0.165, 1.0), math.atan2(-0.165, 1.0)]), range=np.full(2, 1.0136))
+    twist, st = avoid(gap, AvoidState(command=Twist(0.2, 0.0), time=0.0), now=0.1)
+    assert st.heading == 0.0 and twist == Twist(0.2, 0.0)

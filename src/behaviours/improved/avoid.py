@@ -24,14 +24,22 @@ HEADINGS = np.linspace(-math.pi, math.pi, 120, endpoint=False)
 
 TRAIL_EVERY = 1.0
 """s between the samples of avoid's trail (where the robot has been, dead-reckoned from its own commands)."""
-TRAIL_LENGTH = 12
-"""samples kept in the trail: the last 12 s."""
-CONFINED = 0.6
-"""m: a trail whose every sample lies within this of its centroid means the robot is going round in a small area."""
+TRAIL_LENGTH = 8
+"""samples kept in the trail: the last 8 s, the progress monitor's window."""
+CONFINED = 0.5
+"""m: a full trail no wider than twice this (its samples at most ``2 * CONFINED`` apart) means no progress."""
+ESCAPE_DISTANCE = 1.0
+"""m: an escape ends when the robot is this far from the centre of the area it was confined to."""
+ESCAPE_CONE = math.radians(90.0)
+"""rad: while escaping, only headings within this of the escape heading are chosen."""
 
 SLACK = 0.03
 """m: headings are chosen for a disc this much wider than the one the drive check uses (three times the LD19's
 range noise), so that a gap the noise makes passable in one scan and not in the next is not chosen at all."""
+HOLD_BAND = math.radians(6.0)
+"""rad: while the robot drives on (at least half ``speed``), the headings within this of the last choice (carried
+into the new frame) are judged without :data:`SLACK`, so a gap being driven through is not given up when a side
+comes within the slack."""
 
 _DEFAULT = Params()
 
@@ -47,6 +55,8 @@ class AvoidState:
         trail: where the robot was at the last :data:`TRAIL_LENGTH` samples, every :data:`TRAIL_EVERY` s
             (x, y in m, robot frame at ``time``; dead-reckoned from the commands), oldest first.
         sampled: ``now`` of the trail's newest sample (s), ``None`` before the first.
+        escape: while escaping, ``(heading, x, y)``: the committed escape heading (rad) and the centre of the area
+            being left (m), robot frame at ``time``; ``None`` otherwise.
     """
 
     heading: float = 0.0
@@ -54,6 +64,7 @@ class AvoidState:
     time: float | None = None
     trail: tuple[tuple[float, float], ...] = ()
     sampled: float | None = None
+    escape: tuple[float, float, float] | None = None
 
 
 def avoid(
@@ -62,49 +73,77 @@ def avoid(
     """One step of avoidance: return ``(twist, new_state)``; pure, reads no clock.
 
     Algorithm (a vector-field-histogram in the spirit of VFH+, with the histogram holding free travel rather than
-    obstacle density): for every candidate heading (:data:`HEADINGS`, the whole 360 degrees) the free travel is how
-    far a disc of radius ``footprint_radius + margin + SLACK`` can move straight along it before touching a
-    return. The
-    chosen heading maximises ``min(free, lookahead) - turn_cost * |heading| - hold_cost * |heading - previous
-    choice|`` (the previous choice carried over to this frame using the last angular command) among the headings
-    with more free travel than ``brake_distance`` (so that it can drive on at full speed), else among those with
-    any, else among all. When the robot's trail of the last 12 s (dead-reckoned) keeps within 0.6 m of its centroid,
-    headings toward that centroid also cost ``escape_cost * cos(angle to it)``, so it leaves an area it keeps going
-    round in. The command turns toward it (``heading_gain * heading``) and
-    drives at ``speed * ramp(free travel straight ahead) * max(0, cos heading)``, where for the travel straight
-    ahead each return's radius is grown by ``range * |last angular_z| * scan_time``, the most the scan's own skew
-    can have moved it while the robot turned; the command is then limited and rate-limited
-    (:func:`behaviours.improved.geometry.shape`).
+    obstacle density, and a progress monitor with an escape mode): for every candidate heading (:data:`HEADINGS`,
+    the whole 360 degrees) the free travel is how far a disc of radius ``footprint_radius + margin + SLACK`` can
+    move straight along it before touching a return (without :data:`SLACK` within :data:`HOLD_BAND` of the last
+    choice while driving on: hysteresis, as VFH+'s two thresholds). The chosen heading maximises ``min(free,
+    lookahead) - turn_cost * |heading| - hold_cost * |heading - held|`` among the headings with more free travel
+    than ``brake_distance`` (so that it can drive on at full speed), else among those with any, else among all;
+    the held heading is the previous choice carried over to this frame using the last angular command.
+
+    Progress monitor: the robot's trail (a sample every :data:`TRAIL_EVERY` s, dead-reckoned from its commands)
+    covers the last :data:`TRAIL_LENGTH` s; when no two of its samples are more than ``2 * CONFINED`` apart, the
+    robot has made no progress (a pocket, a dead end, a gap it keeps trying and giving up) and it commits to an
+    escape: the heading, among those with free travel beyond ``brake_distance`` (else any), whose end point (at
+    its free travel, at most ``lookahead``) lies farthest from the trail's centroid, i.e. the widest opening away
+    from where it has been, often the way it came. While escaping, the held heading is the escape heading,
+    weighted by ``escape_cost`` per rad instead of ``hold_cost``, and only headings within :data:`ESCAPE_CONE` of
+    it are chosen; a new escape heading is chosen when none of them has more free travel than ``brake_distance``.
+    The escape ends, and the trail starts again (so the monitor needs another full window before it commits
+    again), once the robot is :data:`ESCAPE_DISTANCE` from that centroid.
+
+    The command turns toward the chosen heading (``heading_gain * heading``) and drives at ``speed * ramp(free
+    travel straight ahead) * max(0, cos heading)``, where for the travel straight ahead each return's radius is
+    grown by ``range * |last angular_z| * scan_time``, the most the scan's own skew can have moved it while the
+    robot turned; the command is then limited and rate-limited (:func:`behaviours.improved.geometry.shape`).
 
     Guarantees: ``|linear_x| <= max_speed``, ``|angular_z| <= max_turn_rate``, ``linear_x >= 0``; no forward
     command when a return lies within ``footprint_radius + margin`` straight ahead (free travel <= 0); turning on
     the spot, which a circular footprint can always do, is how it leaves a dead end. A scan with no usable return
     (none finite, positive and within its ``range_min``/``range_max``) stops the robot. ``now`` must be finite (s).
+    The state is frozen and bounded (:data:`TRAIL_LENGTH` samples).
     """
     now = check_now(now)
     st = AvoidState() if state is None else state
     dt = step_time(st.time, now, params)
     c = cloud(scan)
     trail, sampled = _trail(st, now, dt)
+    escape = _carried(st.escape, st.command, dt)
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
-        return twist, AvoidState(0.0, twist, now, trail, sampled)
-    free = free_travel(c, HEADINGS, params.clearance + SLACK)
-    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
-    ahead = float(free_travel(c, np.zeros(1), grown)[0])
-    hold = wrap_angle(st.heading - st.command.angular_z * dt)
-    turn = np.abs(HEADINGS)
-    change = np.abs((HEADINGS - hold + math.pi) % (2 * math.pi) - math.pi)
-    score = np.minimum(free, params.lookahead) - params.turn_cost * turn - params.hold_cost * change
-    score -= _confinement(trail, params)
+        return twist, AvoidState(0.0, twist, now, trail, sampled, escape)
+    wide = free_travel(c, HEADINGS, params.clearance + SLACK)
+    tight = free_travel(c, HEADINGS, params.clearance)
+    if escape is not None and math.hypot(escape[1], escape[2]) >= ESCAPE_DISTANCE:
+        escape, trail = None, trail[-1:]
+    if escape is None and _confined(trail):
+        escape = _escape(wide, np.array(trail).mean(axis=0), params)
+        trail = trail[-1:]
+    if escape is not None and not np.any((_off(escape[0]) <= ESCAPE_CONE) & (wide > params.brake_distance)):
+        escape = _escape(wide, np.array(escape[1:]), params)
+    last = wrap_angle(st.heading - st.command.angular_z * dt)
+    passing = st.command.linear_x >= params.speed / 2  # driving on: a gap is being passed
+    free = np.where((_off(last) <= HOLD_BAND) & passing, tight, wide)
+    held, weight = (last, params.hold_cost) if escape is None else (escape[0], params.escape_cost)
+    score = np.minimum(free, params.lookahead) - params.turn_cost * np.abs(HEADINGS) - weight * _off(held)
+    if escape is not None:
+        score = np.where(_off(escape[0]) <= ESCAPE_CONE, score, -np.inf)
     for least in (params.brake_distance, 0.0):  # full speed after turning if possible, else any travel at all
-        if np.any(free > least):
+        if np.any((free > least) & np.isfinite(score)):
             score = np.where(free > least, score, -np.inf)
             break
     goal = float(HEADINGS[int(np.argmax(score))])
+    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
+    ahead = float(free_travel(c, np.zeros(1), grown)[0])
     want = Twist(params.speed * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
     twist = shape(st.command, want, dt, params)
-    return twist, AvoidState(goal, twist, now, trail, sampled)
+    return twist, AvoidState(goal, twist, now, trail, sampled, escape)
+
+
+def _off(heading: float) -> npt.NDArray[np.float64]:
+    """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round."""
+    out: npt.NDArray[np.float64] = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
+    return out
 
 
 def _trail(st: AvoidState, now: float, dt: float) -> tuple[tuple[tuple[float, float], ...], float | None]:
@@ -115,14 +154,32 @@ def _trail(st: AvoidState, now: float, dt: float) -> tuple[tuple[tuple[float, fl
     return (*trail, (0.0, 0.0))[-TRAIL_LENGTH:], now
 
 
-def _confinement(trail: tuple[tuple[float, float], ...], params: Params) -> npt.NDArray[np.float64]:
-    """Per heading, ``escape_cost * max(0, cos(heading - bearing of the trail's centroid))`` when the full trail
-    lies within :data:`CONFINED` of its centroid (the robot keeps to a small area), else 0: leave where it has been."""
+def _carried(escape: tuple[float, float, float] | None, command: Twist, dt: float) -> tuple[float, float, float] | None:
+    """The escape (heading, centre) of the last call carried into this call's frame."""
+    if escape is None:
+        return None
+    return (wrap_angle(escape[0] - command.angular_z * dt), *ego(escape[1], escape[2], command, dt))
+
+
+def _confined(trail: tuple[tuple[float, float], ...]) -> bool:
+    """Whether the trail is full and no two of its samples are more than ``2 * CONFINED`` apart (so it fits in no
+    circle larger than about :data:`CONFINED`, and any stretch inside a circle of :data:`CONFINED` is caught)."""
     if len(trail) < TRAIL_LENGTH:
-        return np.zeros(HEADINGS.shape)
+        return False
     pts = np.array(trail)
-    centre = pts.mean(axis=0)
-    if float(np.max(np.hypot(*(pts - centre).T))) > CONFINED:
-        return np.zeros(HEADINGS.shape)
-    toward = math.atan2(float(centre[1]), float(centre[0]))
-    return params.escape_cost * np.maximum(0.0, np.cos(HEADINGS - toward))
+    return float(np.max(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1)))) <= 2 * CONFINED
+
+
+def _escape(
+    free: npt.NDArray[np.float64], centre: npt.NDArray[np.float64], params: Params
+) -> tuple[float, float, float]:
+    """The escape from the area around ``centre`` (x, y m): the heading among those with free travel beyond
+    ``brake_distance`` (else any, else all) whose end point, ``min(free, lookahead)`` along it, is farthest from
+    ``centre``; returned with the centre."""
+    reach = np.minimum(free, params.lookahead)
+    far = np.hypot(reach * np.cos(HEADINGS) - centre[0], reach * np.sin(HEADINGS) - centre[1])
+    for least in (params.brake_distance, 0.0):
+        if np.any(free > least):
+            far = np.where(free > least, far, -np.inf)
+            break
+    return float(HEADINGS[int(np.argmax(far))]), float(centre[0]), float(centre[1])

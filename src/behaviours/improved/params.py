@@ -57,7 +57,8 @@ class Params:
             current heading falls from this distance (m) to 0.
         turn_cost: avoid's preference for straight on, in m of free travel per rad of heading change.
         hold_cost: avoid's preference for the heading it chose last, m per rad (against dithering).
-        escape_cost: avoid's cost (m) of heading back toward the centre of a small area it keeps going round in.
+        escape_cost: while avoid escapes an area it made no progress in, its preference for the escape heading
+            (m of free travel per rad away from it; ``hold_cost`` otherwise).
         follow_distance: follow keeps the target's nearest point this far from the scan origin (m).
         target_max_width: a cluster of points wider than this (m, first to last point) is not a target (a wall).
         cluster_gap: consecutive points (in angle order) further apart than this (m) start a new cluster.
