@@ -23,7 +23,7 @@ import numpy as np
 import ld19
 from ld19._native import NativeCore
 from ld19._pure import PureCore
-from ld19.protocol import crc8
+from ld19.crc import crc8
 
 SPECIAL = np.array([0x54, 0x2C, 0xE0, 0x0F], dtype=np.uint8)
 COUNTERS = ("bytes_fed", "packets", "crc_errors", "rejected", "bytes_skipped", "health_frames", "info_frames")

@@ -19,7 +19,8 @@ from hypothesis import strategies as st
 import ld19
 import ld19.testing
 from ld19._pure import PureCore
-from ld19.protocol import PACKET_DTYPE, crc8
+from ld19.crc import crc8
+from ld19.protocol import PACKET_DTYPE
 
 if "c" in ld19.BACKENDS:
     from ld19._native import NativeCore

@@ -36,6 +36,7 @@ TESTING, APPS = Layer(4, "testing"), Layer(5, "applications")
 LAYERS: dict[str, Layer] = {
     "ld19": PROTOCOL,  # the package itself: __version__ and lazy exports
     "ld19.protocol": PROTOCOL,
+    "ld19.crc": PROTOCOL,
     "ld19.commands": PROTOCOL,
     "ld19.decoder": PROTOCOL,
     "ld19._pure": PROTOCOL,

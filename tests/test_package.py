@@ -46,12 +46,14 @@ def test_every_export_resolves(package: ModuleType) -> None:
         assert name in module.__all__, f"{module.__name__}.__all__ omits {name}, which {package.__name__} exports"
     assert set(package.__all__) <= set(dir(package))
     assert package.__all__ == sorted(package._LAZY)  # __all__ derives from the one table of exports
-    assert _type_checking_imports(package) == package._LAZY  # the type checkers' view is the same table
+    # the type checkers' view is the same table, but for the errors, which ld19 imports at once (errors.__all__)
+    assert _type_checking_imports(package) == {n: m for n, m in package._LAZY.items() if m != "errors"}
     with pytest.raises(AttributeError, match=f"module '{package.__name__}' has no attribute 'Decodr'"):
         _ = package.Decodr
 
 
 def test_main_exports() -> None:
+    assert {n for n, m in ld19._LAZY.items() if m == "errors"} == set(ld19.errors.__all__)
     for name in ("Stream", "StreamStats", "open", "Lidar", "Plausibility"):
         assert name in ld19.__all__, name
 

@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ld19
-from ld19.protocol import CRC_TABLE
+from ld19.crc import CRC_TABLE
 
 from oracle import bitwise_crc8, parse_packet
 from strategies import packet_fields

@@ -6,30 +6,17 @@ Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:
 
 from typing import TYPE_CHECKING
 
+from . import errors as _errors
 from ._lazy import exports, lazy_module
+from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: loaded at once, its __all__ is the list)
 
 if TYPE_CHECKING:
+    from .crc import crc8 as crc8
     from .decoder import BACKEND as BACKEND
     from .decoder import BACKENDS as BACKENDS
     from .decoder import Decoder as Decoder
     from .decoder import DecoderStats as DecoderStats
     from .decoder import decode as decode
-    from .errors import BackendUnavailableError as BackendUnavailableError
-    from .errors import CommandNotSupportedError as CommandNotSupportedError
-    from .errors import LD19Error as LD19Error
-    from .errors import LD19StateError as LD19StateError
-    from .errors import LD19TypeError as LD19TypeError
-    from .errors import LD19ValueError as LD19ValueError
-    from .errors import LidarDisconnectedError as LidarDisconnectedError
-    from .errors import LidarError as LidarError
-    from .errors import LogFormatError as LogFormatError
-    from .errors import MissingExtraError as MissingExtraError
-    from .errors import NoDataError as NoDataError
-    from .errors import NoPacketsError as NoPacketsError
-    from .errors import OutputExistsError as OutputExistsError
-    from .errors import PortBusyError as PortBusyError
-    from .errors import PortNotFoundError as PortNotFoundError
-    from .errors import PortPermissionError as PortPermissionError
     from .io.serial import Lidar as Lidar
     from .io.serial import open as open
     from .protocol import MODELS as MODELS
@@ -40,7 +27,6 @@ if TYPE_CHECKING:
     from .protocol import Health as Health
     from .protocol import Model as Model
     from .protocol import Plausibility as Plausibility
-    from .protocol import crc8 as crc8
     from .protocol import encode_device_info as encode_device_info
     from .protocol import encode_health as encode_health
     from .protocol import encode_packet as encode_packet
@@ -61,25 +47,9 @@ if TYPE_CHECKING:
 # the two to each other.
 _LAZY = exports(
     {
+        "crc": ("crc8",),
         "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
-        "errors": (
-            "BackendUnavailableError",
-            "CommandNotSupportedError",
-            "LD19Error",
-            "LD19StateError",
-            "LD19TypeError",
-            "LD19ValueError",
-            "LidarDisconnectedError",
-            "LidarError",
-            "LogFormatError",
-            "MissingExtraError",
-            "NoDataError",
-            "NoPacketsError",
-            "OutputExistsError",
-            "PortBusyError",
-            "PortNotFoundError",
-            "PortPermissionError",
-        ),
+        "errors": tuple(_errors.__all__),
         "io.serial": ("Lidar", "open"),
         "protocol": (
             "MODELS",
@@ -90,7 +60,6 @@ _LAZY = exports(
             "Health",
             "Model",
             "Plausibility",
-            "crc8",
             "encode_device_info",
             "encode_health",
             "encode_packet",

@@ -22,6 +22,7 @@ from typing import Final
 
 import numpy as np
 
+from .crc import crc8, crc8_rows
 from .errors import LD19StateError, LD19TypeError
 from .protocol import (
     FRAME_LENGTHS,
@@ -31,8 +32,6 @@ from .protocol import (
     PACKET_LEN,
     WIRE_DTYPE,
     Plausibility,
-    crc8,
-    crc8_rows,
 )
 
 _VECTOR_MIN = 8 * PACKET_LEN  # below this, the byte loop is faster than numpy's fixed costs

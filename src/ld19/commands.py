@@ -4,7 +4,7 @@ Pure functions from validated values to bytes (sans-I/O); ``ld19.io.serial`` sen
 
     54  code  04  value (u32, little-endian)  crc8
 
-with the packet protocol's header and CRC-8 (``ld19.protocol.crc8`` over the first 7 bytes). Sources: the frame
+with the packet protocol's header and CRC-8 (``ld19.crc.crc8`` over the first 7 bytes). Sources: the frame
 layout (header, command id, data length, 32-bit data, CRC) and the ids 0xA0 start, 0xA1 stop, 0xA2 set the scan
 frequency are LDROBOT's own, from ``ldlidar_protocol.h`` of ldlidar_sdk v3.3.1 (``LidarCmdDataType``,
 ``LidarCmdModeEnum``). The complete frames ``54 A0 04 00 00 00 00 5E`` (start), ``54 A1 04 00 00 00 00 4A`` (stop)
@@ -19,8 +19,9 @@ from __future__ import annotations
 
 from typing import Final
 
+from .crc import crc8
 from .errors import CommandNotSupportedError, LD19ValueError
-from .protocol import HEADER, MODELS, Model, crc8, get_model
+from .protocol import HEADER, MODELS, Model, get_model
 from .validation import integer, real
 
 __all__ = [

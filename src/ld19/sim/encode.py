@@ -1,6 +1,6 @@
 """Vectorised packet encoding: many measurement packets at once, byte-identical to ``ld19.encode_packet``.
 
-``crc8_rows`` (the CRC-8 of many frames at once) is ``ld19.protocol.crc8_rows``, re-exported for the simulator.
+``crc8_rows`` (the CRC-8 of many frames at once) is ``ld19.crc.crc8_rows``, re-exported for the simulator.
 
 Fields are in the wire's raw units (deg/s, 0.01 degree in the native clockwise frame, ms modulo 30000, mm,
 intensity 0..255). Values are not range-checked here (the simulator produces valid ones); the scalar
@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..protocol import HEADER, PACKET_LEN, POINTS_PER_PACKET, VER_LEN, WIRE_DTYPE, crc8_rows
+from ..crc import crc8_rows
+from ..protocol import HEADER, PACKET_LEN, POINTS_PER_PACKET, VER_LEN, WIRE_DTYPE
 
 __all__ = ["crc8_rows", "encode_packets"]
 

@@ -13,7 +13,8 @@ from typing import Final, Literal
 import numpy as np
 
 from .._pure import plausible_wire
-from ..protocol import FRAME_LENGTHS, HEADER, PACKET_LEN, Model, Plausibility, crc8, get_model
+from ..crc import crc8
+from ..protocol import FRAME_LENGTHS, HEADER, PACKET_LEN, Model, Plausibility, get_model
 from ._hypothesis import strategies as st
 from .strategies import _packet_array, _sync_biased_byte, garbage, other_frames, to_bytes
 
