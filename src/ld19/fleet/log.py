@@ -12,7 +12,7 @@ import math
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, BinaryIO, Final, Literal
+from typing import Any, BinaryIO, Final
 
 import fsspec
 import numpy as np
@@ -22,6 +22,7 @@ from fsspec.implementations.local import LocalFileSystem
 
 from .. import __version__
 from ..errors import LD19ValueError
+from ..io.clocks import TABLE_CLOCKS, TableClock
 from ..io.logs import LogFormatError, read_log, read_log_model
 from ..protocol import MODELS
 from ..scan import LaserScans
@@ -31,11 +32,8 @@ from .schema import ROW_GROUP, SCAN_SCHEMA
 
 __all__ = ["CLOCKS", "Clock", "Job", "convert_log", "scans_path", "tmp_name"]
 
-Clock = Literal["auto", "host", "sensor"]
-#: ``auto``: the host times of an ld19 log, the sensor's clock for a raw capture (which has no host times);
-#: ``host``: host times only (a raw capture is an error); ``sensor``: the sensor's own clock even where host times
-#: exist (seconds of its millisecond clock, unwrapped from the first packet's timestamp). ``wall`` can join them.
-CLOCKS: Final = ("auto", "host", "sensor")
+Clock = TableClock  # the clocks and what each means: ld19.io.clocks.TABLE_CLOCKS
+CLOCKS: Final = TABLE_CLOCKS
 Progress = Callable[[int, int], None]
 
 

@@ -33,6 +33,7 @@ increase is moved 1 ns past the previous one, in the header too).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import shutil
@@ -49,6 +50,7 @@ from behaviours.registry import BEHAVIOUR_NAMES
 
 from ..errors import LD19ValueError, OutputExistsError
 from ._extra import missing
+from .clocks import BAG_CLOCKS, BagClock
 
 try:
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -80,8 +82,8 @@ __all__ = [
 
 Storage = Literal["sqlite3", "mcap"]
 STORAGES: Final = ("sqlite3", "mcap")
-Clock = Literal["wall", "monotonic", "sensor"]
-CLOCKS: Final = ("wall", "monotonic", "sensor")
+Clock = BagClock  # the clocks and what each means: ld19.io.clocks.BAG_CLOCKS
+CLOCKS: Final = BAG_CLOCKS
 BEHAVIOURS: Final = BEHAVIOUR_NAMES
 BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later
 SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
@@ -89,16 +91,13 @@ TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
 
 _PLUGINS: Final = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}
 _SUFFIX: Final = {"sqlite3": ".db3", "mcap": ".mcap"}
-_TYPESTORE: Any = None
 
 
+@functools.cache  # built once, on first use: the definitions are immutable
 def typestore() -> Any:
     """The rosbags type store used for the bags (ROS 2 Jazzy message definitions; LaserScan and Twist are the
     same in every ROS 2 distribution)."""
-    global _TYPESTORE  # a lazily built cache of immutable definitions
-    if _TYPESTORE is None:
-        _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-    return _TYPESTORE
+    return get_typestore(Stores.ROS2_JAZZY)
 
 
 class BagWriter:
@@ -237,6 +236,13 @@ class ExportStats:
     seconds: float
     log: GoodChunks | None = None  #: the log's good reads, with ``log.damage`` when it stopped at damage
 
+    @classmethod
+    def _from_bag(cls, bag: BagWriter, seconds: float, log: GoodChunks | None = None) -> ExportStats:
+        """What the closed ``bag`` holds, written in ``seconds`` (s) from ``log``."""
+        return cls(
+            bag.path, bag.storage_file, bag.scans_written, bag.twists_written, bag.first_ns, bag.last_ns, seconds, log
+        )
+
 
 def _behaviour(name: str) -> Callable[..., tuple[Twist, Any]]:
     import behaviours
@@ -307,23 +313,17 @@ def export_log(
 ) -> ExportStats:
     """Export the complete scans of a log (ld19 log or raw capture) to a new bag at ``out``; see the module doc.
 
-    ``bins``, ``angle_min`` (rad) and ``direction`` shape the LaserScans, ``scan_topic`` names their topic;
-    ``clock`` (``"wall"``, ``"monotonic"`` or ``"sensor"``) and ``start_time`` (s since the epoch) choose the
-    stamps. ``model`` decodes the log (default ``None``: the model an ld19 log names, else LD19); ``config`` (a
-    :class:`ld19.ScanConfig`: mounting in rad, range limits in m, masks, filters) shapes the scans. With
-    ``behaviour`` (``avoid``, ``follow`` or ``guard``, default parameters) its command for each scan (``now`` =
-    the scan's stamp, s) goes to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then while
-    reading. The log is streamed: memory use does not grow with its length. A log holding no complete scan raises
-    ``ValueError`` and leaves no bag. A damaged log (cut short, an impossible record) is exported up to the damage;
-    then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag is complete and closed), else the
-    returned ``log.damage`` holds it.
+    ``bins``, ``angle_min`` (rad) and ``direction`` shape the LaserScans on ``scan_topic``; ``clock``
+    (:data:`CLOCKS`) and ``start_time`` (s since the epoch) choose the stamps. ``model`` decodes the log (``None``:
+    the model an ld19 log names, else LD19); ``config`` (a :class:`ld19.ScanConfig`) shapes the scans. A
+    ``behaviour`` (:data:`BEHAVIOURS`, default parameters) writes its command for each scan (``now`` = its stamp,
+    s) to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then. The log is streamed (memory
+    does not grow with it). No complete scan raises ``ValueError`` and leaves no bag. A damaged log is exported up
+    to the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete and closed),
+    else the returned ``log.damage`` holds it.
     """
-    from ..stream import Stream
-    from .logs import log_model
-    from .salvage import GoodChunks
-
     step = _behaviour(behaviour) if behaviour is not None else None
-    stream = Stream(log_model(log, model), config)
+    stream = _log_stream(Path(log), model, config)
     stamper = _Stamper(clock, start_time, Path(log))
     started = time.perf_counter()
     bag = BagWriter(
@@ -338,7 +338,7 @@ def export_log(
     )
     try:
         with bag:
-            reads = _copy(GoodChunks(log), stream, stamper, bag, step, progress)
+            reads = _copy(Path(log), stream, stamper, bag, step, progress)
         if bag.scans_written == 0:
             raise LD19ValueError(
                 f"{log} holds no complete scan (is it a capture of an LD19-family lidar?); no bag written"
@@ -347,33 +347,34 @@ def export_log(
         shutil.rmtree(bag.path, ignore_errors=True)  # the bag directory is ours: BagWriter created it
         raise
     if progress is not None:
-        total = os.path.getsize(log)
-        progress(total, total)
+        progress(os.path.getsize(log), os.path.getsize(log))
     if strict and reads.damage is not None:
         raise reads.damage
-    return ExportStats(
-        bag.path,
-        bag.storage_file,
-        bag.scans_written,
-        bag.twists_written,
-        bag.first_ns,
-        bag.last_ns,
-        time.perf_counter() - started,
-        reads,
-    )
+    return ExportStats._from_bag(bag, time.perf_counter() - started, reads)
+
+
+def _log_stream(log: Path, model: str | None, config: ScanConfig | None) -> Stream:
+    """A stream for the model ``model`` (``None``: the one ``log`` names, else LD19), shaping scans by ``config``."""
+    from ..stream import Stream
+    from .logs import log_model
+
+    return Stream(log_model(log, model), config)
 
 
 def _copy(
-    reads: GoodChunks,
+    log: Path,
     stream: Stream,
     stamper: _Stamper,
     bag: BagWriter,
     step: Callable[..., tuple[Twist, Any]] | None,
     progress: Callable[[int, int], None] | None,
 ) -> GoodChunks:
-    """Feed the log's good ``reads`` through ``stream`` into ``bag``: each complete scan as a LaserScan stamped on
+    """Feed the good reads of ``log`` through ``stream`` into ``bag``: each complete scan as a LaserScan stamped on
     the bag's clock, and with a behaviour ``step`` its command; ``progress(bytes_done, bytes_total)`` now and then.
-    Returns ``reads`` (with ``reads.damage`` if the log stopped at damage)."""
+    Returns the reads (with ``damage`` set if the log stopped at damage)."""
+    from .salvage import GoodChunks
+
+    reads = GoodChunks(log)
     total = os.path.getsize(reads.path)
     done, next_report, state = 0, 0.0, None
     bins, angle_min, direction = bag.bins, bag.angle_min, bag.direction

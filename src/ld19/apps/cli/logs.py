@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ...io.clocks import BAG_CLOCKS, TABLE_CLOCKS
 from .options import (
     add_behaviour,
     add_bins,
@@ -168,7 +169,7 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--clock",
         default="wall",
-        choices=["wall", "monotonic", "sensor"],
+        choices=BAG_CLOCKS,
         help="stamps: wall = Unix-epoch time of the recording (default), monotonic = the recording host's "
         "time.monotonic, sensor = the sensor's own clock from --start-time",
     )
@@ -244,7 +245,7 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--clock",
         default="auto",
-        choices=["auto", "host", "sensor"],
+        choices=TABLE_CLOCKS,
         help="stamps: auto (host times of ld19 logs, sensor clock of raw captures), host, sensor (default: auto)",
     )
     add_model(p)

@@ -1,0 +1,20 @@
+"""The clocks a log's scans can be stamped on, by exporter: light (no optional extra), so the CLI offers them.
+
+``BAG_CLOCKS`` (``ld19.io.ros.export_log``): ``wall``, the Unix-epoch time of the recording (s); ``monotonic``, the
+recording host's ``time.monotonic`` (s); ``sensor``, the sensor's own millisecond clock (s) from a start time.
+
+``TABLE_CLOCKS`` (``ld19.fleet``): ``auto``, the host times of an ld19 log, the sensor's clock for a raw capture
+(which has no host times); ``host``, host times only (a raw capture is an error); ``sensor``, the sensor's own clock
+even where host times exist (seconds of its millisecond clock, unwrapped from the first packet's timestamp).
+"""
+
+from __future__ import annotations
+
+from typing import Final, Literal, get_args
+
+__all__ = ["BAG_CLOCKS", "TABLE_CLOCKS", "BagClock", "TableClock"]
+
+BagClock = Literal["wall", "monotonic", "sensor"]
+BAG_CLOCKS: Final[tuple[BagClock, ...]] = get_args(BagClock)
+TableClock = Literal["auto", "host", "sensor"]
+TABLE_CLOCKS: Final[tuple[TableClock, ...]] = get_args(TableClock)
