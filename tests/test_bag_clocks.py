@@ -21,8 +21,8 @@ from ruamel.yaml import YAML
 import ld19
 from ld19.apps.cli import main
 from ld19.io import read_log
+from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 
 
 def bag_stamps(bag: Path) -> list[int]:

@@ -16,8 +16,8 @@ import pytest
 from ld19.apps.cli import main
 from ld19.io import LogWriter
 from ld19.io.logs import LogFormatError, read_log, read_log_bytes
+from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 
 DEADLINE = 60.0  # s: generous; only reached when something is broken
 

@@ -167,8 +167,8 @@ def test_the_decoder_backend_error_is_an_ld19_error(monkeypatch: pytest.MonkeyPa
 
 
 def test_a_pty_used_before_start_is_an_ld19_error() -> None:
+    from ld19.io.pty import PtyLidar
     from ld19.sim import VirtualLD19, room
-    from ld19.sim.pty import PtyLidar
 
     with pytest.raises(ld19.LD19StateError, match="not started"):
         _ = PtyLidar(VirtualLD19(room("default"))).path

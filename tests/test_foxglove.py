@@ -194,7 +194,7 @@ def test_serve_log_in_process(tmp_path: Path) -> None:
 
 def test_serial_source_reads_the_virtual_sensor_on_a_pty() -> None:
     from ld19.io.foxglove import serial_scans
-    from ld19.sim.pty import PtyLidar
+    from ld19.io.pty import PtyLidar
 
     with PtyLidar(VirtualLD19(room("default"), keep_truth=False)) as pty:
         got = []

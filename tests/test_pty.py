@@ -10,8 +10,8 @@ import pytest
 import serial
 
 import ld19
+from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 
 
 def wait_until(condition: Callable[[], bool], what: str, timeout: float = 10.0) -> None:

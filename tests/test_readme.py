@@ -7,8 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -14,6 +14,7 @@ import pytest
 
 import ld19
 from ld19.commands import encode_scan_hz, encode_start, encode_stop
+from ld19.io.pty import PtyLidar
 from ld19.io.serial import (
     BackgroundLidar,
     Lidar,
@@ -26,7 +27,6 @@ from ld19.io.serial import (
     send_frame,
 )
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 from raw_pty import raw_pty
 
 

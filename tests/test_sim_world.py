@@ -19,8 +19,8 @@ def test_import_ld19_does_not_import_sim_or_numba() -> None:
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_import_ld19_sim_does_not_import_numba() -> None:
-    code = "import sys, ld19.sim, ld19.sim.pty; assert 'numba' not in sys.modules"
+def test_import_ld19_sim_and_the_pty_do_not_import_numba() -> None:
+    code = "import sys, ld19.sim, ld19.io.pty; assert 'numba' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

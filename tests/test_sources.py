@@ -9,9 +9,9 @@ import pytest
 
 import ld19
 from ld19.apps.virtual import virtual_scans
+from ld19.io.pty import PtyLidar
 from ld19.io.sources import log_scans, serial_scans
 from ld19.sim import VirtualLD19, room
-from ld19.sim.pty import PtyLidar
 
 #: Only the 0.28 rad around the robot's back is left unmasked: most points of every scan are flagged.
 CONFIG = ld19.ScanConfig(masked_sectors=((-3.0, 3.0),), body_radius=0.05)

@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -31,6 +32,9 @@ from ld19.testing import (
 
 from oracle import oracle_decode
 from strategies import as_tuples
+
+if TYPE_CHECKING:
+    from ld19.io.pty import PtyLidar
 
 LD19 = ld19.get_model("LD19")
 
@@ -256,7 +260,7 @@ def test_lidar_stream_fixture_marker(lidar_stream: RecordedStream) -> None:
 
 
 @pytest.mark.ld19_world("corridor")
-def test_virtual_lidar_fixture(virtual_lidar: ld19.sim.PtyLidar) -> None:  # type: ignore[name-defined]
+def test_virtual_lidar_fixture(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "corridor"
     with serial.Serial(virtual_lidar.path, 230400, timeout=0.05) as port:
         data = bytearray()
@@ -268,7 +272,7 @@ def test_virtual_lidar_fixture(virtual_lidar: ld19.sim.PtyLidar) -> None:  # typ
 
 
 @pytest.mark.parametrize("virtual_lidar", ["table_legs"], indirect=True)
-def test_virtual_lidar_indirect(virtual_lidar: ld19.sim.PtyLidar) -> None:  # type: ignore[name-defined]
+def test_virtual_lidar_indirect(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "table_legs" and os.path.exists(virtual_lidar.path)
 
 
@@ -292,6 +296,7 @@ def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
     small = {
         "ld19",
         "ld19._lazy",
+        "ld19.errors",  # ld19 imports its errors at once (a few classes, no imports)
         "ld19.testing",
         "ld19.testing.plugin",
         "ld19.testing.profiles",

@@ -285,7 +285,7 @@ def _scans_from(url: str, count: int) -> tuple[dict[str, object], list[dict[str,
 
 
 def test_view_of_a_serial_port() -> None:
-    from ld19.sim.pty import PtyLidar
+    from ld19.io.pty import PtyLidar
 
     with PtyLidar(VirtualLD19(room("corridor"), keep_truth=False)) as pty, view_process(pty.path) as url:
         hello, got = _scans_from(url, 3)

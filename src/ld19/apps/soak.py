@@ -32,8 +32,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..io.pty import PtyLidar
 from ..io.serial import Lidar, LidarError
-from ..sim.pty import PtyLidar
 from ..sim.sensor import VirtualLD19
 from ..sim.world import room
 from ..stream import Stream

@@ -38,8 +38,8 @@ from typing import Final, Literal
 import numpy as np
 
 from ..errors import LD19StateError, LD19ValueError, OutputExistsError
-from .raycast import warm_up
-from .sensor import VirtualLD19
+from ..sim.raycast import warm_up
+from ..sim.sensor import VirtualLD19
 
 __all__ = ["Mode", "PtyLidar"]
 

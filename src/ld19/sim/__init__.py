@@ -1,4 +1,6 @@
-"""A virtual LD19: simulated worlds, ray casting, the exact sensor byte stream, and a pseudo-terminal device.
+"""A virtual LD19: simulated worlds, ray casting and the exact sensor byte stream, as a library without I/O.
+
+The pseudo-terminal that streams it at the real baud rate is an adapter: ``ld19.io.pty.PtyLidar``.
 
 Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): use ``import ld19.sim``.
 
@@ -8,7 +10,6 @@ Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): us
 - :mod:`ld19.sim.sensor`: :class:`VirtualLD19`, a sans-I/O generator of the sensor's bytes in device time,
   configured by one :class:`SensorConfig` (:mod:`ld19.sim.sensor_config`); its ground truth is a :class:`Truth`.
 - :mod:`ld19.sim.encode`: vectorised packet encoding, byte-identical to ``ld19.encode_packet``.
-- :mod:`ld19.sim.pty`: :class:`PtyLidar`, the virtual sensor behind a Linux pseudo-terminal at the real baud rate.
 - :mod:`ld19.sim.robot`: :class:`Robot`, a differential-drive or mecanum base with limits and footprint collisions.
 - :mod:`ld19.sim.loop`: :func:`run`, the closed loop sensor bytes -> decoder -> scans -> behaviour -> base.
 - :mod:`ld19.sim.drive`: :class:`DrivenLD19`, a virtual LD19 on a robot that moves (``ld19 emulate --drive``).

@@ -5,7 +5,7 @@ are imported only when a test asks for a fixture, or when ``--hypothesis-profile
 
 Fixtures:
 
-- ``virtual_lidar``: a started :class:`ld19.sim.pty.PtyLidar` (open ``virtual_lidar.path`` with pyserial as the real
+- ``virtual_lidar``: a started :class:`ld19.io.pty.PtyLidar` (open ``virtual_lidar.path`` with pyserial as the real
   port) streaming the virtual LD19 in a world; stopped and removed after the test. The world is ``room("default")``
   unless the test is marked ``@pytest.mark.ld19_world("corridor")`` (a name of ``ld19.sim.ROOMS``, or a
   ``World``), or parametrized indirectly (``@pytest.mark.parametrize("virtual_lidar", ["corridor"],
@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 if TYPE_CHECKING:
-    from ld19.sim.pty import PtyLidar
+    from ld19.io.pty import PtyLidar
 
     from .damaged import RecordedStream
 
@@ -52,9 +52,9 @@ def _world(spec: Any) -> Any:
 
 @pytest.fixture
 def virtual_lidar(request: pytest.FixtureRequest) -> Iterator[PtyLidar]:
-    """A started ``ld19.sim.PtyLidar`` streaming the virtual LD19 (see the module docstring); stopped afterwards."""
+    """A started ``ld19.io.pty.PtyLidar`` streaming the virtual LD19 (see the module docstring); stopped afterwards."""
+    from ld19.io.pty import PtyLidar
     from ld19.sim import VirtualLD19
-    from ld19.sim.pty import PtyLidar
 
     marker = request.node.get_closest_marker("ld19_world")
     spec = getattr(request, "param", marker.args[0] if marker is not None and marker.args else None)

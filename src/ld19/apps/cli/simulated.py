@@ -18,7 +18,7 @@ from .parser import Command
 from .progress import ProgressBar
 
 if TYPE_CHECKING:
-    from ...sim.pty import PtyLidar
+    from ...io.pty import PtyLidar
 
 __all__ = ["DEMO", "EMULATE", "EVALUATE"]
 
@@ -117,9 +117,9 @@ def _emulate_options(p: argparse.ArgumentParser) -> None:
 
 
 def _emulate(args: argparse.Namespace) -> int:
+    from ...io.pty import PtyLidar
     from ...sim import VirtualLD19, room
     from ...sim.drive import DrivenLD19, parse_drive
-    from ...sim.pty import PtyLidar
 
     world = room(args.room)
     options = {"model": args.model, "scan_hz": args.hz, "seed": args.seed, "keep_truth": False}
