@@ -17,7 +17,7 @@ import dataclasses
 import math
 import time as _time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Final
 
 import numpy as np
@@ -110,7 +110,6 @@ class RunResult:
     target_xy: F64 | None = None
     target_distance: F64 | None = None
     target_bearing: F64 | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def collision_count(self) -> int:
