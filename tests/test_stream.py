@@ -329,3 +329,9 @@ def test_laserscans_count_each_scans_lost_packets(drops: set[int], chunk: int) -
         ]
         assert got == want and len(got) >= 4
         assert sum(got) == stream.stats.lost_packets
+
+
+def test_stream_takes_the_scan_options_whole() -> None:
+    with pytest.raises(TypeError, match=r"Stream\(\) got unexpected keyword argument\(s\) body_radius: .*ScanConfig"):
+        ld19.Stream(body_radius=0.1)
+    assert ld19.ScanAssembler(body_radius=0.1).config == ld19.ScanConfig(body_radius=0.1)

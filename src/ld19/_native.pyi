@@ -5,16 +5,11 @@ from typing import Any
 
 import numpy as np
 
-class _Decoder:
-    """What both types hold of their decoder: ``ld19._pure.Counters`` and the frames (not a runtime class)."""
+from ._pure import Counters
 
-    bytes_fed: int
-    packets: int
-    crc_errors: int
-    rejected: int
-    bytes_skipped: int
-    health_frames: int
-    info_frames: int
+class _Decoder(Counters):
+    """What both types hold of their decoder: the counters and the frames (not a runtime class)."""
+
     last_health: bytes | None
     last_info: bytes | None
     pending: bytes

@@ -17,11 +17,12 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
 from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
+from .errors import LD19TypeError
 from .protocol import PACKET_LEN, Model, get_model
 from .scan import DEFAULT_BINS, Direction, LaserScans, Scan, check_bins
 from .scan_config import ScanConfig
@@ -137,22 +138,34 @@ class _Pipeline:
     """What :class:`Stream` and :class:`ScanAssembler` share: the core, its counters, the clock, ``flush``."""
 
     __slots__ = ("_core", "angle_min", "backend", "bins", "config", "direction", "model")
+    #: The core's two entry points that the pipeline exposes as its own methods (no Python frame in between).
+    _ENTRIES: ClassVar[tuple[str, str]]
+    #: Whether the ScanConfig fields may be given as keywords instead of ``config``.
+    _KEYWORDS: ClassVar[bool] = False
 
     def __init__(
         self,
-        model: str | Model,
-        config: ScanConfig | None,
-        options: dict[str, Any],
-        bins: int,
-        angle_min: float,
-        direction: Direction,
-        backend: BackendName | None,
+        model: str | Model = "LD19",
+        config: ScanConfig | None = None,
+        *,
+        bins: int = DEFAULT_BINS,
+        angle_min: float = -math.pi,
+        direction: Direction = "ccw",
+        backend: BackendName | None = None,
+        **options: Any,
     ) -> None:
+        if options and not self._KEYWORDS:
+            raise LD19TypeError(
+                f"{type(self).__name__}() got unexpected keyword argument(s) {', '.join(sorted(options))}: "
+                "pass the scan options as config=ld19.ScanConfig(...)"
+            )
         self.model: Model = get_model(model)
         self.config: ScanConfig = _config(config, options)
         self.backend: BackendName = backend_name(backend)
         self.bins, self.angle_min, self.direction = bins, angle_min, direction
         self._core = _make_core(self.model, self.config, bins, angle_min, direction, self.backend)
+        for name in self._ENTRIES:
+            setattr(self, name, getattr(self._core, name))
 
     def flush(self) -> list[Scan]:
         """Close the open revolution and start afresh, as at construction (the decoder keeps its bytes).
@@ -210,20 +223,9 @@ class Stream(_Pipeline, FrameState):
     """
 
     __slots__ = ("feed", "feed_laserscans")
-
-    def __init__(
-        self,
-        model: str | Model = "LD19",
-        config: ScanConfig | None = None,
-        *,
-        bins: int = DEFAULT_BINS,
-        angle_min: float = -math.pi,
-        direction: Direction = "ccw",
-        backend: BackendName | None = None,
-    ) -> None:
-        super().__init__(model, config, {}, bins, angle_min, direction, backend)
-        self.feed: Callable[..., list[Scan]] = self._core.feed
-        self.feed_laserscans: Callable[..., LaserScans] = self._core.feed_laserscans
+    _ENTRIES = ("feed", "feed_laserscans")
+    feed: Callable[..., list[Scan]]
+    feed_laserscans: Callable[..., LaserScans]
 
 
 class ScanAssembler(_Pipeline):
@@ -239,21 +241,10 @@ class ScanAssembler(_Pipeline):
     """
 
     __slots__ = ("push", "push_laserscans")
-
-    def __init__(
-        self,
-        model: str | Model = "LD19",
-        config: ScanConfig | None = None,
-        *,
-        bins: int = DEFAULT_BINS,
-        angle_min: float = -math.pi,
-        direction: Direction = "ccw",
-        backend: BackendName | None = None,
-        **options: Any,
-    ) -> None:
-        super().__init__(model, config, options, bins, angle_min, direction, backend)
-        self.push: Callable[..., list[Scan]] = self._core.push
-        self.push_laserscans: Callable[..., LaserScans] = self._core.push_laserscans
+    _ENTRIES = ("push", "push_laserscans")
+    _KEYWORDS = True
+    push: Callable[..., list[Scan]]
+    push_laserscans: Callable[..., LaserScans]
 
 
 def _source(data: Data | np.ndarray) -> tuple[bool, Data | np.ndarray]:
