@@ -92,15 +92,7 @@ TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
 _PLUGINS: Final = {"sqlite3": StoragePlugin.SQLITE3, "mcap": StoragePlugin.MCAP}
 _SUFFIX: Final = {"sqlite3": ".db3", "mcap": ".mcap"}
 #: The sensor_msgs/LaserScan fields an ld19 LaserScan holds under the same names and units (rad, s, m).
-_SCAN_FIELDS: Final = (
-    "angle_min",
-    "angle_max",
-    "angle_increment",
-    "time_increment",
-    "scan_time",
-    "range_min",
-    "range_max",
-)
+_FIELDS: Final = ("angle_min", "angle_max", "angle_increment", "time_increment", "scan_time", "range_min", "range_max")
 
 
 @functools.cache  # built once, on first use: the definitions are immutable
@@ -190,7 +182,7 @@ class BagWriter:
         sec, nanosec = divmod(ns, 1_000_000_000)
         msg = self._scan_cls(
             header=self._header_cls(stamp=self._time_cls(sec=sec, nanosec=nanosec), frame_id=self.frame_id),
-            **{name: getattr(ls, name) for name in _SCAN_FIELDS},
+            **{name: getattr(ls, name) for name in _FIELDS},
             ranges=np.ascontiguousarray(ls.ranges, np.float32),
             intensities=np.ascontiguousarray(ls.intensities, np.float32),
         )
