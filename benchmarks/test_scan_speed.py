@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import ld19
-from ld19.protocol import CRC_TABLE, HEADER, VER_LEN, WIRE_DTYPE
+from ld19.crc import CRC_TABLE
+from ld19.protocol import HEADER, VER_LEN, WIRE_DTYPE
 
 N_PACKETS = 37_500
 SPEED = 3600  # deg/s: 10 Hz
