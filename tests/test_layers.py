@@ -30,7 +30,7 @@ class Layer(NamedTuple):
 
 PROTOCOL, DATA, PIPELINE = Layer(0, "protocol"), Layer(1, "data"), Layer(2, "pipeline")
 BEHAVIOURS, SIM, ADAPTERS = Layer(2, "behaviours"), Layer(3, "simulator"), Layer(4, "adapters")
-TESTING, APPS = Layer(4, "testing"), Layer(5, "applications")
+TESTING, APPS = Layer(5, "testing"), Layer(5, "applications")  # testing drives the adapters (io.pty)
 
 #: Module (or package: it covers its submodules) -> layer; the longest matching name wins.
 LAYERS: dict[str, Layer] = {
@@ -44,6 +44,7 @@ LAYERS: dict[str, Layer] = {
     "ld19.filters": DATA,
     "ld19.scan": DATA,
     "ld19.scan_config": DATA,
+    "ld19.clocks": DATA,  # the clock names of the log exporters (no imports: the CLI reads them)
     "ld19._reference": DATA,  # the pure backend's assembly and binning: below both their users, scan and stream
     "ld19._points": DATA,  # the pure backend's per-point rules and binning (scan.LaserScan bins with them)
     "ld19._clock": DATA,  # the pure backend's host clock

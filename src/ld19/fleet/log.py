@@ -21,8 +21,8 @@ import pyarrow.parquet as pq
 from fsspec.implementations.local import LocalFileSystem
 
 from .. import __version__
+from ..clocks import TABLE_CLOCKS, TableClock
 from ..errors import LD19ValueError
-from ..io.clocks import TABLE_CLOCKS, TableClock
 from ..io.logs import LogFormatError, read_log, read_log_model
 from ..protocol import MODELS
 from ..scan import LaserScans
@@ -32,7 +32,7 @@ from .schema import ROW_GROUP, SCAN_SCHEMA
 
 __all__ = ["CLOCKS", "Clock", "Job", "convert_log", "scans_path", "tmp_name"]
 
-Clock = TableClock  # the clocks and what each means: ld19.io.clocks.TABLE_CLOCKS
+Clock = TableClock  # the clocks and what each means: ld19.clocks.TABLE_CLOCKS
 CLOCKS: Final = TABLE_CLOCKS
 Progress = Callable[[int, int], None]
 

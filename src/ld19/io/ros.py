@@ -48,9 +48,9 @@ import numpy as np
 
 from behaviours.registry import BEHAVIOUR_NAMES
 
+from ..clocks import BAG_CLOCKS, BagClock
 from ..errors import LD19ValueError, OutputExistsError
 from ._extra import missing
-from .clocks import BAG_CLOCKS, BagClock
 
 try:
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -82,7 +82,7 @@ __all__ = [
 
 Storage = Literal["sqlite3", "mcap"]
 STORAGES: Final = ("sqlite3", "mcap")
-Clock = BagClock  # the clocks and what each means: ld19.io.clocks.BAG_CLOCKS
+Clock = BagClock  # the clocks and what each means: ld19.clocks.BAG_CLOCKS
 CLOCKS: Final = BAG_CLOCKS
 BEHAVIOURS: Final = BEHAVIOUR_NAMES
 BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later

@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ...io.clocks import BAG_CLOCKS, TABLE_CLOCKS
+from ...clocks import BAG_CLOCKS, TABLE_CLOCKS
 from .options import (
     add_behaviour,
     add_bins,

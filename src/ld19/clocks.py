@@ -1,4 +1,4 @@
-"""The clocks a log's scans can be stamped on, by exporter: light (no optional extra), so the CLI offers them.
+"""The clocks a log's scans can be stamped on, by exporter: pure data with no import, so the CLI offers them.
 
 ``BAG_CLOCKS`` (``ld19.io.ros.export_log``): ``wall``, the Unix-epoch time of the recording (s); ``monotonic``, the
 recording host's ``time.monotonic`` (s); ``sensor``, the sensor's own millisecond clock (s) from a start time.
