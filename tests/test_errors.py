@@ -19,41 +19,50 @@ import ld19.errors
 
 SRC = Path(__file__).resolve().parent.parent / "src" / "ld19"
 
-#: Modules whose deliberate errors are not yet LD19Error (each is another part of the work's file, or stands for
-#: a protocol Python defines: ``AttributeError`` from a module ``__getattr__``, ``KeyboardInterrupt`` from a signal
-#: handler, ``SystemExit``/``argparse.ArgumentTypeError`` in the command line, ``AssertionError`` for a bug).
-#: Shrink it, never grow it.
+#: Modules whose deliberate errors are not yet LD19Error (each is another part of the work's file). Shrink it,
+#: never grow it.
 PENDING = {
-    "apps/cli/hardware.py",
-    "apps/cli/logs.py",
-    "apps/cli/options.py",
-    "apps/cli/safety.py",
-    "apps/convert.py",
-    "apps/evaluate.py",
-    "apps/plot.py",  # matplotlib missing: should be MissingExtraError
-    "apps/soak.py",
-    "_lazy.py",  # AttributeError from a module __getattr__
-    "testing/damaged.py",
-    "__init__.py",
-    "testing/__init__.py",
-    "testing/_hypothesis.py",
-    "testing/scan_strategies.py",
-    "testing/strategies.py",
-    "io/ros.py",  # the behaviour name check (its registry is another part's line)
-    "io/view.py",  # the same
     "sim/world.py",  # the rooms (their registry and start poses are other parts' lines)
 }
 PLAIN = {name for name, value in vars(builtins).items() if isinstance(value, type) and issubclass(value, BaseException)}
+#: Built-in exceptions that are Python's own protocols, not ld19's errors: the exit of a program, a bug, the end of
+#: an iterator. They are allowed anywhere.
+PROTOCOL = {"SystemExit", "AssertionError", "StopIteration"}
+#: Standard exceptions named through their module, each the protocol of that module (argparse's for option types).
+QUALIFIED = {"argparse.ArgumentTypeError"}
 
 
-def _plain_raises(path: Path) -> list[str]:
-    """``raise ValueError(...)`` and the like: a built-in exception raised directly, with its line."""
+def _exempt(name: str, function: ast.FunctionDef | ast.AsyncFunctionDef | None) -> bool:
+    """Whether raising ``name`` inside ``function`` is a protocol Python defines rather than an ld19 error."""
+    if name in PROTOCOL or name in QUALIFIED:
+        return True
+    if function is None:
+        return False
+    if name == "AttributeError":  # PEP 562: a module __getattr__ says "no such attribute" so
+        return function.name == "__getattr__"
+    if name == "KeyboardInterrupt":  # a signal handler (signum, frame) turning SIGTERM into Ctrl-C's unwinding
+        return [a.arg for a in function.args.args] == ["signum", "frame"]
+    return False
+
+
+def _plain_raises(path: Path, source: str | None = None) -> list[str]:
+    """``raise ValueError(...)`` and the like in ``path`` (or in ``source``, named ``path``): a standard exception
+    raised directly, with its line, unless :func:`_exempt`."""
     found = []
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Raise) and node.exc is not None:
-            exc = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
-            if isinstance(exc, ast.Name) and exc.id in PLAIN:
-                found.append(f"{path.relative_to(SRC)}:{node.lineno} raises {exc.id}")
+
+    def visit(node: ast.AST, function: ast.FunctionDef | ast.AsyncFunctionDef | None) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.Raise) and child.exc is not None:
+                exc = child.exc.func if isinstance(child.exc, ast.Call) else child.exc
+                name = ast.unparse(exc)
+                stdlib = isinstance(exc, ast.Attribute) and name.split(".")[0] in sys.stdlib_module_names
+                plain = stdlib or (isinstance(exc, ast.Name) and name in PLAIN)
+                if plain and not _exempt(name, function):
+                    found.append(f"{path.relative_to(SRC)}:{child.lineno} raises {name}")
+            inner = child if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef) else function
+            visit(child, inner)
+
+    visit(ast.parse(path.read_text() if source is None else source), None)
     return found
 
 
@@ -67,13 +76,36 @@ def test_every_deliberate_error_is_an_ld19_error() -> None:
     assert plain == [], "raise an ld19.errors class (LD19ValueError, LD19TypeError, ...) instead:\n" + "\n".join(plain)
 
 
+def test_the_raise_check_finds_plain_errors_and_spares_the_protocols() -> None:
+    """The check above can fail: it flags plain and module-qualified built-in raises, not the protocols."""
+    code = """
+import argparse, signal
+def f(x):
+    if x:
+        raise ValueError("plain")
+    raise os.error("qualified")
+def __getattr__(name):
+    raise AttributeError(name)
+def handler(signum, frame):
+    raise KeyboardInterrupt
+def g():
+    raise AttributeError("not a module __getattr__")
+def option(text):
+    raise argparse.ArgumentTypeError(text)
+raise SystemExit(0)
+"""
+    found = [hit.split(":", 1)[1] for hit in _plain_raises(SRC / "probe.py", code)]  # parsed only, never written
+    assert found == ["5 raises ValueError", "6 raises os.error", "12 raises AttributeError"]
+
+
 def test_the_family_keeps_the_standard_bases() -> None:
     e = ld19.errors
     assert issubclass(e.LD19ValueError, ValueError) and issubclass(e.LD19TypeError, TypeError)
     assert issubclass(e.LogFormatError, ValueError) and issubclass(e.CommandNotSupportedError, ValueError)
     assert issubclass(e.MissingExtraError, ImportError)
     assert issubclass(e.LidarError, RuntimeError) and issubclass(e.PortBusyError, e.LidarError)
-    assert issubclass(e.OutputExistsError, FileExistsError)
+    assert issubclass(e.OutputExistsError, FileExistsError) and issubclass(e.LD19TimeoutError, TimeoutError)
+    assert issubclass(e.OutputIsDirectoryError, IsADirectoryError) and issubclass(e.OutputIsDirectoryError, OSError)
     assert issubclass(e.BackendUnavailableError, RuntimeError) and issubclass(e.LD19StateError, RuntimeError)
 
 
@@ -188,3 +220,23 @@ def test_both_backends_raise_the_library_errors(backend: str) -> None:
         ld19.ScanAssembler(backend=backend).push(b"\x00" * 44)  # type: ignore[arg-type]
     with pytest.raises(ld19.LD19ValueError, match="unknown backend"):
         ld19.Stream(backend="fortran")  # type: ignore[arg-type]
+
+
+def test_missing_matplotlib_is_a_missing_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    from ld19.apps import plot
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # None in sys.modules: the import raises ImportError
+    with pytest.raises(ld19.MissingExtraError, match=r"pip install matplotlib .*pip install '\.\[plot\]'"):
+        plot.plot_scans([], Path("never.png"))
+
+
+def test_an_output_that_exists_is_an_ld19_error(tmp_path: Path) -> None:
+    from ld19.apps.cli.safety import safe_output
+
+    with pytest.raises(ld19.OutputIsDirectoryError, match="is a directory") as caught, safe_output(tmp_path):
+        pass
+    assert isinstance(caught.value, IsADirectoryError) and isinstance(caught.value, ld19.OutputExistsError)
+    (tmp_path / "taken").write_bytes(b"")
+    with pytest.raises(ld19.OutputExistsError, match="pass --force") as exists, safe_output(tmp_path / "taken"):
+        pass
+    assert isinstance(exists.value, FileExistsError)

@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from .errors import CommandNotSupportedError as CommandNotSupportedError
     from .errors import LD19Error as LD19Error
     from .errors import LD19StateError as LD19StateError
+    from .errors import LD19TimeoutError as LD19TimeoutError
     from .errors import LD19TypeError as LD19TypeError
     from .errors import LD19ValueError as LD19ValueError
     from .errors import LidarDisconnectedError as LidarDisconnectedError
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
     from .errors import NoDataError as NoDataError
     from .errors import NoPacketsError as NoPacketsError
     from .errors import OutputExistsError as OutputExistsError
+    from .errors import OutputIsDirectoryError as OutputIsDirectoryError
     from .errors import PortBusyError as PortBusyError
     from .errors import PortNotFoundError as PortNotFoundError
     from .errors import PortPermissionError as PortPermissionError
@@ -67,6 +69,7 @@ _LAZY = exports(
             "CommandNotSupportedError",
             "LD19Error",
             "LD19StateError",
+            "LD19TimeoutError",
             "LD19TypeError",
             "LD19ValueError",
             "LidarDisconnectedError",
@@ -76,6 +79,7 @@ _LAZY = exports(
             "NoDataError",
             "NoPacketsError",
             "OutputExistsError",
+            "OutputIsDirectoryError",
             "PortBusyError",
             "PortNotFoundError",
             "PortPermissionError",

@@ -18,7 +18,9 @@ def exports(table: Mapping[str, tuple[str, ...]]) -> dict[str, str]:
     for module, names in table.items():
         for name in names:
             if name in out:
-                raise ValueError(f"{name!r} is exported by both {out[name]!r} and {module!r}")
+                from .errors import LD19ValueError  # here, so that ``import ld19`` loads only this module
+
+                raise LD19ValueError(f"{name!r} is exported by both {out[name]!r} and {module!r}")
             out[name] = module
     return out
 

@@ -16,6 +16,7 @@ __all__ = [
     "CommandNotSupportedError",
     "LD19Error",
     "LD19StateError",
+    "LD19TimeoutError",
     "LD19TypeError",
     "LD19ValueError",
     "LidarDisconnectedError",
@@ -25,6 +26,7 @@ __all__ = [
     "NoDataError",
     "NoPacketsError",
     "OutputExistsError",
+    "OutputIsDirectoryError",
     "PortBusyError",
     "PortNotFoundError",
     "PortPermissionError",
@@ -47,6 +49,10 @@ class LD19StateError(LD19Error, RuntimeError):
     """An object was used in a state that does not allow it (not started, started twice, closed)."""
 
 
+class LD19TimeoutError(LD19Error, TimeoutError):
+    """Something awaited did not happen within its deadline (the message names what was awaited)."""
+
+
 class BackendUnavailableError(LD19Error, RuntimeError):
     """The C backend was asked for but is not built in this installation."""
 
@@ -65,6 +71,10 @@ class LogFormatError(LD19ValueError):
 
 class OutputExistsError(LD19Error, FileExistsError):
     """A file or directory to be written exists already and is never overwritten."""
+
+
+class OutputIsDirectoryError(OutputExistsError, IsADirectoryError):
+    """A file to be written is named by the path of an existing directory (give a file name instead)."""
 
 
 class LidarError(LD19Error, RuntimeError):

@@ -9,6 +9,7 @@ from typing import Any
 
 import pyarrow as pa
 
+from ..errors import LD19ValueError
 from ..fleet.log import Clock
 from ..fleet.run import convert
 
@@ -32,7 +33,7 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             yield client
         return
     if workers is None or workers < 1:
-        raise ValueError(f"--workers {workers}: expected at least 1")
+        raise LD19ValueError(f"--workers {workers}: expected at least 1")
     options = {"threads_per_worker": 1, "processes": True, "host": "127.0.0.1", "dashboard_address": "127.0.0.1:0"}
     cluster = LocalCluster(n_workers=workers, **options)  # type: ignore[no-untyped-call]
     with cluster, Client(cluster) as client:  # type: ignore[no-untyped-call]

@@ -29,6 +29,7 @@ import numpy as np
 
 import behaviours
 
+from ..errors import LD19ValueError
 from ..sim.loop import Progress, RunResult, TargetMotion, run
 from ..sim.metrics import FOLLOW_BEARING_TOL, FOLLOW_GOAL, FOLLOW_TOL, evaluate_run
 from ..sim.robot import RobotConfig
@@ -51,7 +52,7 @@ Tick = Callable[[RunResult | None, float, str], None]
 
 def _families(family: str) -> tuple[str, ...]:
     if family not in FAMILY_CHOICES:
-        raise ValueError(f"family must be one of {', '.join(FAMILY_CHOICES)}, got {family!r}")
+        raise LD19ValueError(f"family must be one of {', '.join(FAMILY_CHOICES)}, got {family!r}")
     return tuple(behaviours.FAMILIES) if family == "both" else (family,)
 
 
@@ -137,7 +138,7 @@ def run_evaluation(
     receives simulated seconds done and in total.
     """
     if rooms < 0:
-        raise ValueError("rooms must be >= 0")
+        raise LD19ValueError("rooms must be >= 0")
     families = _families(family)
     scenarios = [s for s in SCENARIOS if scenario_names is None or s.name in scenario_names]
     wall0 = time.perf_counter()

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..io._extra import missing
+
 if TYPE_CHECKING:
     from ..scan import Scan
     from ..sim.world import World
@@ -24,7 +26,7 @@ def _pyplot() -> Any:
     try:
         import matplotlib
     except ImportError as exc:
-        raise RuntimeError("drawing pictures needs matplotlib: pip install matplotlib (the 'plot' extra)") from exc
+        raise missing("matplotlib", "drawing pictures", extra="plot") from exc
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

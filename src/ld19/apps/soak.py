@@ -32,6 +32,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..errors import LD19TimeoutError
 from ..io.serial import Lidar, LidarError
 from ..sim.pty import PtyLidar
 from ..sim.sensor import VirtualLD19
@@ -130,7 +131,7 @@ def _wait(pred: object, what: str) -> None:
     end = time.monotonic() + _DEADLINE
     while not pred():  # type: ignore[operator]
         if time.monotonic() > end:
-            raise TimeoutError(f"soak: timed out waiting for {what}")
+            raise LD19TimeoutError(f"soak: timed out waiting for {what}")
         time.sleep(0.005)
 
 

@@ -242,7 +242,7 @@ def _behaviour(name: str) -> Callable[..., tuple[Twist, Any]]:
     import behaviours
 
     if name not in BEHAVIOURS:
-        raise ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
+        raise LD19ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
     fn: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)
     return fn
 

@@ -60,6 +60,7 @@ from importlib import resources
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Final
 
+from ..errors import LD19ValueError
 from ._extra import missing
 
 try:
@@ -135,7 +136,9 @@ class BehaviourRunner:
         import behaviours
 
         if name not in behaviours.registry.BEHAVIOUR_NAMES:
-            raise ValueError(f"behaviour={name!r}: expected one of {', '.join(behaviours.registry.BEHAVIOUR_NAMES)}")
+            raise LD19ValueError(
+                f"behaviour={name!r}: expected one of {', '.join(behaviours.registry.BEHAVIOUR_NAMES)}"
+            )
         self.name = name
         self.params = behaviours.Params()
         self._step: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)

@@ -13,6 +13,7 @@ from typing import Final, Literal
 import numpy as np
 
 from .._pure import plausible_wire
+from ..errors import LD19ValueError
 from ..protocol import FRAME_LENGTHS, HEADER, PACKET_LEN, Model, Plausibility, crc8, get_model
 from ._hypothesis import strategies as st
 from .strategies import _packet_array, _sync_biased_byte, garbage, other_frames, to_bytes
@@ -169,7 +170,7 @@ def _damage_packets(frames: Sequence[bytes], events: Sequence[_Event]) -> tuple[
             assert isinstance(value, int)
             b.insert(at, value)
         else:
-            raise ValueError(f"unknown damage kind {kind!r}: expected garbage, flip, drop or insert")
+            raise LD19ValueError(f"unknown damage kind {kind!r}: expected garbage, flip, drop or insert")
         damage.append(Damage(kind, i, at, value))  # type: ignore[arg-type]
     return body, damage
 
@@ -295,7 +296,7 @@ def streams(
         kinds = tuple(damage)
         unknown = sorted(set(kinds) - set(DAMAGE_KINDS))
         if unknown:
-            raise ValueError(f"unknown damage {', '.join(unknown)}: expected some of {', '.join(DAMAGE_KINDS)}")
+            raise LD19ValueError(f"unknown damage {', '.join(unknown)}: expected some of {', '.join(DAMAGE_KINDS)}")
     if not 0 <= min_packets <= max_packets:
-        raise ValueError(f"need 0 <= min_packets <= max_packets, got {min_packets}, {max_packets}")
+        raise LD19ValueError(f"need 0 <= min_packets <= max_packets, got {min_packets}, {max_packets}")
     return _streams(m, min_packets, max_packets, kinds, max_damage, max_garbage, extra_frames, realistic)

@@ -13,6 +13,7 @@ from typing import Any, Final, Literal
 
 import numpy as np
 
+from ..errors import LD19ValueError
 from ..protocol import ANGLE_MODULO, PACKET_DTYPE, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
 from ..scan import LaserScan, Scan
 from ..stream import ScanAssembler
@@ -33,7 +34,7 @@ def _speed(draw: st.DrawFn, m: Model, scan_hz: float | None) -> int:
     if scan_hz is not None:
         lo, hi = m.scan_hz
         if not lo <= scan_hz <= hi:
-            raise ValueError(f"scan_hz={scan_hz} is outside the {m.name}'s range {lo:g}-{hi:g} Hz")
+            raise LD19ValueError(f"scan_hz={scan_hz} is outside the {m.name}'s range {lo:g}-{hi:g} Hz")
         return round(360 * scan_hz)
     # the model's own rate first (10 Hz for the LD19): examples shrink toward it
     own = st.just(round(360 * m.default_hz))
@@ -138,7 +139,7 @@ def _sources(worlds: Sequence[Source] | Source | None) -> tuple[Source, ...]:
     chosen: tuple[Source, ...] = SOURCES if worlds is None else (worlds,) if isinstance(worlds, str) else tuple(worlds)
     bad = sorted(set(chosen) - set(SOURCES))
     if bad or not chosen:
-        raise ValueError(f"worlds must be some of {', '.join(SOURCES)}, got {worlds!r}")
+        raise LD19ValueError(f"worlds must be some of {', '.join(SOURCES)}, got {worlds!r}")
     return chosen
 
 
@@ -197,7 +198,7 @@ def to_convention(scan: Scan, convention: Convention, samples: int) -> LaserScan
             ranges=np.append(ls.ranges, ls.ranges[:1]),
             intensities=np.append(ls.intensities, ls.intensities[:1]),
         )
-    raise ValueError(f"unknown convention {convention!r}: expected one of {', '.join(CONVENTIONS)}")
+    raise LD19ValueError(f"unknown convention {convention!r}: expected one of {', '.join(CONVENTIONS)}")
 
 
 @st.composite
@@ -252,8 +253,8 @@ def laserscans(
         conventions = tuple(convention)
     bad = sorted(set(conventions) - set(CONVENTIONS))
     if bad or not conventions:
-        raise ValueError(f"convention must be some of {', '.join(CONVENTIONS)}, got {convention!r}")
+        raise LD19ValueError(f"convention must be some of {', '.join(CONVENTIONS)}, got {convention!r}")
     if samples is not None and not 2 <= samples <= 1 << 20:
-        raise ValueError(f"samples={samples} is out of range: expected 2..{1 << 20}")
+        raise LD19ValueError(f"samples={samples} is out of range: expected 2..{1 << 20}")
     base = scans(model, worlds=worlds, scan_hz=scan_hz, max_invalid=max_invalid, **config)
     return _laserscans(base, conventions, samples, max_invalid, tuple(float(v) for v in invalid_values))

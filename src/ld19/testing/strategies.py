@@ -14,6 +14,7 @@ from typing import Any, Final, Literal, overload
 
 import numpy as np
 
+from ..errors import LD19ValueError
 from ..protocol import (
     ANGLE_MODULO,
     PACKET_DTYPE,
@@ -231,9 +232,9 @@ def packets(
     """
     m = get_model(model)
     if not 0 <= min_size <= max_size:
-        raise ValueError(f"need 0 <= min_size <= max_size, got {min_size}, {max_size}")
+        raise LD19ValueError(f"need 0 <= min_size <= max_size, got {min_size}, {max_size}")
     if scan_hz is not None and not m.scan_hz[0] <= scan_hz <= m.scan_hz[1]:
-        raise ValueError(f"scan_hz={scan_hz} is outside the {m.name}'s range {m.scan_hz[0]:g}-{m.scan_hz[1]:g} Hz")
+        raise LD19ValueError(f"scan_hz={scan_hz} is outside the {m.name}'s range {m.scan_hz[0]:g}-{m.scan_hz[1]:g} Hz")
     arrays = _packet_array(m, min_size, max_size, realistic, no_return, scan_hz)
     return arrays.map(to_bytes) if as_bytes else arrays
 
@@ -259,5 +260,5 @@ def chunkings(data: bytes, *, max_chunks: int = 24) -> st.SearchStrategy[list[by
     or fixed-size reads of 1..len(data) bytes. Shrinks toward a single chunk holding all of ``data``.
     """
     if max_chunks < 1:
-        raise ValueError("max_chunks must be >= 1")
+        raise LD19ValueError("max_chunks must be >= 1")
     return _chunkings(bytes(data), max_chunks)

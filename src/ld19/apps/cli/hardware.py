@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ...errors import LD19ValueError
 from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, scan_config
 from .parser import Command
 from .safety import safe_output
@@ -168,14 +169,14 @@ def _motor(args: argparse.Namespace) -> int:
 
     model = require_commands(args.model)  # before touching the port: the error says how that model is driven
     if (args.action == "hz") != (args.value is not None):
-        raise ValueError("`motor PORT hz N` takes the rate N in Hz; `start` and `stop` take no value")
+        raise LD19ValueError("`motor PORT hz N` takes the rate N in Hz; `start` and `stop` take no value")
     if args.action == "hz":
         frame = encode_scan_hz(args.value, model)
     else:
         frame = encode_start(model) if args.action == "start" else encode_stop(model)
     baud = args.baud or model.baud
     if baud is None:
-        raise ValueError(f"the {model.name} has no published baud rate: pass --baud")
+        raise LD19ValueError(f"the {model.name} has no published baud rate: pass --baud")
     send_frame(args.port, frame, baud)
     what = f"hz {args.value:g}" if args.action == "hz" else args.action
     print(f"sent {what} to the {model.name} on {args.port}: {frame.hex(' ').upper()}")

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ...errors import LD19ValueError
 from .options import (
     add_behaviour,
     add_bins,
@@ -118,9 +119,9 @@ def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
             keep.append(scan)
         count += 1
     if count == 0:
-        raise ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
+        raise LD19ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
     if len(keep) < (keep.maxlen or 1):
-        raise ValueError(f"--scan {index}: {path} holds {count} complete scans (pick one of -{count}..{count - 1})")
+        raise LD19ValueError(f"--scan {index}: {path} holds {count} complete scans (pick one of -{count}..{count - 1})")
     return keep[0]
 
 

@@ -28,6 +28,7 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any
 
+from ...errors import LD19ValueError
 from .safety import baud_rate
 
 if TYPE_CHECKING:
@@ -316,7 +317,9 @@ def scan_config(args: argparse.Namespace) -> ScanConfig:
     if args.enable_angle_crop_func:
         lo, hi = args.angle_crop_min, args.angle_crop_max
         if not (0.0 <= lo < hi <= 360.0):
-            raise ValueError(f"--angle-crop-min {lo:g} and --angle-crop-max {hi:g} must be 0 <= min < max <= 360 deg")
+            raise LD19ValueError(
+                f"--angle-crop-min {lo:g} and --angle-crop-max {hi:g} must be 0 <= min < max <= 360 deg"
+            )
         ccw = getattr(args, "laser_scan_dir", "ccw") == "ccw"
         config["masked_sectors"] = [
             (math.radians(lo), math.radians(hi)) if ccw else (-math.radians(hi), -math.radians(lo))

@@ -17,6 +17,8 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
 
+from ...errors import OutputExistsError, OutputIsDirectoryError
+
 if TYPE_CHECKING:
     from ...io.salvage import GoodChunks
 
@@ -100,9 +102,9 @@ def safe_output(path: str | Path, *, force: bool = False) -> Iterator[Path]:
     removed. An existing ``path`` is refused (``FileExistsError`` saying to pass ``--force``) unless ``force``."""
     target = Path(path)
     if target.is_dir():
-        raise IsADirectoryError(f"{target} is a directory: give a file name to write")
+        raise OutputIsDirectoryError(f"{target} is a directory: give a file name to write")
     if target.exists() and not force:
-        raise FileExistsError(f"{target} exists already: pass --force to overwrite it, or pick another name")
+        raise OutputExistsError(f"{target} exists already: pass --force to overwrite it, or pick another name")
     tmp = partial_name(target)
     try:
         open(tmp, "xb").close()  # fail now, naming the output, if it cannot be written there
