@@ -16,15 +16,16 @@ __all__ = ["real", "three_reals"]
 
 def real(name: str, value: object) -> float:
     """``value`` as a float if it is a real number (Python or numpy; not a bool, not a string), else a
-    ``TypeError`` naming ``name``. The range is the caller's to check (a ``ValueError``)."""
+    ``TypeError`` naming ``name``. The value keeps the units of its field; the range is the caller's to check (a
+    ``ValueError``)."""
     if type(value).__name__ in ("bool", "bool_") or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     return float(value)
 
 
 def three_reals(name: str, value: object, what: str) -> tuple[float, float, float]:
-    """``value`` as three finite floats (e.g. PID gains ``kp, ki, kd``): a ``TypeError`` unless it is an iterable
-    of three real numbers, a ``ValueError`` if one is not finite."""
+    """``value`` as three finite floats (e.g. PID gains ``kp, ki, kd``, in the units of their field): a ``TypeError``
+    unless it is an iterable of three real numbers, a ``ValueError`` if one is not finite."""
     if not isinstance(value, Iterable) or isinstance(value, str):
         raise TypeError(f"{name} must be three real numbers ({what}), got {type(value).__name__} {value!r}")
     items = [real(f"{name}[{k}]", v) for k, v in enumerate(value)]

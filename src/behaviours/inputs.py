@@ -41,7 +41,8 @@ def check_now(now: float) -> float:
 
 
 def is_point_scan(scan: object) -> bool:
-    """True for a point-shaped scan (``angle`` and ``range``), False for a LaserScan-shaped one; else TypeError."""
+    """True for a point-shaped scan (``angle`` in rad and ``range`` in m), False for a LaserScan-shaped one
+    (``angle_min``/``angle_increment`` in rad, ``ranges`` in m); else TypeError."""
     if all(hasattr(scan, a) for a in _LASER):
         return False
     if all(hasattr(scan, a) for a in _POINTS):
@@ -72,7 +73,8 @@ def wrap(angle: F64) -> F64:
 
 
 def points(scan: Any) -> Points:
-    """Either shape of scan as :class:`Points` (float64, one entry per sample, in the scan's own order)."""
+    """Either shape of scan as :class:`Points` (angles in rad, CCW, 0 = ahead; ranges in m; float64, one entry
+    per sample, in the scan's own order)."""
     if is_point_scan(scan):
         angle = np.array(scan.angle, dtype=np.float64).reshape(-1)
         rng = np.array(scan.range, dtype=np.float64).reshape(-1)
@@ -93,7 +95,8 @@ def points(scan: Any) -> Points:
 
 
 def usable(p: Points) -> npt.NDArray[np.bool_]:
-    """Where a point is a return: finite, > 0 and within ``[range_min, range_max]`` (negative = no return)."""
+    """Where a point is a return: its range (m) finite, > 0 and within ``[range_min, range_max]`` (m); a negative
+    range is no return."""
     r = p.range
     ok: npt.NDArray[np.bool_] = np.isfinite(r) & (r > 0.0) & (r >= p.range_min) & (r <= p.range_max)
     return ok

@@ -127,7 +127,8 @@ _S = TypeVar("_S")
 
 def checked_state(state: object, cls: type[_S]) -> _S:
     """``state`` if it is a ``cls`` (what the behaviour returned last), a fresh ``cls()`` for ``None``; otherwise a
-    ``TypeError`` saying what to pass (a state of another behaviour, say, instead of an ``AttributeError`` later)."""
+    ``TypeError`` saying what to pass (a state of another behaviour, say, instead of an ``AttributeError`` later).
+    Unitless: the state's fields keep their own units."""
     if state is None:
         return cls()
     if not isinstance(state, cls):

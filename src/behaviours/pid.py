@@ -29,7 +29,8 @@ INTEGRAL_LIMIT = 20.0
 
 
 class Gains(NamedTuple):
-    """PID gains: ``output = kp*error + ki*integral + kd*derivative``."""
+    """PID gains: ``output = kp*error + ki*integral + kd*derivative``, the error in its loop's unit (m for distance,
+    rad for bearing), the integral in that unit times s, the derivative in that unit per s."""
 
     kp: float
     ki: float
@@ -106,12 +107,13 @@ def update(
 
 
 def clear(state: PIDState) -> PIDState:
-    """Zero the integral, the terms, ``last_error`` and ``output``; keep ``last_time`` (the seed's quirk)."""
+    """Zero the integral, the terms, ``last_error`` and ``output``; keep ``last_time`` (s, the seed's quirk)."""
     return replace(FRESH, last_time=state.last_time)
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
-    """``x`` limited to ``[lo, hi]``; like the seed's ``set_range``, NaN gives ``lo``."""
+    """``x`` limited to ``[lo, hi]`` (all three in the units of the clamped quantity); like the seed's
+    ``set_range``, NaN gives ``lo``."""
     x = float(x)
     if math.isnan(x) or x < lo:
         return float(lo)

@@ -18,6 +18,7 @@ from .twist import Twist
 
 __all__ = ["BEHAVIOUR_NAMES", "FAMILIES", "PARAMS", "Behaviour", "lookup"]
 
+#: The signature every behaviour step has: ``(scan, state, now, params) -> (Twist, new state)``.
 Behaviour = Callable[..., tuple[Twist, Any]]
 
 BEHAVIOUR_NAMES: Final = ("avoid", "follow", "guard")
@@ -36,7 +37,7 @@ PARAMS: Final[Mapping[str, type[Any]]] = MappingProxyType({"seed": Params, "impr
 
 
 def lookup(family: str, behaviour: str) -> Behaviour:
-    """``FAMILIES[family][behaviour]``, or :class:`ValueError` naming the choices."""
+    """``FAMILIES[family][behaviour]``, or :class:`ValueError` naming the choices (names only: unitless)."""
     if family not in FAMILIES:
         raise ValueError(f"unknown family {family!r}: expected one of {', '.join(FAMILIES)}")
     if behaviour not in FAMILIES[family]:

@@ -120,7 +120,8 @@ class Window(NamedTuple):
 
 
 def seed_view(scan: LaserScanLike) -> SeedScan:
-    """The scan re-indexed to the seed's convention (see the module docstring); always a new float64 array."""
+    """The scan re-indexed to the seed's convention (see the module docstring); always a new float64 array of
+    ranges in m."""
     inc = float(scan.angle_increment)
     angle_min = float(getattr(scan, "angle_min", 0.0))
     if not (math.isfinite(inc) and inc != 0.0):
@@ -159,7 +160,8 @@ def window(scan: ScanLike, params: Params) -> Window:
 
     ``half = int(params.half_angle / inc)``; ``left = ranges[:half]``; ``right = ranges[::-1][:half]``;
     ``a = int((params.scan_angle / 2) / inc + 0.5)``; the window is ``left[:a]``, ``right[:a]``. A point scan is
-    windowed by angle instead (see the module docstring).
+    windowed by angle instead (see the module docstring). Angles (``half_angle``, ``scan_angle``, ``inc``) are
+    in rad, ranges in m.
     """
     if is_point_scan(scan):
         return _point_window(scan, params)
@@ -217,8 +219,9 @@ class Nearest(NamedTuple):
 
 
 def nearest(win: Window, params: Params) -> Nearest | None:
-    """The nearest valid reading of the sweep ``reverse(win.right) + win.left`` (the first one on ties), or None when
-    the sweep has none. ``params`` is unused: the window already holds the bearings."""
+    """The nearest valid reading of the sweep ``reverse(win.right) + win.left`` (the first one on ties; its range
+    in m, its bearing in rad, + = left), or None when the sweep has none. ``params`` is unused: the window already
+    holds the bearings."""
     values = valid(win.sweep)
     if values.size == 0:
         return None

@@ -39,6 +39,7 @@ __all__ = [
 START: Final = 0xA0  #: start scanning (spin up and stream)
 STOP: Final = 0xA1  #: stop scanning (motor off, no packets)
 SET_SCAN_HZ: Final = 0xA2  #: set the rotation rate; value = degrees per second
+#: Bytes in one command frame (header, command, length, value, CRC).
 COMMAND_LEN: Final = 8
 _DATA_LEN: Final = 4  # the third byte: length of the value field
 

@@ -26,6 +26,7 @@ LOW_INTENSITY: Final = 8  #: intensity below min_intensity
 BODY: Final = 16  #: closer than body_radius (the robot itself)
 NEAR_FILTER: Final = 32  #: removed by the vendor-equivalent near filter
 
+#: Each flag bit (its value) -> its name, in snake_case.
 FLAG_NAMES: Final = {
     NO_RETURN: "no_return",
     OUT_OF_RANGE: "out_of_range",

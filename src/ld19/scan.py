@@ -31,6 +31,7 @@ DEFAULT_BINS: Final = 360
 #: and the vendor node's ``laser_scan_dir: true``) or ``"cw"`` (the sensor's own clockwise turn, ``angle_increment
 #: < 0``: bins in acquisition order, as the vendor node's ``laser_scan_dir: false`` orders them).
 Direction = Literal["ccw", "cw"]
+#: Every :data:`Direction`, the default (``"ccw"``) first.
 DIRECTIONS: Final[tuple[Direction, ...]] = ("ccw", "cw")
 _TWO_PI: Final = 2 * math.pi
 

@@ -31,6 +31,7 @@ from .schema import ROW_GROUP, SCAN_SCHEMA
 
 __all__ = ["CLOCKS", "Clock", "Job", "convert_log", "scans_path", "tmp_name"]
 
+#: The clock a log's scans are stamped with (see :data:`CLOCKS`).
 Clock = Literal["auto", "host", "sensor"]
 #: ``auto``: the host times of an ld19 log, the sensor's clock for a raw capture (which has no host times);
 #: ``host``: host times only (a raw capture is an error); ``sensor``: the sensor's own clock even where host times

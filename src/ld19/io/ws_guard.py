@@ -28,6 +28,7 @@ from ..errors import LD19ValueError
 
 __all__ = ["LOCAL_HOSTS", "WsGuard"]
 
+#: The ``Host`` header values a local WebSocket server accepts (anything else is refused).
 LOCAL_HOSTS: Final = frozenset({"localhost", "127.0.0.1", "[::1]", "::1"})
 _HANDSHAKE_LIMIT = 16384  # bytes of request headers at most
 _HANDSHAKE_TIMEOUT = 10.0  # s for a client to send its request

@@ -80,7 +80,8 @@ class Path:
 
 
 def parse_drive(text: str) -> str | Path:
-    """``--drive``: a behaviour's name, or ``path:FILE`` (read now, so a bad file is reported before starting)."""
+    """``--drive``: a behaviour's name, or ``path:FILE`` (read now, so a bad file is reported before starting; its
+    :class:`Path` holds times in s and poses in m and rad)."""
     if text in DRIVES:
         return text
     if text.startswith("path:"):

@@ -26,7 +26,8 @@ def encode_packets(
 ) -> np.ndarray:
     """Encode ``n`` packets into an (n, 47) uint8 array of wire bytes, CRC included.
 
-    ``speed``, ``start_angle``, ``end_angle`` and ``timestamp`` have shape (n,); ``distance`` and ``intensity``
+    ``speed`` (deg/s), ``start_angle`` and ``end_angle`` (0.01 deg, clockwise as the sensor turns) and
+    ``timestamp`` (ms, modulo 30000) have shape (n,); ``distance`` (mm) and ``intensity`` (unitless, 0..255)
     (n, 12). ``encode_packets(...).tobytes()`` is the stream a sensor would send.
     """
     dist = np.asarray(distance).reshape(-1, POINTS_PER_PACKET)

@@ -149,7 +149,8 @@ def _target(result: RunResult, d: F64, b: F64) -> dict[str, Any]:
 
 
 def evaluate_run(result: RunResult) -> dict[str, Any]:
-    """The metrics of one run (see the module docstring) as a JSON-ready dict."""
+    """The metrics of one run (see the module docstring) as a JSON-ready dict; each key ends in its unit (``_s``,
+    ``_m``, ``_deg``) unless it is a count or a flag."""
     out: dict[str, Any] = {
         "collisions": result.collision_count,
         "first_collision_s": result.first_collision_time,

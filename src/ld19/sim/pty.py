@@ -43,6 +43,7 @@ from .sensor import VirtualLD19
 
 __all__ = ["Mode", "PtyLidar"]
 
+#: The fault modes of :class:`PtyLidar` (see the module docstring).
 Mode = Literal["stream", "garbage", "silent"]
 _MODES: Final = ("stream", "garbage", "silent")
 _BAUD_CONSTANTS: Final = {

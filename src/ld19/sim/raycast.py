@@ -29,6 +29,7 @@ EPS: Final = 1e-9
 
 #: The ray casters by name (see the module docstring).
 Caster = Literal["numba", "numpy"]
+#: Every :data:`Caster`, the default (``"numba"``) first.
 CASTERS: Final = ("numba", "numpy")
 
 
@@ -99,7 +100,9 @@ def _kernel_source(
 def numba_kernel() -> Callable[..., Any]:
     """The numba-jitted ray-casting kernel, compiled (or loaded from numba's on-disk cache) on its first call.
 
-    The kernel is built once per process (``functools.cache``): :func:`warm_up` forces the compilation.
+    The kernel is built once per process (``functools.cache``): :func:`warm_up` forces the compilation. It takes
+    what :func:`cast_rays` does (origins in m, angles in rad in the world frame) and returns the three arrays of
+    :class:`Hits`.
     """
     import numba
 

@@ -39,7 +39,8 @@ class CirclingTarget(TargetMotion):
 
 
 def world_named(name: str) -> World:
-    """A built-in room (:data:`~ld19.sim.world.ROOMS`), or ``random<seed>`` / ``poles<seed>`` (seeded rooms)."""
+    """A built-in room (:data:`~ld19.sim.world.ROOMS`), or ``random<seed>`` / ``poles<seed>`` (seeded rooms);
+    coordinates in m, world frame (x, y, counter-clockwise angles)."""
     m = re.fullmatch(r"(random|poles)(\d+)", name)
     if m is None:
         return room(name)

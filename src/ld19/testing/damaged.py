@@ -20,6 +20,7 @@ from .strategies import _packet_array, _sync_biased_byte, garbage, other_frames,
 
 __all__ = ["DAMAGE_KINDS", "Damage", "DamageKind", "RecordedStream", "build_stream", "streams"]
 
+#: One kind of damage to a byte stream (see :func:`streams`).
 DamageKind = Literal["garbage", "flip", "drop", "insert", "truncate", "neutralise"]
 
 #: The damage ``streams`` can apply, in the order examples shrink toward (``"neutralise"`` is not drawn: see

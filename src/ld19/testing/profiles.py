@@ -12,8 +12,11 @@ from ._hypothesis import hypothesis
 
 __all__ = ["CI", "DEV", "PROFILES", "register_profiles"]
 
+#: The thorough, reproducible profile's name (300 examples, derandomized).
 CI: Final = "ld19-ci"
+#: The quick profile's name for local runs (40 examples).
 DEV: Final = "ld19-dev"
+#: Both profiles' names.
 PROFILES: Final = (CI, DEV)
 
 # Strategies of whole streams and revolutions are large and slow to generate by hypothesis' standards.

@@ -21,7 +21,9 @@ from ._hypothesis import strategies as st
 
 __all__ = ["CONVENTIONS", "SOURCES", "Convention", "Source", "laserscans", "scans", "to_convention"]
 
+#: Where a revolution comes from (see :data:`SOURCES`).
 Source = Literal["synthetic", "circles", "room"]
+#: A LaserScan convention (see :data:`CONVENTIONS`).
 Convention = Literal["ld19", "seed", "vendor"]
 
 #: Where revolutions come from, in the order examples shrink toward.

@@ -64,6 +64,7 @@ def _scan(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ld19 scan PORT``: the live status of a real sensor.
 SCAN = Command("scan", "live status of a real sensor on a serial port", _scan_options, _scan)
 
 
@@ -145,6 +146,7 @@ class _RecordStatus:
         sys.stderr.flush()
 
 
+#: ``ld19 record PORT OUT``: a serial port's bytes to a log, with arrival times (s).
 RECORD = Command(
     "record",
     "record the bytes of a serial port, with monotonic and wall-clock arrival times, to a log",
@@ -183,6 +185,7 @@ def _motor(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ld19 motor PORT start|stop|hz N``: drive a sensor that takes commands.
 MOTOR = Command(
     "motor",
     "start or stop a sensor that takes commands (LD14P), or set its rotation rate",

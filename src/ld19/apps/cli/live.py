@@ -133,6 +133,7 @@ def _serve(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ld19 serve``: live scans to Foxglove over a local WebSocket.
 SERVE = Command(
     "serve", "stream live scans to Foxglove over WebSocket on 127.0.0.1 (needs foxglove-sdk)", _serve_options, _serve
 )
@@ -174,6 +175,7 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ld19 view``: live scans on a radar page in a local browser.
 VIEW = Command(
     "view", "show live scans in a browser: a radar page on 127.0.0.1 (needs websockets)", _view_options, _view
 )

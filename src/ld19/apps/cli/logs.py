@@ -102,6 +102,7 @@ def _replay(args: argparse.Namespace) -> int:
     return damage_status(chunks, args.strict)
 
 
+#: ``ld19 replay LOG``: decode a log into scans and summarise it.
 REPLAY = Command(
     "replay", "decode a log (ld19 log or raw .bin capture) into scans and summarise", _replay_options, _replay
 )
@@ -151,6 +152,7 @@ def _plot(args: argparse.Namespace) -> int:
     return damage_status(chunks, args.strict)
 
 
+#: ``ld19 plot LOG``: one scan of a log drawn top-down to a PNG.
 PLOT = Command("plot", "draw a scan of a log as a top-down picture (PNG)", _plot_options, _plot)
 
 _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
@@ -227,6 +229,7 @@ def _export(args: argparse.Namespace) -> int:
     return damage_status(stats.log, args.strict) if stats.log is not None else 0
 
 
+#: ``ld19 export LOG``: a log's scans to a ROS 2 bag (sqlite3 or MCAP storage).
 EXPORT = Command(
     "export",
     "export a log's scans to a ROS 2 bag (rosbag2 sqlite3 or MCAP; needs rosbags)",
@@ -274,6 +277,7 @@ def _convert(args: argparse.Namespace) -> int:
     )
 
 
+#: ``ld19 convert``: logs to Parquet, one row per scan, in this process or on a Dask cluster.
 CONVERT = Command(
     "convert",
     "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed",

@@ -51,6 +51,7 @@ def _demo(args: argparse.Namespace) -> int:
     )
 
 
+#: ``ld19 demo``: a closed-loop run on the virtual LD19, with a picture.
 DEMO = Command("demo", "closed-loop demo on the virtual LD19 (no hardware needed)", _demo_options, _demo)
 
 
@@ -86,6 +87,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     )
 
 
+#: ``ld19 evaluate``: every behaviour over the scenarios, as metrics tables.
 EVALUATE = Command(
     "evaluate",
     "evaluate the behaviours over many random rooms and named scenarios (default 100 rooms: minutes)",
@@ -152,4 +154,5 @@ def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
             sys.stderr.flush()
 
 
+#: ``ld19 emulate``: the virtual LD19 on a pseudo-terminal, as a stand-in serial port.
 EMULATE = Command("emulate", "run the virtual LD19 on a pseudo-terminal and print its path", _emulate_options, _emulate)
