@@ -38,7 +38,7 @@ def _exempt(name: str, function: ast.FunctionDef | ast.AsyncFunctionDef | None) 
         return True
     if function is None:
         return False
-    if name == "AttributeError":  # PEP 562: a module __getattr__ says "no such attribute" so
+    if name == "AttributeError":  # PEP 562: a module __getattr__ reports a missing name with AttributeError
         return function.name == "__getattr__"
     if name == "KeyboardInterrupt":  # a signal handler (signum, frame) turning SIGTERM into Ctrl-C's unwinding
         return [a.arg for a in function.args.args] == ["signum", "frame"]
