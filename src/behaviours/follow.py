@@ -43,7 +43,8 @@ class FollowState:
 def follow(
     scan: ScanLike, state: FollowState | None = None, *, now: float, params: Params = _DEFAULT
 ) -> tuple[Twist, FollowState]:
-    """One step of following: return ``(twist, new_state)``; pure, reads no clock.
+    """One step of following: return ``(twist, new_state)`` (``linear.x`` in m/s, ``angular.z`` in rad/s, REP-103:
+    positive turns counter-clockwise); ``now`` in s, ranges in m, bearings in rad; pure, reads no clock.
 
     With ``dist`` / ``bearing`` the nearest valid reading of the window (see :func:`behaviours.window.nearest`):
 

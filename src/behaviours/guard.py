@@ -24,6 +24,7 @@ _DEFAULT = Params()
 @dataclass(frozen=True, slots=True)
 class GuardState:
     """Guard's memory. ``GuardState()`` (or passing ``None``) is the state right after entering the behaviour.
+    Times in s (the caller's ``now``), commands in m/s and rad/s.
 
     Attributes:
         yaw: the yaw PID (shared with follow in the seed, see :class:`~behaviours.follow.FollowState`).
@@ -40,7 +41,8 @@ class GuardState:
 def guard(
     scan: ScanLike, state: GuardState | None = None, *, now: float, params: Params = _DEFAULT
 ) -> tuple[Twist, GuardState]:
-    """One step of guarding: return ``(twist, new_state)``; pure, reads no clock.
+    """One step of guarding: return ``(twist, new_state)`` (``angular.z`` in rad/s, counter-clockwise positive,
+    REP-103; ``linear.x`` always 0 m/s); ``now`` in s, ranges in m, bearings in rad; pure, reads no clock.
 
     Needs more than one valid reading in the window, else nothing is published (the last command is returned,
     ``published`` False). Then, as follow's yaw loop: if the nearest reading is within the threshold and its

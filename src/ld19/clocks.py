@@ -14,7 +14,11 @@ from typing import Final, Literal, get_args
 
 __all__ = ["BAG_CLOCKS", "TABLE_CLOCKS", "BagClock", "TableClock"]
 
+#: A bag export's clock (times in s; see the module docstring).
 BagClock = Literal["wall", "monotonic", "sensor"]
+#: The bag export's clock names.
 BAG_CLOCKS: Final[tuple[BagClock, ...]] = get_args(BagClock)
+#: A Parquet table's clock (times in s; see the module docstring).
 TableClock = Literal["auto", "host", "sensor"]
+#: The table clock names.
 TABLE_CLOCKS: Final[tuple[TableClock, ...]] = get_args(TableClock)

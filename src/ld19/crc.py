@@ -40,7 +40,7 @@ def crc8(data: bytes | bytearray | memoryview) -> int:
 
 
 def crc8_rows(rows: np.ndarray) -> np.ndarray:
-    """:func:`crc8` of each row of a 2-D uint8 array, as a uint8 array.
+    """:func:`crc8` of each row of a 2-D uint8 array, as a uint8 array (unitless checksums, one per row).
 
     Many rows: one table look-up per column for all rows at once; few rows: the C routine per row, which avoids
     numpy's per-call overhead.

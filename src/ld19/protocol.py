@@ -40,21 +40,29 @@ __all__ = [
     "get_model",
 ]
 
+#: The first byte of every frame.
 HEADER: Final = 0x54
-VER_LEN: Final = 0x2C  # top 3 bits reserved (=1), low 5 bits = 12 points per packet
+#: A measurement packet's second byte: top 3 bits reserved (=1), low 5 bits = 12 points per packet.
+VER_LEN: Final = 0x2C
 HEALTH_TYPE: Final = 0xE0
 DEVICE_INFO_TYPE: Final = 0x0F
 
+#: Measurement points in one packet (count).
 POINTS_PER_PACKET: Final = 12
+#: Bytes in a measurement packet, CRC included.
 PACKET_LEN: Final = 47
+#: Bytes in a health frame (``0x54 0xE0``, a health code, CRC).
 HEALTH_LEN: Final = 4
+#: Bytes in a device-information frame (``0x54 0x0F``, firmware, hardware and serial number, CRC).
 DEVICE_INFO_LEN: Final = 23
 
 #: The first 8 bytes of an ld19 log file (``ld19.io.logs``): raw-byte functions refuse such data by this.
 LOG_MAGIC: Final = b"LD19LOG\x00"
 
-ANGLE_MODULO: Final = 36000  # start/end angles are in 0.01 degree, 0..35999
-TIMESTAMP_MODULO: Final = 30000  # the device clock counts milliseconds modulo 30000
+#: Start and end angles are in 0.01 degree, 0..35999: one turn is this many units.
+ANGLE_MODULO: Final = 36000
+#: The device clock counts milliseconds modulo 30000 (a 30 s wrap).
+TIMESTAMP_MODULO: Final = 30000
 
 #: Frame length for each known second byte after the 0x54 header.
 FRAME_LENGTHS: Final = MappingProxyType(
@@ -198,6 +206,7 @@ class Plausibility:
 #   (4000 samples/s, 230400 baud, command ids 0xA0/0xA1/0xA2; see ``ld19.commands``).
 # - LD14: SDK (2300 samples/s, 115200 baud); rotation 2-8 Hz, typ. 6, from the LD14 datasheet as tabulated by
 #   awesome-2d-lidars (which gives 0.15-8 m; 0.1-8 m is kept here, unverified). How its speed is set: unknown.
+#: Every known model by its name (the sources of each fact are listed above).
 MODELS: Final = MappingProxyType(
     {
         m.name: m

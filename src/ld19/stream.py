@@ -114,7 +114,8 @@ class StreamStats(DecoderStats):
     Packets and points: ``assembled`` packets went into scans, ``12 * assembled == points_returned + points_dropped
     + pending_points``. ``scans`` complete and ``partial_scans`` incomplete revolutions were closed; incomplete ones
     are returned only with ``ScanConfig(include_incomplete=True)``, otherwise ``partial_dropped`` of them (with
-    ``points_dropped`` points) were not. ``lost_packets``: packets missing inside the scans returned.
+    ``points_dropped`` points) were not. ``lost_packets``: packets missing inside the scans returned. Every field
+    is a count (unitless).
     """
 
     assembled: int
@@ -236,8 +237,9 @@ class ScanAssembler(_Pipeline):
     keywords (a convenience: ``ScanAssembler(body_radius=0.12)`` is ``ScanAssembler(config=ScanConfig(
     body_radius=0.12))``; both at once is a ``TypeError``).
     ``push(packets, host_time=None) -> list[Scan]`` and ``push_laserscans(packets, host_time=None) -> LaserScans``
-    take packets in any chunking. Any packet values are safe: a packet with impossible fields
-    (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
+    take packets in any chunking; ``host_time`` is the host's clock (s) when the packets arrived. Scans come in SI
+    units in the robot frame (REP-103: metres, radians counter-clockwise from x forward, seconds). Any packet values
+    are safe: a packet with impossible fields (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
     """
 
     __slots__ = ("push", "push_laserscans")
@@ -266,8 +268,8 @@ def scans(
     """Every scan of a whole raw capture (bytes) or of decoded packets (a ``PACKET_DTYPE`` array).
 
     ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the
-    trailing partial revolution (returned only with ``include_incomplete=True``). An ld19 log is refused: read it
-    with ``ld19.io.read_log``.
+    trailing partial revolution (returned only with ``include_incomplete=True``). Each scan in metres, radians (robot
+    frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with ``ld19.io.read_log``.
     """
     is_packets, source = _source(data)
     asm = ScanAssembler(model, config, backend=backend, **options)

@@ -32,7 +32,9 @@ from .schema import ROW_GROUP, SCAN_SCHEMA
 
 __all__ = ["CLOCKS", "Clock", "Job", "convert_log", "scans_path", "tmp_name"]
 
-Clock = TableClock  # the clocks and what each means: ld19.clocks.TABLE_CLOCKS
+#: The clock a log's scans are stamped with: ld19.clocks.TABLE_CLOCKS says what each means.
+Clock = TableClock
+#: The clock names (ld19.clocks.TABLE_CLOCKS).
 CLOCKS: Final = TABLE_CLOCKS
 Progress = Callable[[int, int], None]
 

@@ -42,7 +42,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import TYPE_CHECKING, Any, Final, Literal
+from typing import TYPE_CHECKING, Any, Final, Literal, get_args
 
 import numpy as np
 
@@ -80,12 +80,18 @@ __all__ = [
     "typestore",
 ]
 
+#: A bag's storage: ``sqlite3`` (rosbag2's default) or ``mcap``.
 Storage = Literal["sqlite3", "mcap"]
-STORAGES: Final = ("sqlite3", "mcap")
-Clock = BagClock  # the clocks and what each means: ld19.clocks.BAG_CLOCKS
+#: The storages :class:`BagWriter` writes.
+STORAGES: Final[tuple[Storage, ...]] = get_args(Storage)
+#: The clock scans are stamped on (what each means: :data:`ld19.clocks.BAG_CLOCKS`).
+Clock = BagClock
+#: The clock names.
 CLOCKS: Final = BAG_CLOCKS
+#: The behaviours whose commands an export can add (``behaviours.registry.BEHAVIOUR_NAMES``).
 BEHAVIOURS: Final = BEHAVIOUR_NAMES
-BAG_VERSION: Final = 8  # rosbag2 metadata version 8: ROS 2 Iron and later
+#: rosbag2 metadata version 8: ROS 2 Iron and later.
+BAG_VERSION: Final = 8
 SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
 TWIST_TYPE: Final = "geometry_msgs/msg/Twist"
 
@@ -244,7 +250,7 @@ def _behaviour(name: str) -> Callable[..., tuple[Twist, Any]]:
     import behaviours
 
     if name not in BEHAVIOURS:
-        raise ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
+        raise LD19ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
     fn: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)
     return fn
 

@@ -18,6 +18,8 @@ from typing import Final
 
 import numpy as np
 
+from ..errors import LD19ValueError
+
 __all__ = [
     "ROOMS",
     "Pose",
@@ -58,7 +60,7 @@ def _as_rows(values: object, width: int, what: str) -> np.ndarray:
         return np.empty((0, width), dtype=np.float64)
     arr = arr.reshape(-1, width)
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{what} must be finite")
+        raise LD19ValueError(f"{what} must be finite")
     return arr
 
 
@@ -85,7 +87,7 @@ class World:
         self.segment_reflectivity = self._reflectivity(self.segment_reflectivity, len(self.segments))
         self.circle_reflectivity = self._reflectivity(self.circle_reflectivity, len(self.circles))
         if np.any(self.circles[:, 2] <= 0):
-            raise ValueError("circle radii must be positive")
+            raise LD19ValueError("circle radii must be positive")
 
     @staticmethod
     def _reflectivity(values: object, n: int) -> np.ndarray:
@@ -95,9 +97,9 @@ class World:
         elif arr.size == 1 and n != 1:
             arr = np.full(n, float(arr[0]))
         if arr.size != n:
-            raise ValueError(f"expected {n} reflectivity values, got {arr.size}")
+            raise LD19ValueError(f"expected {n} reflectivity values, got {arr.size}")
         if np.any((arr < 0) | (arr > 1)):
-            raise ValueError("reflectivity must be within [0, 1]")
+            raise LD19ValueError("reflectivity must be within [0, 1]")
         return arr
 
     # -- building -------------------------------------------------------------------------------------------------
@@ -142,7 +144,7 @@ class World:
     def add_circle(self, cx: float, cy: float, radius: float, reflectivity: float = DEFAULT_REFLECTIVITY) -> World:
         """Append a static circle (pillar, table leg, or a round room seen from inside), metres."""
         if radius <= 0:
-            raise ValueError("radius must be positive")
+            raise LD19ValueError("radius must be positive")
         self.circles = np.vstack([self.circles, [[cx, cy, radius]]])
         self.circle_reflectivity = np.concatenate([self.circle_reflectivity, [reflectivity]])
         self._reflectivity(self.circle_reflectivity, len(self.circles))
@@ -153,7 +155,7 @@ class World:
     ) -> Target:
         """Add and return a dynamic circular :class:`Target`; move it with ``target.move(x, y)`` between steps."""
         if radius <= 0:
-            raise ValueError("radius must be positive")
+            raise LD19ValueError("radius must be positive")
         target = Target(float(x), float(y), float(radius), float(reflectivity), name)
         self.targets.append(target)
         return target
@@ -282,11 +284,12 @@ ROOMS: Final[MappingProxyType[str, Callable[[], World]]] = MappingProxyType(
 
 
 def room(name: str = "default") -> World:
-    """A fresh copy of the built-in room ``name`` (one of :data:`ROOMS`)."""
+    """A fresh copy of the built-in room ``name`` (one of :data:`ROOMS`): walls and obstacles in metres, in the
+    world frame (x, y; counter-clockwise positive angles, REP-103)."""
     try:
         return ROOMS[name]()
     except KeyError:
-        raise ValueError(f"unknown room {name!r}: expected one of {', '.join(ROOMS)}") from None
+        raise LD19ValueError(f"unknown room {name!r}: expected one of {', '.join(ROOMS)}") from None
 
 
 def circular_room(radius: float, center: tuple[float, float] = (0.0, 0.0), reflectivity: float = 0.9) -> World:
@@ -309,7 +312,7 @@ def reach(world: World, x: float, y: float, radius: float, limit: float, step: f
     grid, which can pass a gap up to ``step`` narrower than ``2 * radius``.
     """
     if not (limit > 0 and step > 0):
-        raise ValueError(f"limit and step must be > 0 m, got {limit!r} and {step!r}")
+        raise LD19ValueError(f"limit and step must be > 0 m, got {limit!r} and {step!r}")
     n = math.ceil(limit / step) + 1
     offsets = np.arange(-n, n + 1) * step
     gx, gy = np.meshgrid(offsets, offsets, indexing="ij")
@@ -361,7 +364,7 @@ def random_room(
     for _room in range(100):
         width, depth = (float(v) for v in rng.uniform(lo, hi, 2))
         if width <= 2 * margin or depth <= 2 * margin:
-            raise ValueError("the room is too small for the requested clearance")
+            raise LD19ValueError("the room is too small for the requested clearance")
         w = World(name=f"random{seed}")
         w.add_rect_room(0.0, 0.0, width, depth, reflectivity=float(rng.uniform(0.5, 0.95)))
         sx = float(rng.uniform(margin, width - margin))
@@ -389,7 +392,7 @@ def random_room(
                 return w
             sx, sy = float(rng.uniform(margin, width - margin)), float(rng.uniform(margin, depth - margin))
             w.start_pose = (sx, sy, float(rng.uniform(-math.pi, math.pi)))
-    raise ValueError(f"random room {seed}: no start from which a {clearance:g} m disc can get {escape:g} m away")
+    raise LD19ValueError(f"random room {seed}: no start from which a {clearance:g} m disc can get {escape:g} m away")
 
 
 def _in_box(box: tuple[float, float, float, float, float], x: float, y: float) -> bool:

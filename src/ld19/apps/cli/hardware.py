@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ...errors import LD19ValueError
 from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, scan_config
 from .parser import Command
 from .safety import safe_output
@@ -63,6 +64,7 @@ def _scan(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ld19 scan PORT``: the live status of a real sensor.
 SCAN = Command("scan", "live status of a real sensor on a serial port", _scan_options, _scan)
 
 
@@ -144,6 +146,7 @@ class _RecordStatus:
         sys.stderr.flush()
 
 
+#: ``ld19 record PORT OUT``: a serial port's bytes to a log, with arrival times (s).
 RECORD = Command(
     "record",
     "record the bytes of a serial port, with monotonic and wall-clock arrival times, to a log",
@@ -168,20 +171,21 @@ def _motor(args: argparse.Namespace) -> int:
 
     model = require_commands(args.model)  # before touching the port: the error says how that model is driven
     if (args.action == "hz") != (args.value is not None):
-        raise ValueError("`motor PORT hz N` takes the rate N in Hz; `start` and `stop` take no value")
+        raise LD19ValueError("`motor PORT hz N` takes the rate N in Hz; `start` and `stop` take no value")
     if args.action == "hz":
         frame = encode_scan_hz(args.value, model)
     else:
         frame = encode_start(model) if args.action == "start" else encode_stop(model)
     baud = args.baud or model.baud
     if baud is None:
-        raise ValueError(f"the {model.name} has no published baud rate: pass --baud")
+        raise LD19ValueError(f"the {model.name} has no published baud rate: pass --baud")
     send_frame(args.port, frame, baud)
     what = f"hz {args.value:g}" if args.action == "hz" else args.action
     print(f"sent {what} to the {model.name} on {args.port}: {frame.hex(' ').upper()}")
     return 0
 
 
+#: ``ld19 motor PORT start|stop|hz N``: drive a sensor that takes commands.
 MOTOR = Command(
     "motor",
     "start or stop a sensor that takes commands (LD14P), or set its rotation rate",

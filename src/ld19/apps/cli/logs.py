@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ...clocks import BAG_CLOCKS, TABLE_CLOCKS
+from ...errors import LD19ValueError
 from .options import (
     add_behaviour,
     add_bins,
@@ -102,6 +103,7 @@ def _replay(args: argparse.Namespace) -> int:
     return damage_status(chunks, args.strict)
 
 
+#: ``ld19 replay LOG``: decode a log into scans and summarise it.
 REPLAY = Command(
     "replay", "decode a log (ld19 log or raw .bin capture) into scans and summarise", _replay_options, _replay
 )
@@ -119,9 +121,9 @@ def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
             keep.append(scan)
         count += 1
     if count == 0:
-        raise ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
+        raise LD19ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
     if len(keep) < (keep.maxlen or 1):
-        raise ValueError(f"--scan {index}: {path} holds {count} complete scans (pick one of -{count}..{count - 1})")
+        raise LD19ValueError(f"--scan {index}: {path} holds {count} complete scans (pick one of -{count}..{count - 1})")
     return keep[0]
 
 
@@ -151,6 +153,7 @@ def _plot(args: argparse.Namespace) -> int:
     return damage_status(chunks, args.strict)
 
 
+#: ``ld19 plot LOG``: one scan of a log drawn top-down to a PNG.
 PLOT = Command("plot", "draw a scan of a log as a top-down picture (PNG)", _plot_options, _plot)
 
 _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
@@ -227,6 +230,7 @@ def _export(args: argparse.Namespace) -> int:
     return damage_status(stats.log, args.strict) if stats.log is not None else 0
 
 
+#: ``ld19 export LOG``: a log's scans to a ROS 2 bag (sqlite3 or MCAP storage).
 EXPORT = Command(
     "export",
     "export a log's scans to a ROS 2 bag (rosbag2 sqlite3 or MCAP; needs rosbags)",
@@ -274,6 +278,7 @@ def _convert(args: argparse.Namespace) -> int:
     )
 
 
+#: ``ld19 convert``: logs to Parquet, one row per scan, in this process or on a Dask cluster.
 CONVERT = Command(
     "convert",
     "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed",
