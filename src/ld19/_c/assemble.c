@@ -191,6 +191,69 @@ move_points(ld_assembler *a, int64_t from, int64_t count)
     memmove(a->flags, a->flags + from, k);
 }
 
+/* Packets missing in an angle gap (0.01 deg) after the previous packet, from that packet's point step. */
+static inline int64_t
+lost_in_gap(const ld_assembler *a, int64_t gap)
+{
+    int64_t p_diff = a->p_end - a->p_start;
+    if (p_diff < 0) {
+        p_diff += LD_ANGLE_UNITS;
+    }
+    double sps = (double)a->cfg.limits.samples_per_second;
+    double step = p_diff > 0 ? (double)p_diff / 11.0 : (double)a->p_speed * 100.0 / sps;
+    /* The divisions are skipped where the exact ratio gap / step is at most 6, as in every packet that follows its
+     * predecessor: the formula gives 0 there (it needs a ratio near 7 for one lost packet), so no result changes. */
+    int64_t far = p_diff > 0 ? gap * 11 > 6 * p_diff : gap * a->cfg.limits.samples_per_second > 6 * 100 * a->p_speed;
+    if (!(step > 0.0 && far)) {
+        return 0;
+    }
+    int64_t lost = (int64_t)floor(((double)gap / step - 1.0) / 12.0 + 0.5);
+    return lost > 0 ? lost : 0;
+}
+
+/* The packet's 12 points join the open scan, closing it at a wrap inside the packet or at the limit; lost packets
+ * are charged to the scan its first point joins. Returns 0 or the callback's -1. */
+static inline int
+add_points(ld_assembler *a, const uint8_t *rec, int64_t start, int64_t end, int64_t speed, int64_t lost,
+           ld_emit_fn emit, void *ctx)
+{
+    int64_t wrap_at = -1; /* no wrap inside this packet */
+    if (end < start) {
+        int64_t diff = end - start + LD_ANGLE_UNITS, need = (LD_ANGLE_UNITS - start) * 11;
+        wrap_at = (need + diff - 1) / diff; /* 1..11 */
+    }
+    /* The packet's 12 points go straight after the open scan's, in branch-free loops the compiler vectorises; a
+     * boundary inside the packet moves the points after it to the front once the scan before it is closed. */
+    int64_t base = a->open_n;
+    compute_points(a, rec, start, end, speed, base);
+    int i = 0;
+    while (i < LD_POINTS) {
+        if (i == wrap_at && close_scan(a, WRAP, emit, ctx) < 0) {
+            return -1;
+        }
+        if (a->open_n == a->cfg.limit && close_scan(a, RESET, emit, ctx) < 0) {
+            return -1;
+        }
+        if (a->open_n != base + i) { /* a scan closed at point i: the packet's rest begins the next one */
+            move_points(a, base + i, LD_POINTS - i);
+            base = -i;
+        }
+        /* The run of points up to the next boundary (a wrap, or the open scan reaching the limit). */
+        int stop = wrap_at > i ? (int)wrap_at : LD_POINTS;
+        int64_t room = a->cfg.limit - a->open_n;
+        if (stop - i > room) {
+            stop = i + (int)room;
+        }
+        a->open_n += stop - i;
+        a->open_speed_sum += speed * (stop - i);
+        if (i == 0) {
+            a->open_lost += lost;
+        }
+        i = stop;
+    }
+    return 0;
+}
+
 int
 ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
 {
@@ -224,21 +287,7 @@ ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
     }
     int reset = backwards || (double)step_ms > c->max_gap_ms || (double)gap > c->max_gap_units || first;
     int cross = start < a->p_end && !reset;
-    int64_t p_diff = a->p_end - a->p_start;
-    if (p_diff < 0) {
-        p_diff += LD_ANGLE_UNITS;
-    }
-    double sps = (double)c->limits.samples_per_second;
-    double step = p_diff > 0 ? (double)p_diff / 11.0 : (double)a->p_speed * 100.0 / sps;
-    int64_t lost = 0;
-    /* The divisions are skipped where the exact ratio gap / step is at most 6, as in every packet that follows its
-     * predecessor: the formula gives 0 there (it needs a ratio near 7 for one lost packet), so no result changes. */
-    int64_t far = p_diff > 0 ? gap * 11 > 6 * p_diff
-                             : gap * c->limits.samples_per_second > 6 * 100 * a->p_speed;
-    if (!reset && step > 0.0 && far) {
-        lost = (int64_t)floor(((double)gap / step - 1.0) / 12.0 + 0.5);
-        lost = lost > 0 ? lost : 0;
-    }
+    int64_t lost = reset ? 0 : lost_in_gap(a, gap);
     int lost_before = cross && (double)a->p_end + (double)gap / 2.0 < (double)LD_ANGLE_UNITS;
     if (lost_before) {
         a->open_lost += lost;
@@ -247,39 +296,8 @@ ld_push(ld_assembler *a, const uint8_t *rec, ld_emit_fn emit, void *ctx)
         return -1;
     }
 
-    int64_t wrap_at = -1; /* no wrap inside this packet */
-    if (end < start) {
-        int64_t diff = end - start + LD_ANGLE_UNITS, need = (LD_ANGLE_UNITS - start) * 11;
-        wrap_at = (need + diff - 1) / diff; /* 1..11 */
-    }
-    /* The packet's 12 points go straight after the open scan's, in branch-free loops the compiler vectorises; a
-     * boundary inside the packet moves the points after it to the front once the scan before it is closed. */
-    int64_t base = a->open_n;
-    compute_points(a, rec, start, end, speed, base);
-    int i = 0;
-    while (i < LD_POINTS) {
-        if (i == wrap_at && close_scan(a, WRAP, emit, ctx) < 0) {
-            return -1;
-        }
-        if (a->open_n == c->limit && close_scan(a, RESET, emit, ctx) < 0) {
-            return -1;
-        }
-        if (a->open_n != base + i) { /* a scan closed at point i: the packet's rest begins the next one */
-            move_points(a, base + i, LD_POINTS - i);
-            base = -i;
-        }
-        /* The run of points up to the next boundary (a wrap, or the open scan reaching the limit). */
-        int stop = wrap_at > i ? (int)wrap_at : LD_POINTS;
-        int64_t room = c->limit - a->open_n;
-        if (stop - i > room) {
-            stop = i + (int)room;
-        }
-        a->open_n += stop - i;
-        a->open_speed_sum += speed * (stop - i);
-        if (i == 0 && !lost_before) {
-            a->open_lost += lost;
-        }
-        i = stop;
+    if (add_points(a, rec, start, end, speed, lost_before ? 0 : lost, emit, ctx) < 0) {
+        return -1;
     }
     a->p_start = start;
     a->p_end = end;
