@@ -96,6 +96,8 @@ emit_packet(uint8_t *o, const uint8_t *w)
     }
 }
 
+/* One function of about 70 lines on purpose: it is the decoder's hot loop, and keeping the fast path, the slow path
+ * and their counters in one body keeps the counters and the output pointer in registers throughout. */
 ptrdiff_t
 ld_scan(const uint8_t *buf, ptrdiff_t n, ptrdiff_t pos, ptrdiff_t limit, const ld_limits *limits, ld_scan_state *st)
 {
