@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ld19.sim import ROOMS, World, cast_rays, circular_room, pole_room, random_room, room
-from ld19.sim.world import reach
+from ld19.sim.rooms import reach
 
 
 def test_import_ld19_does_not_import_sim_or_numba() -> None:

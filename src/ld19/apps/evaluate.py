@@ -7,9 +7,9 @@ family is told the robot's footprint radius (``footprint_radius``), which the se
 is the default :class:`~ld19.sim.robot.RobotConfig` unless a run says otherwise. The metrics are those of
 :mod:`ld19.sim.metrics`; random seeds name rooms (``random_room(seed)``) and the sensor noise of their runs.
 
-Random rooms (:func:`~ld19.sim.world.random_room` seeds ``seed .. seed + rooms - 1``): avoid with each footprint of
+Random rooms (:func:`~ld19.sim.rooms.random_room` seeds ``seed .. seed + rooms - 1``): avoid with each footprint of
 :data:`FOOTPRINTS`; follow with a 0.1 m target at a gap of 0.1-0.6 m and a bearing within +-120 deg; guard with one
-at 0.2-0.5 m within +-180 deg. Thin-pole rooms (:func:`~ld19.sim.world.pole_room`, the same seeds, a quarter as
+at 0.2-0.5 m within +-180 deg. Thin-pole rooms (:func:`~ld19.sim.rooms.pole_room`, the same seeds, a quarter as
 many): avoid with each footprint. Targets are drawn from a generator seeded by ``(seed, room index)`` and redrawn
 when they would overlap an obstacle; every family meets the same rooms and targets. The nearest thing may be a wall
 or a leg rather than the target: that is what the behaviours really meet, and it shows in the results.
@@ -33,8 +33,9 @@ from ..errors import LD19ValueError
 from ..sim.loop import Progress, RunResult, TargetMotion, run
 from ..sim.metrics import FOLLOW_BEARING_TOL, FOLLOW_GOAL, FOLLOW_TOL, evaluate_run
 from ..sim.robot import RobotConfig
+from ..sim.rooms import pole_room, random_room
 from ..sim.scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
-from ..sim.world import World, pole_room, random_room
+from ..sim.world import World
 from .report import render_tables
 
 __all__ = ["AVOID_SECONDS", "FAMILY_CHOICES", "FOLLOW_SECONDS", "FOOTPRINTS", "GUARD_SECONDS", "run_evaluation"]

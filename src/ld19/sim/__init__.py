@@ -25,10 +25,11 @@ from .encode import crc8_rows, encode_packets
 from .loop import RunResult, TargetMotion, run
 from .raycast import Hits, cast_rays
 from .robot import Collision, Robot, RobotConfig
+from .rooms import pole_room, random_room
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
 from .truth import Truth
-from .world import ROOMS, Pose, Target, World, circular_room, pole_room, random_room, room
+from .world import ROOMS, Pose, Target, World, circular_room, room
 
 __all__ = [
     "ROOMS",

@@ -13,8 +13,9 @@ from typing import Any, Final
 
 from .loop import TargetMotion
 from .robot import RobotConfig
+from .rooms import pole_room, random_room
 from .sensor_config import SensorConfig
-from .world import World, pole_room, random_room, room
+from .world import World, room
 
 __all__ = ["SCENARIOS", "TARGET_RADIUS", "CirclingTarget", "Scenario", "world_named"]
 
