@@ -25,9 +25,15 @@ HEADINGS = np.linspace(-math.pi, math.pi, 120, endpoint=False)
 TRAIL_EVERY = 1.0
 """s between the samples of avoid's trail (where the robot has been, dead-reckoned from its own commands)."""
 TRAIL_LENGTH = 8
-"""samples kept in the trail: the last 8 s, the progress monitor's window."""
+"""samples kept in the trail: the last 8 s, the progress monitor's long window."""
+QUICK_LENGTH = 6
+"""samples (the last 5 s) of the progress monitor's short window, which also asks for little net displacement."""
+QUICK_NET = 0.6
+"""m: the short window means no progress when also its first and last samples are at most this far apart (driving
+on at ``speed`` covers 1 m in it)."""
 CONFINED = 0.5
-"""m: a full trail no wider than twice this (its samples at most ``2 * CONFINED`` apart) means no progress."""
+"""m: a full trail (or a short window, see :data:`QUICK_NET`) no wider than twice this (its samples at most
+``2 * CONFINED`` apart) means no progress."""
 ESCAPE_DISTANCE = 1.0
 """m: an escape ends when the robot is this far from the centre of the area it was confined to."""
 ESCAPE_CONE = math.radians(90.0)
@@ -82,20 +88,24 @@ def avoid(
     the held heading is the previous choice carried over to this frame using the last angular command.
 
     Progress monitor: the robot's trail (a sample every :data:`TRAIL_EVERY` s, dead-reckoned from its commands)
-    covers the last :data:`TRAIL_LENGTH` s; when no two of its samples are more than ``2 * CONFINED`` apart, the
-    robot has made no progress (a pocket, a dead end, a gap it keeps trying and giving up) and it commits to an
-    escape: the heading, among those with free travel beyond ``brake_distance`` (else any), whose end point (at
-    its free travel, at most ``lookahead``) lies farthest from the trail's centroid, i.e. the widest opening away
-    from where it has been, often the way it came. While escaping, the held heading is the escape heading,
-    weighted by ``escape_cost`` per rad instead of ``hold_cost``, and only headings within :data:`ESCAPE_CONE` of
-    it are chosen; a new escape heading is chosen when none of them has more free travel than ``brake_distance``.
-    The escape ends, and the trail starts again (so the monitor needs another full window before it commits
-    again), once the robot is :data:`ESCAPE_DISTANCE` from that centroid.
+    covers the last :data:`TRAIL_LENGTH` s; when no two of its samples are more than ``2 * CONFINED`` apart, or
+    sooner when no two of its last :data:`QUICK_LENGTH` (5 s) are and the first and last of those lie within
+    :data:`QUICK_NET` (under 60 % of ``speed`` on average, which driving on never is), the robot has made no
+    progress (a pocket, a dead end, a gap it keeps trying and giving up) and it commits to an escape: the
+    heading, among those with free travel beyond ``brake_distance`` (else any), whose end point (at its free
+    travel, at most ``lookahead``) lies farthest from the trail's centroid, i.e. the widest opening away from
+    where it has been, often the way it came. While escaping, the held heading is the escape heading, weighted by
+    ``escape_cost`` per rad instead of ``hold_cost``, and only headings within :data:`ESCAPE_CONE` of it are
+    chosen; a new escape heading is chosen when none of them has more free travel than ``brake_distance``. The
+    escape ends, and the trail starts again (so the monitor needs another window before it commits again), once
+    the robot is :data:`ESCAPE_DISTANCE` from that centroid.
 
-    The command turns toward the chosen heading (``heading_gain * heading``) and drives at ``speed * ramp(free
-    travel straight ahead) * max(0, cos heading)``, where for the travel straight ahead each return's radius is
-    grown by ``range * |last angular_z| * scan_time``, the most the scan's own skew can have moved it while the
-    robot turned; the command is then limited and rate-limited (:func:`behaviours.improved.geometry.shape`).
+    The command turns toward the chosen heading (``heading_gain * heading``) and drives at ``cruise * ramp(free
+    travel straight ahead) * max(0, cos heading)``, ``cruise`` being ``speed``, or ``max_speed`` while escaping
+    (the way out is known to be open, and leaving at the limit shortens the time spent in the trap); for the
+    travel straight ahead each return's radius is grown by ``range * |last angular_z| * scan_time``, the most the
+    scan's own skew can have moved it while the robot turned; the command is then limited and rate-limited
+    (:func:`behaviours.improved.geometry.shape`).
 
     Guarantees: ``|linear_x| <= max_speed``, ``|angular_z| <= max_turn_rate``, ``linear_x >= 0``; no forward
     command when a return lies within ``footprint_radius + margin`` straight ahead (free travel <= 0); turning on
@@ -135,7 +145,8 @@ def avoid(
     goal = float(HEADINGS[int(np.argmax(score))])
     grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
     ahead = float(free_travel(c, np.zeros(1), grown)[0])
-    want = Twist(params.speed * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
+    cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
+    want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
     twist = shape(st.command, want, dt, params)
     return twist, AvoidState(goal, twist, now, trail, sampled, escape)
 
@@ -162,12 +173,21 @@ def _carried(escape: tuple[float, float, float] | None, command: Twist, dt: floa
 
 
 def _confined(trail: tuple[tuple[float, float], ...]) -> bool:
-    """Whether the trail is full and no two of its samples are more than ``2 * CONFINED`` apart (so it fits in no
-    circle larger than about :data:`CONFINED`, and any stretch inside a circle of :data:`CONFINED` is caught)."""
-    if len(trail) < TRAIL_LENGTH:
+    """Whether the trail shows no progress: full and no two samples more than ``2 * CONFINED`` apart (so it fits in
+    no circle larger than about :data:`CONFINED`), or its last :data:`QUICK_LENGTH` samples so and their first and
+    last at most :data:`QUICK_NET` apart."""
+    if len(trail) < QUICK_LENGTH:
         return False
     pts = np.array(trail)
-    return float(np.max(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1)))) <= 2 * CONFINED
+    quick = pts[-QUICK_LENGTH:]
+    if _width(quick) <= 2 * CONFINED and float(np.hypot(*(quick[-1] - quick[0]))) <= QUICK_NET:
+        return True
+    return len(trail) >= TRAIL_LENGTH and _width(pts) <= 2 * CONFINED
+
+
+def _width(pts: npt.NDArray[np.float64]) -> float:
+    """The largest distance (m) between two of the points ``pts`` (N, 2)."""
+    return float(np.max(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))))
 
 
 def _escape(

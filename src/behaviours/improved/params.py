@@ -52,7 +52,8 @@ class Params:
         footprint_radius: radius of the robot's circular footprint around the scan origin (m).
         margin: clearance kept beyond the footprint (m); "blocked" means within ``footprint_radius + margin``.
         speed: avoid's cruise speed (m/s).
-        max_speed: the linear speed limit of every command (m/s), >= ``speed``; follow may use it to keep up.
+        max_speed: the linear speed limit of every command (m/s), >= ``speed``; follow may use it to keep up,
+            avoid drives at it while escaping an area it made no progress in.
         max_turn_rate: the angular speed limit of every command (rad/s).
         linear_accel, angular_accel: the rate limits of growing commands (m/s^2, rad/s^2); braking is immediate.
         lookahead: avoid's horizon (m): a heading free this far counts as fully open.
