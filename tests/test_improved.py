@@ -15,7 +15,7 @@ import pytest
 
 from behaviours import STOP, Twist
 from behaviours.improved import AvoidState, Params, TargetState, avoid, follow, guard
-from behaviours.improved.avoid import TRAIL_LENGTH
+from behaviours.improved.avoid import QUICK_LENGTH, TRAIL_LENGTH
 from behaviours.improved.geometry import cloud, clusters, free_travel, ramp, shape
 
 INC = math.radians(1.0)
@@ -196,6 +196,30 @@ def test_avoid_keeps_a_trail_and_escapes_an_area_it_makes_no_progress_in() -> No
     # the escape ends 1 m from that centre, and the trail starts again
     _, st = avoid(open_room, AvoidState(trail=((0.0, 0.0),) * 3, escape=(-math.pi, 1.0, 0.0), sampled=4.5), now=5.0)
     assert st.escape is None and len(st.trail) == 1
+
+
+def test_avoid_commits_sooner_when_a_short_window_shows_little_net_displacement() -> None:
+    open_room = ring({}, base=5.0)
+    # the last QUICK_LENGTH samples (5 s) within 1 m and their first and last 0.5 m apart (0.1 m/s on average): no
+    # progress, long before the full window; the centre is their centroid, (0.3 - 0.5 / 6, 0)
+    back_and_forth = ((0.3, 0.0),) * (QUICK_LENGTH - 1) + ((-0.2, 0.0),)
+    _, st = avoid(open_room, AvoidState(trail=back_and_forth, sampled=4.5), now=5.0)
+    assert st.escape is not None and st.escape[1] == pytest.approx(0.3 - 0.5 / QUICK_LENGTH)
+    # the same window with its ends 0.7 m apart (0.14 m/s, driving on slowly through clutter) is progress
+    slow = ((0.5, 0.0),) * (QUICK_LENGTH - 1) + ((-0.2, 0.0),)
+    _, st = avoid(open_room, AvoidState(trail=slow, sampled=4.5), now=5.0)
+    assert st.escape is None
+    # a window of fewer samples decides nothing
+    _, st = avoid(open_room, AvoidState(trail=back_and_forth[1:], sampled=4.5), now=5.0)
+    assert st.escape is None
+
+
+def test_avoid_escapes_at_max_speed_and_cruises_at_speed() -> None:
+    open_room, quick = ring({}, base=5.0), Params(linear_accel=50.0)
+    twist, _ = avoid(open_room, AvoidState(escape=(0.0, -0.3, 0.0), time=0.0), now=0.1, params=quick)
+    assert twist == Twist(quick.max_speed, 0.0)
+    twist, _ = avoid(open_room, AvoidState(time=0.0), now=0.1, params=quick)
+    assert twist == Twist(quick.speed, 0.0)
 
 
 def test_avoid_drives_on_through_a_gap_it_has_chosen() -> None:
