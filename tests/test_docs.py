@@ -32,12 +32,6 @@ UNIT = re.compile(
     r"|(?i:unitless|counts?|the units? of))(?![\w'])"
 )
 
-#: ``module.name`` (where it is defined) still undocumented, in files another part of the work is changing at the
-#: same time; they are documented after that work is merged. Shrink it, never grow it.
-PENDING = {
-    "behaviours.improved.geometry.cloud",  # units
-}
-
 
 def public_modules() -> list[str]:
     """The dotted names of the public modules of both packages (no ``_``-prefixed part)."""
@@ -172,7 +166,7 @@ def test_the_walk_sees_the_public_names() -> None:
 
 
 def test_every_public_name_is_documented() -> None:
-    lacking = sorted({f"{where}.{name}" for _, name, where, doc, _ in NAMES if not (doc and doc.strip())} - PENDING)
+    lacking = sorted({f"{where}.{name}" for _, name, where, doc, _ in NAMES if not (doc and doc.strip())})
     assert lacking == [], "document these (a docstring, or a #: comment above a constant):\n" + "\n".join(lacking)
 
 
@@ -188,7 +182,6 @@ def test_every_quantity_names_its_unit() -> None:
             for module, name, where, doc, defined in NAMES
             if defined and _needs_units(module) and not UNIT.search(doc or "")
         }
-        - PENDING
     )
     assert lacking == [], "say the units (or 'unitless', or 'count') in the docstrings of:\n" + "\n".join(lacking)
 
@@ -205,14 +198,3 @@ def test_every_quantity_names_its_unit() -> None:
 )
 def test_the_unit_rule(text: str, has_unit: bool) -> None:
     assert bool(UNIT.search(text)) is has_unit
-
-
-def test_pending_names_are_still_lacking() -> None:
-    """A pending name that is documented by now leaves PENDING (so the list only shrinks)."""
-    lacking = {f"{where}.{name}" for _, name, where, doc, _ in NAMES if not (doc and doc.strip())}
-    lacking |= {
-        f"{where}.{name}"
-        for module, name, where, doc, defined in NAMES
-        if defined and _needs_units(module) and not UNIT.search(doc or "")
-    }
-    assert lacking >= PENDING, f"documented now: remove from PENDING: {sorted(PENDING - lacking)}"

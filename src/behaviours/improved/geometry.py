@@ -48,7 +48,8 @@ class Cloud(NamedTuple):
 
 
 def cloud(scan: Any) -> Cloud:
-    """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``)."""
+    """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
+    in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
     p = points(scan)
     ok = usable(p)
     order = np.argsort(p.angle[ok], kind="stable")
