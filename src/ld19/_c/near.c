@@ -92,12 +92,14 @@ ld_near_filter(ld_assembler *a, int64_t n, double gap_max)
         count[group[k]]++;
         total[group[k]] += a->inten[idx[k]];
     }
+    /* Each group's verdict once (total becomes 1 where the group goes): one integer division per group, not one per
+     * point (a 64-bit division costs tens of cycles). */
+    for (int64_t q = 0; q <= g; q++) {
+        int64_t c = count[q], mean = c > 0 ? total[q] / c : 0;
+        total[q] = c > 0 && c <= 15 && ((c <= 2 && mean < 220) || (c > 2 && mean <= 15));
+    }
     for (int64_t k = 0; k < m; k++) {
-        int64_t c = count[group[k]], mean = total[group[k]] / c;
-        if (c > 15) {
-            continue;
-        }
-        if ((c <= 2 && mean < 220) || (c > 2 && mean <= 15)) {
+        if (total[group[k]]) {
             a->flags[idx[k]] |= LD_NEAR_FILTER;
             a->range[idx[k]] = NAN;
         }
