@@ -39,7 +39,8 @@ bin_of(double angle, double angle_min, double sign, double inc, int64_t bins)
 static inline void
 bin_point(double r, unsigned intensity, int64_t b, float *ranges_out, float *intens_out, double *best)
 {
-    /* Selects, not a branch: whether a point beats its bin's best is a coin toss the CPU cannot predict. */
+    /* Written as selects; gcc makes a branch of it, which measured faster than forced conditional moves (most points
+     * are the first of their bin, so they win and the branch predicts well). */
     int win = r < best[b];
     best[b] = win ? r : best[b];
     ranges_out[b] = win ? (float)r : ranges_out[b];
