@@ -67,17 +67,21 @@ class Points(NamedTuple):
 
 
 def wrap(angle: F64) -> F64:
-    """Angles (rad) wrapped to ``[-pi, pi)``."""
-    out: F64 = (angle + math.pi) % (2.0 * math.pi) - math.pi
+    """Angles (rad) wrapped to ``[-pi, pi)``: ``(angle + pi) % (2 pi) - pi``."""
+    shifted = angle + math.pi
+    if shifted.size and shifted.min() >= 0.0 and shifted.max() < 2.0 * math.pi:
+        out: F64 = shifted - math.pi  # % leaves a value already in [0, 2 pi) as it is: the same bits, sooner
+    else:
+        out = shifted % (2.0 * math.pi) - math.pi
     return out
 
 
-def points(scan: Any) -> Points:
+def points(scan: Any, point_scan: bool | None = None) -> Points:
     """Either shape of scan as :class:`Points` (angles in rad, CCW, 0 = ahead; ranges in m; float64, one entry
-    per sample, in the scan's own order)."""
-    if is_point_scan(scan):
-        angle = np.array(scan.angle, dtype=np.float64).reshape(-1)
-        rng = np.array(scan.range, dtype=np.float64).reshape(-1)
+    per sample, in the scan's own order). ``point_scan``: what :func:`is_point_scan` says of it, if known."""
+    if is_point_scan(scan) if point_scan is None else point_scan:
+        angle = np.asarray(scan.angle, dtype=np.float64).reshape(-1)
+        rng = np.asarray(scan.range, dtype=np.float64).reshape(-1)
         if angle.shape != rng.shape:
             raise ValueError(f"angle and range must be parallel arrays, got {angle.size} and {rng.size} values")
     else:
@@ -87,7 +91,7 @@ def points(scan: Any) -> Points:
         if not (math.isfinite(inc) and math.isfinite(start)):
             raise ValueError(f"angle_min and angle_increment must be finite, got {start!r} and {inc!r}")
         angle = start + inc * np.arange(rng.size, dtype=np.float64)
-    if not np.all(np.isfinite(angle)):
+    if not np.isfinite(angle).all():
         raise ValueError("scan angles must be finite")
     lo = float(getattr(scan, "range_min", 0.0))
     hi = float(getattr(scan, "range_max", math.inf))

@@ -140,6 +140,8 @@ def seed_view(scan: LaserScanLike) -> SeedScan:
     offset = round(angle_min / step)
     if n == 0 or (m == n and inc > 0 and offset % m == 0):
         return SeedScan(ranges, step)
+    if m == n and inc > 0:  # a full circle, rotated: bin (offset + j) mod m holds sample j
+        return SeedScan(np.roll(ranges, offset), step)
     sign = 1 if inc > 0 else -1
     view = np.full(m, np.nan, dtype=np.float64)
     view[(offset + sign * np.arange(n)) % m] = ranges
@@ -177,29 +179,42 @@ def window(scan: ScanLike, params: Params) -> Window:
 
 
 def nominal_increment(angle: npt.NDArray[np.float64]) -> float:
-    """The seed's bin width for points at ``angle`` (rad, wrapped): ``2*pi / round(2*pi / g)`` (see the module)."""
-    distinct = np.unique(angle)
-    if distinct.size < 2:
+    """The seed's bin width for points at ``angle`` (rad, wrapped, sorted in increasing order): ``2*pi /
+    round(2*pi / g)`` (see the module).
+
+    The distinct angles' gaps are the non-zero steps of the sorted angles, and their median is taken from one
+    partition: the same values as ``np.unique`` and ``np.median``, without their sorts.
+    """
+    steps = angle[1:] - angle[:-1]
+    moved = steps != 0.0
+    if angle.size < 2 or not moved.any():
         return 2.0 * math.pi
-    gaps = np.diff(np.append(distinct, distinct[0] + 2.0 * math.pi))
-    regular = gaps[gaps <= 1.5 * float(np.median(gaps))]  # holes (missing points, a partial turn) left out
-    return 2.0 * math.pi / max(1, round(2.0 * math.pi / float(np.mean(regular))))
+    gaps = np.concatenate((steps if moved.all() else steps[moved], [(angle[0] + 2.0 * math.pi) - angle[-1]]))
+    if gaps.max() > 1.5 * gaps.min():  # else every gap is within 1.5 times the median: none is a hole
+        gaps = gaps[gaps <= 1.5 * _median(gaps)]  # holes (missing points, a partial turn) left out
+    mean = float(gaps.sum()) / gaps.size  # np.mean's sum and division
+    return 2.0 * math.pi / max(1, round(2.0 * math.pi / mean))
+
+
+def _median(values: npt.NDArray[np.float64]) -> float:
+    """The median of ``values`` (finite, not empty), as ``np.median`` gives it: the middle one, or the mean of
+    the two middle ones."""
+    n = values.size
+    part = values.copy()
+    part.partition(((n - 1) // 2, n // 2))
+    return float(part[n // 2]) if n % 2 else float((part[n // 2 - 1] + part[n // 2]) / 2.0)
 
 
 def _point_window(scan: object, params: Params) -> Window:
-    p = points(scan)
+    p = points(scan, point_scan=True)
     order = np.argsort(p.angle, kind="stable")
     angle, ranges = p.angle[order], p.range[order]
     inc = nominal_increment(angle)
     n = min(int(params.half_angle / inc), int((params.scan_angle / 2.0) / inc + 0.5))
-    k = angle / inc
-    in_left = (k >= -0.5) & (k < n - 0.5)
-    in_right = (k >= -n - 0.5) & (k < -0.5)
-    left = ranges[in_left]
-    right = ranges[in_right][::-1]
-    swept = in_left | in_right
-    bearing = angle[swept] + (n * inc - params.scan_angle / 2.0)
-    return Window(left, right, ranges[swept], bearing, inc)
+    # The halves are runs of the sorted angles: the right half is -n - 1/2 <= k < -1/2, the left -1/2 <= k < n - 1/2.
+    r0, l0, l1 = (angle / inc).searchsorted(np.array((-n - 0.5, -0.5, n - 0.5))).tolist()
+    bearing = angle[r0:l1] + (n * inc - params.scan_angle / 2.0)
+    return Window(ranges[l0:l1], ranges[r0:l0][::-1], ranges[r0:l1], bearing, inc)
 
 
 class Nearest(NamedTuple):
@@ -222,9 +237,9 @@ def nearest(win: Window, params: Params) -> Nearest | None:
     """The nearest valid reading of the sweep ``reverse(win.right) + win.left`` (the first one on ties; its range
     in m, its bearing in rad, + = left), or None when the sweep has none. ``params`` is unused: the window already
     holds the bearings."""
-    values = valid(win.sweep)
-    if values.size == 0:
+    ok = (win.sweep > 0.0) & np.isfinite(win.sweep)  # valid(), as a mask
+    count = int(np.count_nonzero(ok))
+    if count == 0:
         return None
-    dist = float(values.min())
-    idx = int(np.flatnonzero(win.sweep == dist)[0])
-    return Nearest(dist, float(win.bearing[idx]), int(values.size))
+    idx = int(np.where(ok, win.sweep, np.inf).argmin())  # the first index of the minimum
+    return Nearest(float(win.sweep[idx]), float(win.bearing[idx]), count)

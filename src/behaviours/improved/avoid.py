@@ -14,7 +14,7 @@ import numpy.typing as npt
 
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import cloud, ego, free_travel, ramp, shape, step_time, wrap_angle
+from .geometry import cloud, ego, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
 from .params import Params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
@@ -122,8 +122,7 @@ def avoid(
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
         return twist, AvoidState(0.0, twist, now, trail, sampled, escape)
-    wide = free_travel(c, HEADINGS, params.clearance + SLACK)
-    tight = free_travel(c, HEADINGS, params.clearance)
+    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
     if escape is not None and math.hypot(escape[1], escape[2]) >= ESCAPE_DISTANCE:
         escape, trail = None, trail[-1:]
     if escape is None and _confined(trail):
@@ -144,7 +143,7 @@ def avoid(
             break
     goal = float(HEADINGS[int(np.argmax(score))])
     grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
-    ahead = float(free_travel(c, np.zeros(1), grown)[0])
+    ahead = free_travel_ahead(c, grown)
     cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
     want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
     twist = shape(st.command, want, dt, params)

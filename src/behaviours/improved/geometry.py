@@ -22,6 +22,8 @@ __all__ = [
     "clusters",
     "ego",
     "free_travel",
+    "free_travel_ahead",
+    "free_travel_around",
     "ramp",
     "shape",
     "step_time",
@@ -79,6 +81,59 @@ def free_travel(c: Cloud, headings: F64, half_width: F64 | float, mask: npt.NDAr
     return out
 
 
+def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64]:
+    """:func:`free_travel` for ``headings`` (rad) that divide the whole circle evenly from -pi (``-pi + k * 2 pi /
+    len(headings)``, as :data:`behaviours.improved.avoid.HEADINGS`), for each of ``half_widths`` (m, one for every
+    point): the same values, one array per width, in time linear in the number of points.
+
+    A point at range ``r`` can only stop a heading within ``asin(w / r)`` of its bearing (within pi/2 of it once
+    ``r <= w``): further to one side and it passes beside the disc, behind and it only gets further away. So each
+    point is paired with the headings within that angle of its bearing for the widest ``w`` (plus
+    :data:`_MARGIN`), every pair is computed as :func:`free_travel` computes it (``x cos h + y sin h`` along,
+    ``-x sin h + y cos h`` across), and the minimum per heading is taken over the pairs:
+    the same minimum over the same values.
+    """
+    m, n = headings.size, c.x.size
+    if n == 0 or m == 0:
+        return [np.full(headings.shape, np.inf) for _ in half_widths]
+    spacing = 2.0 * math.pi / m
+    where = (c.angle + math.pi) / spacing  # the point's bearing, in headings from the first
+    reach = np.arcsin(np.minimum(max(half_widths) / c.range, 1.0)) / spacing + _MARGIN
+    lo = np.ceil(where - reach).astype(np.intp)
+    count = np.minimum(np.floor(where + reach).astype(np.intp) - lo + 1, m)
+    # Pair k of a point is heading lo + k, stored at lo + k + m in three turns of headings (-m/4 <= lo < 5m/4).
+    h = np.arange(int(count.sum())) + np.repeat(lo + m - (np.cumsum(count) - count), count)
+    x, y = np.repeat(c.x, count), np.repeat(c.y, count)
+    cs, sn = np.tile(np.cos(headings), 3)[h], np.tile(np.sin(headings), 3)[h]
+    s = x * cs + y * sn
+    lat2 = (-x * sn + y * cs) ** 2
+    ahead = s > 0.0
+    out = []
+    for w in half_widths:
+        depth2 = np.asarray(w, dtype=np.float64) ** 2 - lat2
+        hit = (depth2 > 0.0) & ahead
+        best = np.full(3 * m, np.inf)
+        np.minimum.at(best, h[hit], s[hit] - np.sqrt(depth2[hit]))
+        out.append(best.reshape(3, m).min(axis=0))
+    return out
+
+
+def free_travel_ahead(c: Cloud, half_width: F64 | float) -> float:
+    """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point:
+    the same value (along is ``x``, across is ``y`` exactly at heading 0), without the headings' axis."""
+    w2 = np.broadcast_to(np.asarray(half_width, dtype=np.float64) ** 2, c.x.shape)
+    depth2 = w2 - c.y**2
+    hit = (depth2 > 0.0) & (c.x > 0.0)
+    if not hit.any():
+        return math.inf
+    return float((c.x[hit] - np.sqrt(depth2[hit])).min())
+
+
+_MARGIN = 1e-3
+"""headings (a fraction of the spacing) added to each side of a point's reach: far beyond the rounding of bearings
+computed from ``x``, ``y`` (about 1e-8 rad at worst, for a point at range ``half_width``)."""
+
+
 class Cluster(NamedTuple):
     """A run of consecutive returns: ``x``, ``y`` (m) their mean, ``nearest`` (m) their smallest range, ``width``
     (m) the diagonal of their bounding box, ``members`` their positions in the :class:`Cloud`."""
@@ -92,23 +147,28 @@ class Cluster(NamedTuple):
 
 def clusters(c: Cloud, gap: float) -> list[Cluster]:
     """The cloud cut wherever consecutive points (in angle, around the whole circle, so an object straddling the
-    bearing pi stays whole) are more than ``gap`` m apart."""
+    bearing pi stays whole) are more than ``gap`` m apart. The runs' figures come from one pass over the cloud
+    (``reduceat`` over the runs, but for the means), so the cost is linear in the points."""
     n = c.x.size
     if n == 0:
         return []
     step = np.hypot(np.roll(c.x, -1) - c.x, np.roll(c.y, -1) - c.y)  # from point i to point i+1 (mod n)
     cuts = np.flatnonzero(step > gap)
     if cuts.size == 0:
-        runs = [np.arange(n)]
+        order, starts = np.arange(n), np.zeros(1, dtype=np.intp)
     else:
         order = np.roll(np.arange(n), -(int(cuts[0]) + 1))  # start right after a cut
-        ends = np.flatnonzero(step[order] > gap) + 1
-        runs = np.split(order, ends[:-1])
-    out = []
-    for idx in runs:
-        width = math.hypot(float(np.ptp(c.x[idx])), float(np.ptp(c.y[idx])))
-        out.append(Cluster(float(c.x[idx].mean()), float(c.y[idx].mean()), float(c.range[idx].min()), width, idx))
-    return out
+        starts = np.concatenate(([0], np.flatnonzero(step[order] > gap)[:-1] + 1))
+    x, y, r = c.x[order], c.y[order], c.range[order]
+    near = np.minimum.reduceat(r, starts)
+    wx = np.maximum.reduceat(x, starts) - np.minimum.reduceat(x, starts)
+    wy = np.maximum.reduceat(y, starts) - np.minimum.reduceat(y, starts)
+    wx, wy = wx.tolist(), wy.tolist()
+    ends = np.append(starts[1:], n)
+    return [  # the means as ``mean`` sums (reduceat rounds differently): the same bits as one run at a time
+        Cluster(float(x[a:b].mean()), float(y[a:b].mean()), float(near[i]), math.hypot(wx[i], wy[i]), order[a:b])
+        for i, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True))
+    ]
 
 
 def step_time(last: float | None, now: float, params: Params) -> float:

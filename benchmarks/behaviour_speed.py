@@ -1,0 +1,166 @@
+"""Per-call cost of the behaviours beside the original node's callback, and the robot's whole step.
+
+    python benchmarks/behaviour_speed.py [--rounds 7] [--big 100000]
+
+All in one process, best of ``--rounds`` rounds (each about 0.1 s of calls), on the scans of
+``behaviour_scans.py`` (a sinusoidal room with a post):
+
+1. per call (us) on a 450-point ``ld19.Scan`` (LD19) and a 2000-beam LaserScan (STL-27L size): the original node's
+   callback restated in plain numpy (``OriginalNode``, on the same ranges as a Python list), the seed family and
+   ``behaviours.improved``, each behaviour with the ratio to the original's same mode;
+2. the improved family on a LaserScan of ``--big`` ranges (ms per call; target: under 50 ms for 100,000);
+3. the robot's step: the bytes of one revolution -> ``Stream.feed`` -> behaviour -> twist, for each behaviour of
+   both families, for an LD19 (450 points) and an STL-27L (2160 points) at 10 Hz, per step (us) and as a share of
+   the scan period (0.1 s).
+
+Each behaviour runs from the state its previous call on the same scan returned (the seed avoid from ``None``:
+with its state it would sit out the timed turn the scan starts), ``now`` advancing 0.1 s a call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+import timeit
+from collections.abc import Callable
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import behaviour_scans as bs
+import behaviours
+import ld19
+from behaviours.registry import FAMILIES, PARAMS
+
+MODES = {"avoid": 1, "follow": 2, "guard": 3}
+
+
+def best_us(fn: Callable[[], object], rounds: int) -> float:
+    """The best of ``rounds`` rounds of ``fn``'s CPU time per call (us; this thread's, so time spent waiting for a
+    busy machine's cores is not counted); each round is about 0.1 s of calls."""
+    timer = timeit.Timer(fn, timer=time.thread_time)
+    number, _ = timer.autorange()
+    number = max(1, number // 2)
+    return min(timer.repeat(repeat=rounds, number=number)) / number * 1e6
+
+
+def stepper(family: str, name: str, scan: Any) -> Callable[[], object]:
+    """A call of ``family``'s ``name`` on ``scan`` from the state its last call returned (see the module)."""
+    fn = FAMILIES[family][name]
+    params = PARAMS[family]()
+    box: dict[str, Any] = {"t": 0.0, "state": None}
+    keep = not (family == "seed" and name == "avoid")
+
+    def call() -> object:
+        box["t"] += 0.1
+        twist, state = fn(scan, box["state"], now=box["t"], params=params)
+        if keep:
+            box["state"] = state
+        return twist
+
+    call()
+    return call
+
+
+def original(name: str, scan: Any) -> Callable[[], object]:
+    """A call of the original node's callback in ``name``'s mode on ``scan``'s ranges (a Python list)."""
+    if hasattr(scan, "ranges"):
+        ranges, inc = np.asarray(scan.ranges, dtype=np.float64).tolist(), float(scan.angle_increment)
+    else:
+        ranges, inc = scan.range.tolist(), 2 * math.pi / len(scan.range)
+    node = bs.OriginalNode(MODES[name])
+
+    def call() -> object:
+        node.timestamp = 0.0  # no timed turn in progress: the node looks at every scan, as the seed avoid above
+        node.callback(ranges, inc)
+        return node.published
+
+    return call
+
+
+def per_call(rounds: int) -> None:
+    """Section 1: per-call costs and ratios."""
+    scans = {"450-point ld19.Scan (LD19)": bs.ld19_scan("LD19"), "2000-beam LaserScan (STL-27L)": bs.laserscan()}
+    for label, scan in scans.items():
+        print(f"\n{label}: us per call (ratio to the original node's same behaviour)")
+        base = {name: best_us(original(name, scan), rounds) for name in MODES}
+        print("  original node   " + "  ".join(f"{n} {base[n]:8.1f}       " for n in MODES))
+        for family in FAMILIES:
+            cells = []
+            for name in MODES:
+                us = best_us(stepper(family, name, scan), rounds)
+                cells.append(f"{name} {us:8.1f} ({us / base[name]:4.2f}x)")
+            print(f"  {family:15} " + "  ".join(cells))
+
+
+def big(rounds: int, n: int) -> None:
+    """Section 2: the improved family on ``n`` ranges (the room, finely sampled)."""
+    lasers = bs.laserscan(2000)
+    angle = -math.pi + 2 * math.pi * np.arange(n) / n
+    idx = np.round((angle + math.pi) / lasers.angle_increment).astype(int) % 2000
+    scan = SimpleNamespace(ranges=np.asarray(lasers.ranges)[idx], angle_increment=2 * math.pi / n, angle_min=-math.pi)
+    print(f"\n{n} ranges: ms per call")
+    for family in FAMILIES:
+        cells = [f"{name} {best_us(stepper(family, name, scan), min(rounds, 3)) / 1e3:7.2f}" for name in MODES]
+        print(f"  {family:15} " + "  ".join(cells))
+
+
+def robot_step(rounds: int, turns: int = 50) -> None:
+    """Section 3: bytes of a revolution -> Stream.feed -> behaviour -> twist, ``turns`` revolutions a round."""
+    print("\nrobot step, bytes of one revolution -> Stream.feed -> behaviour -> twist: us per step (% of 0.1 s)")
+    for model in ("LD19", "STL-27L"):
+        warm, revs = bs.turns(model, turns)
+        print(f"  {model:8} Stream.feed alone {_step_us(model, warm, revs, None, rounds):8.1f}")
+        for family in FAMILIES:
+            cells = []
+            for name in MODES:
+                us = _step_us(model, warm, revs, (family, name), rounds)
+                cells.append(f"{name} {us:8.1f} ({us / 1e3:5.2f} %)")
+            print(f"  {model:8} {family:17} " + "  ".join(cells))
+
+
+def _step_us(model: str, warm: bytes, revs: list[bytes], which: tuple[str, str] | None, rounds: int) -> float:
+    """The best round's time per robot step (us): a fresh stream fed the warm-up, then each revolution's bytes
+    in turn, each scan it returns given to the behaviour (from the state its last call returned)."""
+    fn = None if which is None else FAMILIES[which[0]][which[1]]
+    params = None if which is None else PARAMS[which[0]]()
+    best = math.inf
+    for _ in range(rounds):
+        stream = ld19.Stream(model)
+        stream.feed(warm)
+        state, now, steps = None, 0.0, 0
+        t0 = time.perf_counter()
+        for data in revs:
+            for scan in stream.feed(data):
+                steps += 1
+                if fn is not None:
+                    now += 0.1
+                    _twist, state = fn(scan, state, now=now, params=params)
+        seconds = time.perf_counter() - t0
+        if steps < len(revs) - 1:
+            raise RuntimeError(f"{model}: {steps} scans from {len(revs)} revolutions")
+        best = min(best, seconds / steps)
+    return best * 1e6
+
+
+def main() -> int:
+    """Run the three sections and print their tables."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--big", type=int, default=100_000)
+    args = parser.parse_args()
+    print(f"behaviours {behaviours.__file__}, numpy {np.__version__}, {time.strftime('%Y-%m-%d %H:%M UTC')}")
+    per_call(args.rounds)
+    big(args.rounds, args.big)
+    robot_step(args.rounds)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
