@@ -48,7 +48,7 @@ def test_params_defaults_and_validation() -> None:
     p = Params()
     assert (p.threshold, p.footprint_radius, p.speed, p.max_speed) == (0.8, 0.10, 0.2, 0.35)
     assert p.clearance == pytest.approx(0.15, abs=1e-15)
-    with pytest.raises(ValueError, match=r"^footprint_radius must be a finite number in \(0, 2\], got 0\.0$"):
+    with pytest.raises(ValueError, match=r"^footprint_radius must be in \(0, 2\] m, got 0\.0$"):
         Params(footprint_radius=0.0)
     with pytest.raises(ValueError, match=r"^speed must be"):
         Params(speed=math.nan)

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, replace
 
 from .inputs import check_now
-from .params import Params, checked_state
+from .params import Params, checked_params, checked_state
 from .twist import STOP, Twist
 from .window import ScanLike, valid, window
 
@@ -68,6 +68,7 @@ def avoid(
     every turn at once, or never let one end).
     """
     now = check_now(now)
+    params = checked_params(params)
     state = AvoidState() if state is None else checked_state(state, AvoidState)
     if not now >= state.turn_until:
         return _keep(state)

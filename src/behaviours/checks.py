@@ -1,8 +1,13 @@
-"""The behaviours' validation rule, the same as ld19's (``ld19.validation``; this package imports nothing from ld19).
+"""The behaviours' input rule, the same as ld19's (``ld19.validation``; this package imports nothing from ld19),
+for both families: parameters, states, the clock and the scan's fields.
 
 A value of the wrong type raises ``TypeError``; a value of the right type outside what is allowed raises
 ``ValueError``. Both messages start with the field's name and say what is expected. These are the plain built-in
 errors: ``behaviours`` has no error family of its own (``ld19.errors.LD19Error`` is ld19's).
+
+Each family's ``Params`` keeps its fields' limits in one table of :class:`Limit` (``LIMITS`` in
+:mod:`behaviours.params` and :mod:`behaviours.improved.params`): :func:`bounded` checks a field against its entry,
+and the bounds tests are generated from the same table.
 """
 
 from __future__ import annotations
@@ -10,8 +15,24 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable
+from typing import NamedTuple, TypeVar
 
-__all__ = ["real", "three_reals"]
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "Limit",
+    "bounded",
+    "finite_now",
+    "increment",
+    "instance",
+    "one_d",
+    "real",
+    "state",
+    "three_reals",
+]
+
+_T = TypeVar("_T")
 
 
 def real(name: str, value: object) -> float:
@@ -34,3 +55,86 @@ def three_reals(name: str, value: object, what: str) -> tuple[float, float, floa
     if not all(math.isfinite(v) for v in items):
         raise ValueError(f"{name} must be three finite numbers ({what}), got {value!r}")
     return (items[0], items[1], items[2])
+
+
+class Limit(NamedTuple):
+    """The allowed values of a real field: finite, from ``lo`` to ``hi`` in the field's ``unit`` (SI: m, m/s, rad,
+    rad/s, s, ...), each end included unless ``lo_open`` / ``hi_open``; ``shown`` writes the range in messages
+    when the ends read better as words (``"[0, pi/2]"``)."""
+
+    lo: float
+    hi: float
+    unit: str
+    lo_open: bool = False
+    hi_open: bool = False
+    shown: str = ""
+
+    def admits(self, value: float) -> bool:
+        """Whether ``value`` (in ``unit``) is allowed."""
+        above = self.lo < value if self.lo_open else self.lo <= value
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return math.isfinite(value) and above and below
+
+    def text(self) -> str:
+        """The range as messages write it, e.g. ``(0, 5] m/s``."""
+        span = self.shown or f"{'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
+        return f"{span} {self.unit}".rstrip()
+
+
+def bounded(name: str, value: float, limit: Limit) -> float:
+    """``value`` (a float already, see :func:`real`, in the field's units: m, m/s, rad, s...) if ``limit`` admits
+    it, else a ``ValueError`` naming ``name`` and the range with its units."""
+    if not limit.admits(value):
+        raise ValueError(f"{name} must be in {limit.text()}, got {value!r}")
+    return value
+
+
+def instance(name: str, value: object, cls: type[_T], what: str) -> _T:
+    """``value`` if it is a ``cls``, else a ``TypeError`` naming ``name`` and ``what`` is expected (e.g. the other
+    family's ``Params``: unitless)."""
+    if not isinstance(value, cls):
+        raise TypeError(f"{name} must be {what}, got {type(value).__module__}.{type(value).__qualname__}")
+    return value
+
+
+def state(value: object, cls: type[_T]) -> _T:
+    """``value`` if it is a ``cls`` (what the behaviour returned last), a fresh ``cls()`` for ``None``; otherwise a
+    ``TypeError`` saying what to pass (a state of another behaviour or family, say, instead of an
+    ``AttributeError`` later). Unitless: the state's fields keep their own units."""
+    if value is None:
+        return cls()
+    if not isinstance(value, cls):
+        raise TypeError(
+            f"state must be a {cls.__module__}.{cls.__qualname__} (the state this behaviour returned) or None, "
+            f"got {type(value).__module__}.{type(value).__qualname__}"
+        )
+    return value
+
+
+def finite_now(value: object) -> float:
+    """The clock ``now`` (s) as a float: a ``TypeError`` unless a real number (``"12.5"`` is not), a ``ValueError``
+    when NaN or infinite (it would become every later step's reference time)."""
+    t = real("now", value)
+    if not math.isfinite(t):
+        raise ValueError(f"now must be a finite number of seconds, got {t!r}")
+    return t
+
+
+def increment(value: object) -> float:
+    """A scan's ``angle_increment`` (rad) as a float: a ``TypeError`` unless a real number, a ``ValueError`` unless
+    finite and non-zero (negative: a clockwise scan)."""
+    inc = real("angle_increment", value)
+    if not (math.isfinite(inc) and inc != 0.0):
+        raise ValueError(f"angle_increment must be a finite non-zero number of radians, got {inc!r}")
+    return inc
+
+
+def one_d(name: str, value: object) -> npt.NDArray[np.float64]:
+    """A scan's array field (``ranges``, ``angle``, ``range``; m or rad) as a 1-D float64 array (no copy when it
+    is one): a ``TypeError`` unless numbers (``None``, strings, objects are not), a ``ValueError`` unless 1-D."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise TypeError(f"{name} must be an array of real numbers, got {type(value).__name__} of {arr.dtype}")
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D (one reading per sample), got shape {arr.shape}")
+    return arr.astype(np.float64, copy=False)

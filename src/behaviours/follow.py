@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 from . import pid
 from .inputs import check_now
-from .params import Params, checked_state
+from .params import Params, checked_params, checked_state
 from .pid import FRESH, PIDState
 from .twist import STOP, Twist
 from .window import ScanLike, nearest, window
@@ -61,6 +61,7 @@ def follow(
     first update at a later ``now`` has a derivative term. A non-finite ``now`` raises :class:`ValueError`.
     """
     now = check_now(now)
+    params = checked_params(params)
     state = FollowState(pid.start(now), pid.start(now)) if state is None else checked_state(state, FollowState)
     target = nearest(window(scan, params), params)
     if target is None:

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 from . import pid
 from .follow import _yaw
 from .inputs import check_now
-from .params import Params, checked_state
+from .params import Params, checked_params, checked_state
 from .pid import FRESH, PIDState
 from .twist import STOP, Twist
 from .window import ScanLike, nearest, window
@@ -53,6 +53,7 @@ def guard(
     :class:`ValueError`.
     """
     now = check_now(now)
+    params = checked_params(params)
     state = GuardState(pid.start(now)) if state is None else checked_state(state, GuardState)
     target = nearest(window(scan, params), params)
     if target is None or target.valid_count <= 1:

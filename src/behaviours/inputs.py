@@ -10,7 +10,9 @@ Two shapes of scan are accepted, with no conversion step by the caller (``behavi
 
 An object with ``ranges`` and ``angle_increment`` is read as a LaserScan even if it also has ``angle``/``range``.
 Either may carry ``range_min`` / ``range_max`` (m); the improved family honours them, the seed family ignores them
-as the seed robot does. Anything else raises :class:`TypeError` naming the attributes it lacks.
+as the seed robot does. Anything else raises :class:`TypeError` naming the attributes it lacks. Both families read
+the fields by one rule (:mod:`behaviours.checks`): the arrays 1-D and of numbers (``ranges=None`` is a
+``TypeError``), ``angle_increment`` a finite non-zero real number, ``angle_min`` a finite one.
 """
 
 from __future__ import annotations
@@ -21,23 +23,23 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Points", "check_now", "is_point_scan", "points", "usable"]
+from .checks import finite_now, increment, one_d, real
+
+__all__ = ["Points", "angle_min", "check_now", "is_point_scan", "points", "usable"]
 
 F64 = npt.NDArray[np.float64]
 _LASER = ("ranges", "angle_increment")
 _POINTS = ("angle", "range")
 
 
-def check_now(now: float) -> float:
-    """``now`` as a float (s); :class:`ValueError` naming it when it is NaN or infinite.
+def check_now(now: object) -> float:
+    """``now`` as a float (s): :func:`behaviours.checks.finite_now`, the one rule of both families (a
+    ``TypeError`` unless a real number, a ``ValueError`` naming it when NaN or infinite).
 
     A non-finite clock would become every PID's ``last_time`` and avoid's turn timer, after which no ``dt`` is ever
     ``>= 0`` again and the last command would stand forever; so it is refused before any state changes.
     """
-    t = float(now)
-    if not math.isfinite(t):
-        raise ValueError(f"now must be a finite number of seconds, got {t!r}")
-    return t
+    return finite_now(now)
 
 
 def is_point_scan(scan: object) -> bool:
@@ -80,22 +82,26 @@ def points(scan: Any, point_scan: bool | None = None) -> Points:
     """Either shape of scan as :class:`Points` (angles in rad, CCW, 0 = ahead; ranges in m; float64, one entry
     per sample, in the scan's own order). ``point_scan``: what :func:`is_point_scan` says of it, if known."""
     if is_point_scan(scan) if point_scan is None else point_scan:
-        angle = np.asarray(scan.angle, dtype=np.float64).reshape(-1)
-        rng = np.asarray(scan.range, dtype=np.float64).reshape(-1)
+        angle, rng = one_d("angle", scan.angle), one_d("range", scan.range)
         if angle.shape != rng.shape:
             raise ValueError(f"angle and range must be parallel arrays, got {angle.size} and {rng.size} values")
     else:
-        rng = np.array(scan.ranges, dtype=np.float64).reshape(-1)
-        inc = float(scan.angle_increment)
-        start = float(getattr(scan, "angle_min", 0.0))
-        if not (math.isfinite(inc) and math.isfinite(start)):
-            raise ValueError(f"angle_min and angle_increment must be finite, got {start!r} and {inc!r}")
+        rng = one_d("ranges", scan.ranges)
+        inc, start = increment(scan.angle_increment), angle_min(scan)
         angle = start + inc * np.arange(rng.size, dtype=np.float64)
     if not np.isfinite(angle).all():
         raise ValueError("scan angles must be finite")
-    lo = float(getattr(scan, "range_min", 0.0))
-    hi = float(getattr(scan, "range_max", math.inf))
+    lo = real("range_min", getattr(scan, "range_min", 0.0))
+    hi = real("range_max", getattr(scan, "range_max", math.inf))
     return Points(wrap(angle), rng, lo if math.isfinite(lo) else 0.0, hi if not math.isnan(hi) else math.inf)
+
+
+def angle_min(scan: object) -> float:
+    """A LaserScan's ``angle_min`` (rad; 0, the seed's convention, when it has none): a real number, finite."""
+    start = real("angle_min", getattr(scan, "angle_min", 0.0))
+    if not math.isfinite(start):
+        raise ValueError(f"angle_min must be a finite number of radians, got {start!r}")
+    return start
 
 
 def usable(p: Points) -> npt.NDArray[np.bool_]:

@@ -7,10 +7,12 @@ speeds in m/s, angular speeds in rad/s, durations in seconds.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import TypeVar
+from types import MappingProxyType
+from typing import Final
 
-from .checks import real, three_reals
+from .checks import Limit, bounded, instance, real, state, three_reals
 from .pid import INTEGRAL_LIMIT, Gains
 
 YAW_GAINS = Gains(1.6, 0.0, 0.16)
@@ -18,11 +20,35 @@ YAW_GAINS = Gains(1.6, 0.0, 0.16)
 DIST_GAINS = Gains(1.7, 0.0, 0.16)
 """The seed's distance PID gains (kp, ki, kd)."""
 
-__all__ = ["DIST_GAINS", "YAW_GAINS", "Params", "checked_state"]
+__all__ = ["DIST_GAINS", "LIMITS", "YAW_GAINS", "Params", "checked_params", "checked_state"]
 
 
-def _bad(name: str, value: object, allowed: str) -> ValueError:
-    return ValueError(f"{name} must be {allowed}, got {value!r}")
+LIMITS: Final[Mapping[str, Limit]] = MappingProxyType(
+    {
+        "threshold": Limit(0.3, 1.5, "m"),
+        "scan_angle": Limit(0.0, math.pi / 2, "rad", shown="[0, pi/2]"),
+        "speed": Limit(0.0, 5.0, "m/s", lo_open=True),
+        "half_angle": Limit(0.0, math.pi, "rad", lo_open=True, shown="(0, pi]"),
+        "turn_rate_factor": Limit(0.0, 50.0, "rad/m", lo_open=True),
+        "turn_speed_divisor": Limit(1.0, 100.0, ""),
+        "side_turn_angle": Limit(0.0, 2 * math.pi, "rad", shown="[0, 2 pi]"),
+        "both_turn_angle": Limit(0.0, 2 * math.pi, "rad", shown="[0, 2 pi]"),
+        "turn_duration_divisor": Limit(0.1, 100.0, ""),
+        "yaw_deadband": Limit(0.0, math.pi, "rad", shown="[0, pi]"),
+        "dist_setpoint": Limit(0.0, 5.0, "m"),
+        "dist_band": Limit(0.0, 5.0, "m"),
+        "z_zero": Limit(0.0, 10.0, "rad/s"),
+        "x_zero": Limit(0.0, 5.0, "m/s"),
+        "integral_limit": Limit(0.0, 1000.0, "error units x s"),
+        "yaw_gains": Limit(-1000.0, 1000.0, "per gain (kp, ki, kd)"),
+        "dist_gains": Limit(-1000.0, 1000.0, "per gain (kp, ki, kd)"),
+    }
+)
+"""Every field's allowed values (:class:`behaviours.checks.Limit`, in the field's units; the gains' limit holds for
+each of ``kp``, ``ki``, ``kd``). The seed's own three are checked first and in its order (``threshold``,
+``scan_angle``, ``speed``); the upper bounds of the rest keep every command and turn time finite (``speed`` at most
+5 m/s, turns at most ``50 * speed`` rad/s, forward speed while turning at most ``speed``, turns at most
+``2 pi / 0.1 / w`` s)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,7 +58,9 @@ class Params:
     The three user-settable values are checked first and in the seed's order (``threshold``, ``scan_angle``,
     ``speed``); a field of the wrong type raises :class:`TypeError` and a value out of range :class:`ValueError`,
     each naming the field and what it allows (the plain built-in errors: ``behaviours`` imports nothing from ld19,
-    so these are not ``ld19.LD19Error``), so an invalid set is rejected as a whole. Use
+    so these are not ``ld19.LD19Error``), so an invalid set is rejected as a whole. Every field's range is in
+    :data:`LIMITS` (the gains: each of kp, ki, kd in [-1000, 1000]); the upper bounds are this library's, the seed
+    has none (``speed=1e308`` made its turn rate infinite). Use
     :func:`dataclasses.replace` to derive a changed set (it validates again).
 
     Attributes:
@@ -40,27 +68,28 @@ class Params:
             this distance count.
         scan_angle: full width of the window looked at (rad), in [0, pi/2]; the window is +-scan_angle/2 around
             straight ahead. The seed's constructor says 360 deg, but entering a mode sets 90 deg, the default here.
-        speed: cruise speed (m/s), > 0. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
+        speed: cruise speed (m/s), in (0, 5]. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
             follow's linear command is clamped to +-speed.
         yaw_gains: PID gains of the yaw (turn) loop; feedback is minus the target bearing (rad), output in rad/s.
         dist_gains: PID gains of the distance loop; feedback is ``threshold/2 - dist`` (m), output in m/s.
         half_angle: half of the usable field of view (rad), in (0, pi]: the left and right halves hold
             ``int(half_angle / angle_increment)`` samples each (the seed's 240 deg field of view).
-        turn_rate_factor: angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), > 0.
-        turn_speed_divisor: forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), > 0.
-        side_turn_angle: the nominal angle of avoid's one-side turn (rad), >= 0. The turn lasts
+        turn_rate_factor: angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), in
+            (0, 50] rad/m.
+        turn_speed_divisor: forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), in [1, 100].
+        side_turn_angle: the nominal angle of avoid's one-side turn (rad), in [0, 2 pi]. The turn lasts
             ``side_turn_angle / w / turn_duration_divisor`` s, so the default "90 deg" really turns 45 deg.
-        both_turn_angle: the nominal angle of avoid's turn when both sides are blocked (rad), >= 0; the default
+        both_turn_angle: the nominal angle of avoid's turn when both sides are blocked (rad), in [0, 2 pi]; the default
             "180 deg" really turns 90 deg.
-        turn_duration_divisor: the divisor of the turn durations above, > 0 (the seed's ``/ 2``).
-        yaw_deadband: follow and guard turn only when the target bearing's magnitude exceeds this (rad), >= 0.
+        turn_duration_divisor: the divisor of the turn durations above, in [0.1, 100] (the seed's ``/ 2``).
+        yaw_deadband: follow and guard turn only when the target bearing's magnitude exceeds this (rad), in [0, pi].
         dist_setpoint: centre of follow's distance deadband (m), >= 0; a separate constant from the distance the
-            PID steers to (``threshold / 2``), as in the seed.
-        dist_band: half-width of follow's distance deadband (m), >= 0: no linear command while
+            PID steers to (``threshold / 2``), as in the seed; in [0, 5] m.
+        dist_band: half-width of follow's distance deadband (m), in [0, 5]: no linear command while
             ``|dist_setpoint - dist| <= dist_band``.
-        z_zero: an angular command with magnitude below this is sent as 0 (rad/s), >= 0.
-        x_zero: a linear command (follow) with magnitude below this is sent as 0 (m/s), >= 0.
-        integral_limit: PID integral clamp (+-, error units * s), >= 0.
+        z_zero: an angular command with magnitude below this is sent as 0 (rad/s), in [0, 10].
+        x_zero: a linear command (follow) with magnitude below this is sent as 0 (m/s), in [0, 5].
+        integral_limit: PID integral clamp (+-, error units * s), in [0, 1000].
     """
 
     threshold: float = 0.6
@@ -89,32 +118,10 @@ class Params:
             else:
                 checked = real(f.name, value)
             object.__setattr__(self, f.name, checked)
-        # The seed's order: threshold, scan_angle, speed.
-        if not 0.3 <= self.threshold <= 1.5:
-            raise _bad("threshold", self.threshold, "in [0.3, 1.5] m")
-        if not 0.0 <= self.scan_angle <= math.pi / 2:
-            raise _bad("scan_angle", self.scan_angle, "in [0, pi/2] rad (0 to 90 degrees)")
-        if not (self.speed > 0.0 and math.isfinite(self.speed)):
-            raise _bad("speed", self.speed, "> 0 m/s (finite)")
-        if not 0.0 < self.half_angle <= math.pi:
-            raise _bad("half_angle", self.half_angle, "in (0, pi] rad")
-        for name in ("turn_rate_factor", "turn_speed_divisor", "turn_duration_divisor"):
+        for name, limit in LIMITS.items():  # the seed's order first: threshold, scan_angle, speed
             value = getattr(self, name)
-            if not (value > 0.0 and math.isfinite(value)):
-                raise _bad(name, value, "> 0 (finite)")
-        for name in (
-            "side_turn_angle",
-            "both_turn_angle",
-            "yaw_deadband",
-            "dist_setpoint",
-            "dist_band",
-            "z_zero",
-            "x_zero",
-            "integral_limit",
-        ):
-            value = getattr(self, name)
-            if not (value >= 0.0 and math.isfinite(value)):
-                raise _bad(name, value, ">= 0 (finite)")
+            for k, v in enumerate(value) if name.endswith("_gains") else ((None, value),):
+                bounded(name if k is None else f"{name}[{k}]", v, limit)
 
     @property
     def turn_rate(self) -> float:
@@ -122,17 +129,11 @@ class Params:
         return self.turn_rate_factor * self.speed
 
 
-_S = TypeVar("_S")
+checked_state = state
+"""The state rule, :func:`behaviours.checks.state` (kept under its former name)."""
 
 
-def checked_state(state: object, cls: type[_S]) -> _S:
-    """``state`` if it is a ``cls`` (what the behaviour returned last), a fresh ``cls()`` for ``None``; otherwise a
-    ``TypeError`` saying what to pass (a state of another behaviour, say, instead of an ``AttributeError`` later).
-    Unitless: the state's fields keep their own units."""
-    if state is None:
-        return cls()
-    if not isinstance(state, cls):
-        raise TypeError(
-            f"state must be a {cls.__name__} (the state this behaviour returned) or None, got {type(state).__name__}"
-        )
-    return state
+def checked_params(params: object) -> Params:
+    """``params`` if it is the seed family's :class:`Params`, else a ``TypeError`` saying so (the improved family's
+    ``behaviours.improved.Params`` included). Unitless."""
+    return instance("params", params, Params, "a behaviours.Params (the seed family's parameters)")

@@ -52,7 +52,8 @@ from typing import NamedTuple, Protocol, cast
 import numpy as np
 import numpy.typing as npt
 
-from .inputs import is_point_scan, points
+from .checks import increment, one_d
+from .inputs import angle_min, is_point_scan, points
 from .params import Params
 
 __all__ = [
@@ -122,22 +123,16 @@ class Window(NamedTuple):
 def seed_view(scan: LaserScanLike) -> SeedScan:
     """The scan re-indexed to the seed's convention (see the module docstring); always a new float64 array of
     ranges in m."""
-    inc = float(scan.angle_increment)
-    angle_min = float(getattr(scan, "angle_min", 0.0))
-    if not (math.isfinite(inc) and inc != 0.0):
-        raise ValueError(f"angle_increment must be a finite non-zero number of radians, got {inc!r}")
-    if not math.isfinite(angle_min):
-        raise ValueError(f"angle_min must be a finite number of radians, got {angle_min!r}")
-    ranges = np.array(scan.ranges, dtype=np.float64)
-    if ranges.ndim != 1:
-        raise ValueError(f"ranges must be 1-D (one reading per bin, in angle order), got shape {ranges.shape}")
+    inc = increment(scan.angle_increment)
+    start = angle_min(scan)
+    ranges = np.array(one_d("ranges", scan.ranges), dtype=np.float64)
     step = abs(inc)
     n = ranges.size
     circle = round(2.0 * math.pi / step)
     if circle > _MAX_BINS and circle > n:
         raise ValueError(f"angle_increment must be at least 2*pi/{_MAX_BINS} rad in magnitude, got {inc!r}")
     m = max(n, circle)
-    offset = round(angle_min / step)
+    offset = round(start / step)
     if n == 0 or (m == n and inc > 0 and offset % m == 0):
         return SeedScan(ranges, step)
     if m == n and inc > 0:  # a full circle, rotated: bin (offset + j) mod m holds sample j

@@ -6,46 +6,51 @@ rad, rad/s, s.
 
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from types import MappingProxyType
+from typing import Final
 
-from ..checks import real
+from ..checks import Limit, bounded, instance, real
 
-__all__ = ["Params"]
+__all__ = ["LIMITS", "Params", "checked_params"]
 
-# field: (lowest, highest, lowest included): every field is a finite real number in this range
-_RANGES: dict[str, tuple[float, float, bool]] = {
-    "threshold": (0.1, 5.0, True),
-    "footprint_radius": (0.0, 2.0, False),
-    "margin": (0.0, 1.0, True),
-    "speed": (0.0, 5.0, False),
-    "max_speed": (0.0, 5.0, False),
-    "max_turn_rate": (0.0, 20.0, False),
-    "linear_accel": (0.0, 50.0, False),
-    "angular_accel": (0.0, 200.0, False),
-    "lookahead": (0.0, 20.0, False),
-    "brake_distance": (0.0, 5.0, False),
-    "turn_cost": (0.0, 10.0, True),
-    "hold_cost": (0.0, 10.0, True),
-    "escape_cost": (0.0, 10.0, True),
-    "follow_distance": (0.0, 5.0, False),
-    "target_max_width": (0.0, 5.0, False),
-    "cluster_gap": (0.0, 1.0, False),
-    "track_gate": (0.0, 5.0, False),
-    "track_timeout": (0.0, 10.0, True),
-    "heading_gain": (0.0, 50.0, False),
-    "distance_gain": (0.0, 50.0, False),
-    "latency": (0.0, 1.0, True),
-    "period": (0.0, 1.0, False),
-}
+LIMITS: Final[Mapping[str, Limit]] = MappingProxyType(
+    {
+        "threshold": Limit(0.1, 5.0, "m"),
+        "footprint_radius": Limit(0.0, 2.0, "m", lo_open=True),
+        "margin": Limit(0.0, 1.0, "m"),
+        "speed": Limit(0.0, 5.0, "m/s", lo_open=True),
+        "max_speed": Limit(0.0, 5.0, "m/s", lo_open=True),
+        "max_turn_rate": Limit(0.0, 20.0, "rad/s", lo_open=True),
+        "linear_accel": Limit(0.0, 50.0, "m/s^2", lo_open=True),
+        "angular_accel": Limit(0.0, 200.0, "rad/s^2", lo_open=True),
+        "lookahead": Limit(0.0, 20.0, "m", lo_open=True),
+        "brake_distance": Limit(0.0, 5.0, "m", lo_open=True),
+        "turn_cost": Limit(0.0, 10.0, "m/rad"),
+        "hold_cost": Limit(0.0, 10.0, "m/rad"),
+        "escape_cost": Limit(0.0, 10.0, "m/rad"),
+        "follow_distance": Limit(0.0, 5.0, "m", lo_open=True),
+        "target_max_width": Limit(0.0, 5.0, "m", lo_open=True),
+        "cluster_gap": Limit(0.0, 1.0, "m", lo_open=True),
+        "track_gate": Limit(0.0, 5.0, "m", lo_open=True),
+        "track_timeout": Limit(0.0, 10.0, "s"),
+        "heading_gain": Limit(0.0, 50.0, "rad/s per rad", lo_open=True),
+        "distance_gain": Limit(0.0, 50.0, "m/s per m", lo_open=True),
+        "latency": Limit(0.0, 1.0, "s"),
+        "period": Limit(0.0, 1.0, "s", lo_open=True),
+    }
+)
+"""Every field's allowed values (:class:`behaviours.checks.Limit`, in the field's units); besides,
+``max_speed >= speed``."""
 
 
 @dataclass(frozen=True, slots=True)
 class Params:
     """Parameters of :func:`~behaviours.improved.avoid`, :func:`~behaviours.improved.follow` and
     :func:`~behaviours.improved.guard`. A field of the wrong type raises :class:`TypeError`, a value out of range
-    :class:`ValueError`, each naming the field and its range (plain built-in errors: ``behaviours`` imports nothing
-    from ld19).
+    :class:`ValueError`, each naming the field and its range (:data:`LIMITS`; plain built-in errors: ``behaviours``
+    imports nothing from ld19).
 
     Attributes:
         threshold: follow and guard acquire a target whose nearest point is within this distance (m).
@@ -100,13 +105,9 @@ class Params:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            lo, hi, closed = _RANGES[f.name]
-            value = real(f.name, value)
-            if not (math.isfinite(value) and (lo <= value if closed else lo < value) and value <= hi):
-                bracket = "[" if closed else "("
-                raise ValueError(f"{f.name} must be a finite number in {bracket}{lo:g}, {hi:g}], got {value!r}")
-            object.__setattr__(self, f.name, value)
+            object.__setattr__(self, f.name, real(f.name, getattr(self, f.name)))
+        for name, limit in LIMITS.items():
+            bounded(name, getattr(self, name), limit)
         if self.max_speed < self.speed:
             raise ValueError(f"max_speed must be >= speed ({self.speed:g} m/s), got {self.max_speed!r}")
 
@@ -114,3 +115,9 @@ class Params:
     def clearance(self) -> float:
         """``footprint_radius + margin`` (m): the half-width of every swept corridor."""
         return self.footprint_radius + self.margin
+
+
+def checked_params(params: object) -> Params:
+    """``params`` if it is the improved family's :class:`Params`, else a ``TypeError`` saying so (the seed family's
+    ``behaviours.Params`` included). Unitless."""
+    return instance("params", params, Params, "a behaviours.improved.Params (the improved family's parameters)")

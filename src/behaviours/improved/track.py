@@ -12,10 +12,11 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
 from .geometry import Cloud, Cluster, cloud, clusters, ego, step_time, wrap_angle
-from .params import Params
+from .params import Params, checked_params
 
 __all__ = ["Observation", "TargetState", "Track", "face", "observe"]
 
@@ -132,7 +133,8 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
     Returns the previous state (``TargetState()`` for ``None``) and this call's :class:`Observation`.
     """
     now = check_now(now)
-    st = TargetState() if state is None else state
+    params = checked_params(params)
+    st = checked_state(state, TargetState)
     dt = step_time(st.time, now, params)
     c = cloud(scan)
     candidates = [k for k in clusters(c, params.cluster_gap) if k.width <= params.target_max_width]
