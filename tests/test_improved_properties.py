@@ -76,13 +76,13 @@ def blocked_ahead(s: Any, p: Params) -> bool:
 @given(runs(), params)
 def test_commands_are_finite_floats_within_the_limits(run: tuple[list[Any], list[float]], p: Params) -> None:
     for b in BEHAVIOURS:
-        for twist, _ in drive(b, *run, p):
+        for twist, state in drive(b, *run, p):
             assert type(twist.linear_x) is float and type(twist.angular_z) is float
             assert abs(twist.linear_x) <= p.max_speed and abs(twist.angular_z) <= p.max_turn_rate
             if b is guard:
                 assert twist.linear_x == 0.0
-            if b is avoid:
-                assert 0.0 <= twist.linear_x <= p.speed
+            if b is avoid:  # its promise: at most speed, at most max_speed while escaping
+                assert 0.0 <= twist.linear_x <= (p.speed if state.escape is None else p.max_speed)
 
 
 @given(runs(), params, st.floats(0.0, 1.0), st.floats(-1.0, 1.0))

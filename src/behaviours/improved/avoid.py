@@ -12,10 +12,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
 from .geometry import cloud, ego, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
-from .params import Params
+from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
 
@@ -107,14 +108,16 @@ def avoid(
     scan's own skew can have moved it while the robot turned; the command is then limited and rate-limited
     (:func:`behaviours.improved.geometry.shape`).
 
-    Guarantees: ``|linear_x| <= max_speed``, ``|angular_z| <= max_turn_rate``, ``linear_x >= 0``; no forward
+    Guarantees: ``0 <= linear_x <= speed``, except while escaping (the returned state's ``escape`` is not
+    ``None``), when ``0 <= linear_x <= max_speed``; ``|angular_z| <= max_turn_rate``; no forward
     command when a return lies within ``footprint_radius + margin`` straight ahead (free travel <= 0); turning on
     the spot, which a circular footprint can always do, is how it leaves a dead end. A scan with no usable return
     (none finite, positive and within its ``range_min``/``range_max``) stops the robot. ``now`` must be finite (s).
     The state is frozen and bounded (:data:`TRAIL_LENGTH` samples).
     """
     now = check_now(now)
-    st = AvoidState() if state is None else state
+    params = checked_params(params)
+    st = checked_state(state, AvoidState)
     dt = step_time(st.time, now, params)
     c = cloud(scan)
     trail, sampled = _trail(st, now, dt)
