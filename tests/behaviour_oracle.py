@@ -1,0 +1,83 @@
+"""The behaviours' slow references, kept as oracles for the fast code that replaced them (issue 25).
+
+Each is the code as it stood before, restated plainly: ``free_travel`` the dense headings x points computation,
+``clusters`` one run at a time, ``nominal_increment`` with ``np.unique`` and ``np.median``, ``point_window`` by
+boolean masks over every point. The fast code must give the same values, to the bit.
+Units: rad, m, as in ``behaviours``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+
+
+def free_travel(x: F64, y: F64, headings: F64, half_width: F64 | float) -> F64:
+    """How far (m) a disc of radius ``half_width`` (m) can travel along each heading (rad) before touching a
+    point (``x``, ``y`` in m): every heading against every point."""
+    w = np.broadcast_to(np.asarray(half_width, dtype=np.float64), x.shape)
+    if x.size == 0:
+        return np.full(headings.shape, np.inf)
+    cs, sn = np.cos(headings)[:, None], np.sin(headings)[:, None]
+    s = x[None, :] * cs + y[None, :] * sn
+    lat = -x[None, :] * sn + y[None, :] * cs
+    depth2 = w[None, :] ** 2 - lat**2
+    half = np.sqrt(np.maximum(depth2, 0.0))
+    hit = (depth2 > 0.0) & (s > 0.0)
+    out: F64 = np.where(hit, s - half, np.inf).min(axis=1)
+    return out
+
+
+def clusters(x: F64, y: F64, r: F64, gap: float) -> list[tuple[float, float, float, float, list[int]]]:
+    """The runs of consecutive points (cyclic) cut where consecutive points are more than ``gap`` m apart, each as
+    (mean x, mean y, nearest range, bounding-box diagonal, members), in m."""
+    n = x.size
+    if n == 0:
+        return []
+    step = np.hypot(np.roll(x, -1) - x, np.roll(y, -1) - y)
+    cuts = np.flatnonzero(step > gap)
+    if cuts.size == 0:
+        runs = [np.arange(n)]
+    else:
+        order = np.roll(np.arange(n), -(int(cuts[0]) + 1))
+        ends = np.flatnonzero(step[order] > gap) + 1
+        runs = np.split(order, ends[:-1])
+    return [
+        (
+            float(x[i].mean()),
+            float(y[i].mean()),
+            float(r[i].min()),
+            math.hypot(float(np.ptp(x[i])), float(np.ptp(y[i]))),
+            i.tolist(),
+        )
+        for i in runs
+    ]
+
+
+def nominal_increment(angle: F64) -> float:
+    """The seed's bin width (rad) for points at the sorted, wrapped ``angle`` (rad)."""
+    distinct = np.unique(angle)
+    if distinct.size < 2:
+        return 2.0 * math.pi
+    gaps = np.diff(np.append(distinct, distinct[0] + 2.0 * math.pi))
+    regular = gaps[gaps <= 1.5 * float(np.median(gaps))]
+    return 2.0 * math.pi / max(1, round(2.0 * math.pi / float(np.mean(regular))))
+
+
+def point_window(angle: F64, ranges: F64, half_angle: float, scan_angle: float) -> tuple[Any, ...]:
+    """The seed's window of a point scan (angles wrapped, rad; ranges m): ``(left, right, sweep, bearing, inc)``."""
+    order = np.argsort(angle, kind="stable")
+    angle, ranges = angle[order], ranges[order]
+    inc = nominal_increment(angle)
+    n = min(int(half_angle / inc), int((scan_angle / 2.0) / inc + 0.5))
+    k = angle / inc
+    in_left = (k >= -0.5) & (k < n - 0.5)
+    in_right = (k >= -n - 0.5) & (k < -0.5)
+    swept = in_left | in_right
+    bearing = angle[swept] + (n * inc - scan_angle / 2.0)
+    return ranges[in_left], ranges[in_right][::-1], ranges[swept], bearing, inc
