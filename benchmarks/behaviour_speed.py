@@ -5,6 +5,8 @@
 All in one process, best of ``--rounds`` rounds (each about 0.1 s of calls), on the scans of
 ``behaviour_scans.py`` (a sinusoidal room with a post):
 
+Times are this thread's CPU time (``time.thread_time``), so the waits of a busy machine are not counted.
+
 1. per call (us) on a 450-point ``ld19.Scan`` (LD19) and a 2000-beam LaserScan (STL-27L size): the original node's
    callback restated in plain numpy (``OriginalNode``, on the same ranges as a Python list), the seed family and
    ``behaviours.improved``, each behaviour with the ratio to the original's same mode;
@@ -126,8 +128,9 @@ def robot_step(rounds: int, turns: int = 50) -> None:
 
 
 def _step_us(model: str, warm: bytes, revs: list[bytes], which: tuple[str, str] | None, rounds: int) -> float:
-    """The best round's time per robot step (us): a fresh stream fed the warm-up, then each revolution's bytes
-    in turn, each scan it returns given to the behaviour (from the state its last call returned)."""
+    """The best round's CPU time per robot step (us, this thread's): a fresh stream fed the warm-up, then each
+    revolution's bytes in turn, each scan it returns given to the behaviour (from the state its last call
+    returned)."""
     fn = None if which is None else FAMILIES[which[0]][which[1]]
     params = None if which is None else PARAMS[which[0]]()
     best = math.inf
@@ -135,14 +138,14 @@ def _step_us(model: str, warm: bytes, revs: list[bytes], which: tuple[str, str] 
         stream = ld19.Stream(model)
         stream.feed(warm)
         state, now, steps = None, 0.0, 0
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         for data in revs:
             for scan in stream.feed(data):
                 steps += 1
                 if fn is not None:
                     now += 0.1
                     _twist, state = fn(scan, state, now=now, params=params)
-        seconds = time.perf_counter() - t0
+        seconds = time.thread_time() - t0
         if steps < len(revs) - 1:
             raise RuntimeError(f"{model}: {steps} scans from {len(revs)} revolutions")
         best = min(best, seconds / steps)

@@ -48,10 +48,18 @@ def test_free_travel_around_is_the_dense_computation(c: object, w1: float, w2: f
 
 
 @given(clouds(), widths, st.integers(0, 2**32 - 1))
-def test_free_travel_ahead_is_the_dense_computation(c: object, w: float, seed: int) -> None:
+def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: float, seed: int) -> None:
     assert geometry.free_travel_ahead(c, w) == oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
-    grown = w * np.random.default_rng(seed).uniform(0.5, 2.0, c.x.size)
+    rng = np.random.default_rng(seed)
+    grown = w * rng.uniform(0.5, 2.0, c.x.size)
     assert geometry.free_travel_ahead(c, grown) == oracle.free_travel(c.x, c.y, np.zeros(1), grown)[0]
+    keep = rng.random(c.x.size) < 0.7
+    want = oracle.free_travel(c.x[keep], c.y[keep], np.zeros(1), w)[0]
+    assert geometry.free_travel_ahead(c, w, keep) == want
+    ahead_behind = np.array([0.0, math.pi])
+    cs, sn = np.cos(ahead_behind)[1], np.sin(ahead_behind)[1]
+    behind = geometry.free_travel_along(c, float(cs), float(sn), w)
+    assert behind == oracle.free_travel(c.x, c.y, ahead_behind, w)[1]
 
 
 @given(clouds(), st.sampled_from([0.001, 0.01, 0.05, 0.1, 0.5, 20.0]))

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..twist import STOP, Twist
-from .geometry import free_travel, ramp, shape
+from .geometry import free_travel_ahead, free_travel_along, ramp, shape
 from .params import Params
 from .track import TargetState, face, observe
 
@@ -53,13 +53,13 @@ def follow(
     x = (track.radial_speed + params.distance_gain * error) * math.cos(bearing)
     c = obs.cloud
     radius = params.clearance
-    ahead, behind = free_travel(c, _AHEAD_BEHIND, radius)
     if x > 0:
         others = np.ones(c.x.size, dtype=bool)
         others[obs.target] = False
-        clear = float(free_travel(c, _AHEAD_BEHIND[:1], radius, others)[0])
-        x = 0.0 if ahead <= 0 else x * ramp(clear, params)
+        clear = free_travel_ahead(c, radius, others)
+        x = 0.0 if free_travel_ahead(c, radius) <= 0 else x * ramp(clear, params)
     elif x < 0:
-        x *= ramp(float(behind), params)
+        cos_h, sin_h = np.cos(_AHEAD_BEHIND)[1], np.sin(_AHEAD_BEHIND)[1]  # straight behind, as free_travel has it
+        x *= ramp(free_travel_along(c, float(cos_h), float(sin_h), radius), params)
     twist = shape(st.command, Twist(x, face(track, st.command, params)), obs.dt, params)
     return twist, TargetState(track, twist, obs.now)

@@ -23,6 +23,7 @@ __all__ = [
     "ego",
     "free_travel",
     "free_travel_ahead",
+    "free_travel_along",
     "free_travel_around",
     "ramp",
     "shape",
@@ -118,15 +119,29 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     return out
 
 
-def free_travel_ahead(c: Cloud, half_width: F64 | float) -> float:
-    """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point:
-    the same value (along is ``x``, across is ``y`` exactly at heading 0), without the headings' axis."""
+def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> float:
+    """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point,
+    of the points ``mask`` keeps (all by default): the same value (along is ``x``, across is ``y`` exactly at
+    heading 0), without the headings' axis."""
+    return free_travel_along(c, 1.0, 0.0, half_width, mask)
+
+
+def free_travel_along(
+    c: Cloud, cos_h: float, sin_h: float, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None
+) -> float:
+    """:func:`free_travel` along the one heading whose cosine and sine are ``cos_h``, ``sin_h`` (as ``np.cos`` and
+    ``np.sin`` give them), for a disc of ``half_width`` (m, one or one per point) among the points ``mask`` keeps:
+    the same value (m), computed over the points alone."""
     w2 = np.broadcast_to(np.asarray(half_width, dtype=np.float64) ** 2, c.x.shape)
-    depth2 = w2 - c.y**2
-    hit = (depth2 > 0.0) & (c.x > 0.0)
+    x, y = (c.x, c.y) if mask is None else (c.x[mask], c.y[mask])
+    if mask is not None:
+        w2 = w2[mask]
+    s = x * cos_h + y * sin_h
+    depth2 = w2 - (-x * sin_h + y * cos_h) ** 2
+    hit = (depth2 > 0.0) & (s > 0.0)
     if not hit.any():
         return math.inf
-    return float((c.x[hit] - np.sqrt(depth2[hit])).min())
+    return float((s[hit] - np.sqrt(depth2[hit])).min())
 
 
 _MARGIN = 1e-3
@@ -152,12 +167,13 @@ def clusters(c: Cloud, gap: float) -> list[Cluster]:
     n = c.x.size
     if n == 0:
         return []
-    step = np.hypot(np.roll(c.x, -1) - c.x, np.roll(c.y, -1) - c.y)  # from point i to point i+1 (mod n)
+    step = np.hypot(_to_next(c.x), _to_next(c.y))  # from point i to point i+1 (mod n)
     cuts = np.flatnonzero(step > gap)
     if cuts.size == 0:
         order, starts = np.arange(n), np.zeros(1, dtype=np.intp)
     else:
-        order = np.roll(np.arange(n), -(int(cuts[0]) + 1))  # start right after a cut
+        after = int(cuts[0]) + 1  # start right after a cut
+        order = np.concatenate((np.arange(after, n), np.arange(after)))
         starts = np.concatenate(([0], np.flatnonzero(step[order] > gap)[:-1] + 1))
     x, y, r = c.x[order], c.y[order], c.range[order]
     near = np.minimum.reduceat(r, starts)
@@ -169,6 +185,14 @@ def clusters(c: Cloud, gap: float) -> list[Cluster]:
         Cluster(float(x[a:b].mean()), float(y[a:b].mean()), float(near[i]), math.hypot(wx[i], wy[i]), order[a:b])
         for i, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True))
     ]
+
+
+def _to_next(v: F64) -> F64:
+    """``v[i + 1] - v[i]`` for each ``i``, the last one to ``v[0]`` (``np.roll(v, -1) - v``)."""
+    out = np.empty_like(v)
+    np.subtract(v[1:], v[:-1], out=out[:-1])
+    out[-1] = v[0] - v[-1]
+    return out
 
 
 def step_time(last: float | None, now: float, params: Params) -> float:
