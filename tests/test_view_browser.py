@@ -3,8 +3,9 @@
 The page is read two ways: its own state (``window.ld19view``: the decoded scan, where each point was drawn, the
 scale) and a screenshot, whose pixels must show points where the default room's walls are and none in the free
 space before them. The end-to-end latency (the pipeline returning a scan -> the page having drawn it) is measured
-by the page on the wall clock and printed. ``.ci/run`` installs chromium when missing; ``LD19_CHROMIUM`` names
-another executable.
+by the page on the wall clock and printed. The browser is the one thing the tests need that pip cannot install:
+where it is missing these tests skip, saying how to get it (``.ci/run`` installs it and fails on any skip);
+``LD19_CHROMIUM`` names another executable.
 """
 
 from __future__ import annotations
@@ -35,7 +36,11 @@ PILLAR = (math.atan2(-1.0, 1.2), math.hypot(1.2, 1.0) - 0.15)  # the round pilla
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Browser]:
-    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing: apt-get install chromium (.ci/run does)"
+    if not Path(CHROMIUM).exists():
+        pytest.skip(
+            f"needs a chromium browser at {CHROMIUM}, which pip cannot install: `sudo apt-get install chromium` "
+            "(Debian, Ubuntu), or set LD19_CHROMIUM to another chromium executable"
+        )
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, headless=True)
         yield b
