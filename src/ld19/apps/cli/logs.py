@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -161,7 +160,7 @@ _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
 
 def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("log", help="log file (ld19 log or raw .bin capture)")
-    p.add_argument("out", help="bag directory to create (it must not exist)")
+    p.add_argument("out", help="bag directory to create (refused if it exists, unless --force)")
     p.add_argument(
         "--format",
         default="rosbag2",
@@ -189,22 +188,20 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     add_config_options(p)
     add_behaviour(p, "also write the behaviour's command for each scan to /cmd_vel (geometry_msgs/Twist)")
     add_model(p)
+    add_force(p)
     add_strict(p)
 
 
 def _export(args: argparse.Namespace) -> int:
-    import shutil
-
     from ...io.ros import export_log
 
     bar = ProgressBar()
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, args.model)
-    existed = os.path.lexists(args.out)
-    try:
+    with safe_output(args.out, force=args.force, directory=True) as tmp:
         stats = export_log(
             args.log,
-            args.out,
+            tmp,
             storage=_EXPORT_STORAGE[args.format],  # type: ignore[arg-type]
             frame_id=args.frame_id,
             bins=bins,
@@ -219,14 +216,10 @@ def _export(args: argparse.Namespace) -> int:
             config=scan_config(args),
             strict=False,
         )
-    except BaseException:
-        if not existed:  # never leave a partial bag behind: the re-run would find it "exists already"
-            shutil.rmtree(args.out, ignore_errors=True)
-        raise
     topics = f"{stats.scans} LaserScan on {args.topic_name}" + (
         f", {stats.twists} Twist on /cmd_vel" if args.behaviour else ""
     )
-    print(f"wrote {topics} to {stats.storage_file} in {stats.seconds:.1f} s")
+    print(f"wrote {topics} to {Path(args.out) / stats.storage_file.name} in {stats.seconds:.1f} s")
     return damage_status(stats.log, args.strict) if stats.log is not None else 0
 
 

@@ -23,10 +23,13 @@ if TYPE_CHECKING:
     from ...io.salvage import GoodChunks
 
 __all__ = [
+    "GrowingOutput",
     "baud_rate",
     "client_count",
     "damage_status",
     "port_number",
+    "refuse_existing",
+    "remove",
     "run_guarded",
     "safe_output",
     "stop_on_signals",
@@ -97,26 +100,76 @@ def partial_name(path: Path) -> Path:
 
 
 @contextlib.contextmanager
-def safe_output(path: str | Path, *, force: bool = False) -> Iterator[Path]:
-    """Yield a temporary path to write ``path`` through; on success it is renamed to ``path``, on an exception
-    removed. An existing ``path`` is refused (``FileExistsError`` saying to pass ``--force``) unless ``force``."""
-    target = Path(path)
-    if target.is_dir():
-        raise OutputIsDirectoryError(f"{target} is a directory: give a file name to write")
-    if target.exists() and not force:
-        raise OutputExistsError(f"{target} exists already: pass --force to overwrite it, or pick another name")
+def safe_output(path: str | Path, *, force: bool = False, directory: bool = False) -> Iterator[Path]:
+    """The output rule of every writing command: yield a temporary path to write ``path`` through (a new empty file,
+    or with ``directory`` a name for the command to create its directory at); when the body succeeds, publish it
+    under ``path`` exclusively (:func:`ld19.io.publish.publish`: of two writers to one name the second is refused,
+    even if the other began later); when it fails, remove it. An existing ``path`` is refused at once
+    (:class:`~ld19.errors.OutputExistsError` saying to pass ``--force``) unless ``force``."""
+    from ...io.publish import publish
+
+    target = refuse_existing(path, force=force, directory=directory)
     tmp = partial_name(target)
-    try:
-        open(tmp, "xb").close()  # fail now, naming the output, if it cannot be written there
+    try:  # fail now, naming the output, if it cannot be written there
+        tmp.mkdir() if directory else open(tmp, "xb").close()
     except OSError as exc:
         raise type(exc)(exc.errno, f"cannot write {target}: {exc.strerror}") from None
+    # a directory is made inside a hidden one, under its own name (a bag names its files after its directory)
+    inner = tmp / target.name if directory else tmp
     try:
-        yield tmp
-    except BaseException:
+        yield inner
+        publish(inner, target, replace=force)
+    finally:
+        remove(tmp)
+
+
+class GrowingOutput:
+    """An output worth having while it grows (``ld19 record``'s log), so it is written in place, not published at
+    the end: at the user's path, created exclusively by its writer (``O_CREAT | O_EXCL``: a second writer is refused
+    at once), and after ``kill -KILL`` whatever was flushed is there. Over an existing file with ``force`` it is
+    written beside it (:func:`partial_name`) and moved over it by :meth:`settle` at its first flush of data, so the
+    old file stays until the new one holds something; the open file goes on growing under the user's name."""
+
+    def __init__(self, path: str | Path, *, force: bool = False) -> None:
+        self.target = refuse_existing(path, force=force)
+        self.replacing = os.path.lexists(self.target)  # only with force
+        self.path = partial_name(self.target) if self.replacing else self.target  #: where the data is now
+
+    def settle(self) -> None:
+        """Move the new file over the old one (with ``force``); from then on it is at the user's path."""
+        if self.replacing:
+            os.replace(self.path, self.target)
+            self.path, self.replacing = self.target, False
+
+    def abandon(self) -> None:
+        """Remove the new file before it replaced anything (the old file stays), or one this run created but never
+        wrote data to."""
+        remove(self.path)
+        self.path = self.target
+
+
+def refuse_existing(path: str | Path, *, force: bool = False, directory: bool = False) -> Path:
+    """``path`` as a ``Path``, after refusing it when it exists and ``force`` is not given, or when a file is to be
+    written (not a ``directory``) and ``path`` is a directory."""
+    from ...io.publish import exists_message
+
+    target = Path(path)
+    if target.is_dir() and not directory:
+        raise OutputIsDirectoryError(f"{target} is a directory: give a file name to write")
+    if os.path.lexists(target) and not force:
+        raise OutputExistsError(exists_message(target))
+    return target
+
+
+def remove(path: Path) -> None:
+    """Remove a temporary output (a file or a directory) if it is there."""
+    import shutil
+
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
         with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
-    os.replace(tmp, target)
+            path.unlink()
 
 
 def damage_status(chunks: GoodChunks, strict: bool) -> int:
