@@ -15,6 +15,7 @@ Reading checks the header and each record and says exactly what is wrong with a 
 from __future__ import annotations
 
 import math
+import os
 import struct
 from collections.abc import Iterator
 from contextlib import AbstractContextManager, nullcontext
@@ -56,12 +57,13 @@ class Chunk:
 
 class LogWriter:
     """Write an ld19 log (format version 2). Use as a context manager; ``write(data, host_time, wall_time)``
-    appends one read."""
+    appends one read. With ``exclusive`` the file is created with ``O_CREAT | O_EXCL``: an existing ``path`` (another
+    writer's, even one that began a moment ago) raises ``FileExistsError`` and is left untouched."""
 
-    def __init__(self, path: str | Path, model: str = "LD19") -> None:
+    def __init__(self, path: str | Path, model: str = "LD19", *, exclusive: bool = False) -> None:
         name = model.encode("ascii")
         self.path = Path(path)
-        self._file: BinaryIO = open(self.path, "wb")  # noqa: SIM115 - closed by close() / __exit__
+        self._file: BinaryIO = open(self.path, "xb" if exclusive else "wb")  # noqa: SIM115 - closed by close()
         self._file.write(_HEADER.pack(LOG_MAGIC, LOG_VERSION, len(name)) + name)
         self.bytes_written = 0
         self.records = 0
@@ -80,9 +82,16 @@ class LogWriter:
         self.records += 1
 
     def flush(self) -> None:
+        """Hand what was written to the operating system: from here it survives the process being killed."""
         self._file.flush()
 
+    def sync(self) -> None:
+        """Flush, then wait until the operating system has it on the storage device (``fsync``)."""
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
     def close(self) -> None:
+        """Flush and close the file (a failing flush still closes it, then raises)."""
         self._file.close()
 
     def __enter__(self) -> LogWriter:

@@ -7,18 +7,19 @@ seconds of the host's monotonic clock.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
 import time
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
-from ...errors import LD19ValueError
+from ...errors import LD19ValueError, OutputExistsError
 from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, scan_config
 from .parser import Command
-from .safety import safe_output
+from .safety import GrowingOutput
 
 if TYPE_CHECKING:
+    from ...io.logs import LogWriter
     from ...scan import Scan
     from ...stream import Stream
 
@@ -87,41 +88,111 @@ def _record(args: argparse.Namespace) -> int:
     started = time.monotonic()
     deadline = None if args.seconds is None else started + args.seconds
     status = _RecordStatus(Stream(model, scan_config(args)), args.seconds)
-    with safe_output(args.file, force=args.force) as tmp:
+    out = GrowingOutput(args.file, force=args.force)
+    log = _create_log(out, model.name)
+    try:
         port = open_serial(args.port, baud, 0.05)
-        try:
-            print(f"recording {args.port} at {baud} baud to {args.file} (Ctrl-C to stop)", file=sys.stderr)
-            _record_to(tmp, port, args, model.name, deadline, status)
-        finally:
-            port.close()
+    except BaseException:
+        log.close()
+        out.abandon()  # it holds only the header this run wrote
+        raise
+    try:
+        print(f"recording {args.port} at {baud} baud to {args.file}{_replacing(out)} (Ctrl-C to stop)", file=sys.stderr)
+        _record_to(log, out, port, args.port, deadline, status)
+    finally:
+        port.close()
     return 0
 
 
+def _create_log(out: GrowingOutput, model: str) -> LogWriter:
+    """The log at ``out.path``, created exclusively: a file made there meanwhile is refused, never replaced."""
+    from ...io.logs import LogWriter
+    from ...io.publish import exists_message
+
+    try:
+        return LogWriter(out.path, model=model, exclusive=True)
+    except FileExistsError:
+        raise OutputExistsError(exists_message(out.target)) from None
+
+
+def _replacing(out: GrowingOutput) -> str:
+    return f" (the old {out.target} is replaced once this recording has data on disk)" if out.replacing else ""
+
+
 def _record_to(
-    tmp: Path, port: Any, args: argparse.Namespace, model: str, deadline: float | None, status: _RecordStatus
+    log: LogWriter, out: GrowingOutput, port: Any, name: str, deadline: float | None, status: _RecordStatus
 ) -> None:
-    """Copy the port's reads (with their monotonic and wall-clock times) to a log at ``tmp`` until the deadline,
-    Ctrl-C, SIGTERM/SIGHUP (the CLI turns both into ``KeyboardInterrupt``) or the port going away; then flush,
-    close and print the summary. The caller renames ``tmp`` to the log's name."""
+    """Copy the port's reads (with their monotonic and wall-clock times) to ``log`` until the deadline, Ctrl-C,
+    SIGTERM/SIGHUP (the CLI turns both into ``KeyboardInterrupt``) or the port going away, handing the data to the
+    operating system at least every :data:`FLUSH_PERIOD`; then sync, close and print the summary. A failing write
+    (a full disk, an I/O error) stops the recording: :func:`_write_failed` says what the file keeps."""
     import serial
 
-    from ...io.logs import LogWriter
-
-    with LogWriter(tmp, model=model) as log:
-        try:
-            while deadline is None or time.monotonic() < deadline:
+    flushed = time.monotonic()
+    try:
+        while deadline is None or time.monotonic() < deadline:
+            try:
                 data = port.read(max(1, port.in_waiting))
-                now = time.monotonic()
-                if data:
-                    log.write(data, now, time.time())
-                status.update(data, now, log.bytes_written)
-        except KeyboardInterrupt:
-            pass
-        except (serial.SerialException, OSError) as exc:
-            print(f"ld19: {args.port} went away ({exc}); the log so far is kept", file=sys.stderr)
-        log.flush()
-        end = "\n" if sys.stderr.isatty() else ""
-        print(f"{end}wrote {log.bytes_written} bytes in {log.records} reads to {args.file}", file=sys.stderr)
+            except (serial.SerialException, OSError) as exc:
+                print(f"ld19: {name} went away ({exc}); the log so far is kept", file=sys.stderr)
+                break
+            now = time.monotonic()
+            if data:
+                log.write(data, now, time.time())
+            if now - flushed >= FLUSH_PERIOD:
+                _flush(log, out)
+                flushed = now
+            status.update(data, now, log.bytes_written)
+    except KeyboardInterrupt:
+        pass
+    except OSError as exc:
+        _write_failed(log, out, exc)
+    try:
+        log.sync()
+        log.close()
+    except OSError as exc:
+        _write_failed(log, out, exc)
+    _settle(log, out)
+
+
+#: s: the longest the recorder keeps read data in its own buffer (a ``kill -KILL`` loses at most this much).
+FLUSH_PERIOD = 0.5
+
+
+def _flush(log: LogWriter, out: GrowingOutput) -> None:
+    log.flush()
+    if log.records:
+        out.settle()
+
+
+def _settle(log: LogWriter, out: GrowingOutput) -> None:
+    """The recording ended normally: publish it (or, with nothing read over an old file, leave that file be)."""
+    end = "\n" if sys.stderr.isatty() else ""
+    if out.replacing and not log.records:
+        out.abandon()
+        print(f"{end}read nothing: {out.target} left as it was", file=sys.stderr)
+        return
+    out.settle()
+    print(f"{end}wrote {log.bytes_written} bytes in {log.records} reads to {out.target}", file=sys.stderr)
+
+
+def _write_failed(log: LogWriter, out: GrowingOutput, exc: OSError) -> NoReturn:
+    """Stop after a failed write: close what is open, keep what the file holds, and raise the one line that says
+    truthfully what that is (read back from the disk, not counted from what was meant to be written)."""
+    from ...io.salvage import GoodChunks
+
+    with contextlib.suppress(OSError):
+        log.close()  # its flush fails again; the file is closed all the same
+    good = GoodChunks(out.path)
+    kept = sum(len(chunk.data) for chunk in good)
+    if good.records:
+        out.settle()
+        what = f"{out.target} keeps the first {good.records} reads ({kept} bytes) of the {log.records} read"
+    else:
+        out.abandon()
+        what = f"{out.target} left as it was" if out.replacing else f"no read was kept ({out.target} removed)"
+    reason = exc.strerror or str(exc)
+    raise OSError(exc.errno, f"cannot write {out.target}: {reason}; recording stopped, {what}") from None
 
 
 class _RecordStatus:
