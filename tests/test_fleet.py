@@ -140,7 +140,7 @@ def test_summary_counts_every_log(logs: list[FleetLog], local: tuple[Path, pa.Ta
         if log.kind == "cut":
             assert "cut short" in row["error"] and row["scans"] > 0
         elif log.kind == "text":
-            assert "no LD19 packets" in row["error"] and row["scans"] == 0
+            assert "holds no LD19-family packets" in row["error"] and row["scans"] == 0
         else:
             assert row["error"] is None
             assert 1.0 < row["duration"] <= 2.5  # complete scans only: damage costs some

@@ -7,11 +7,13 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+import fsspec
 import pyarrow as pa
 
-from ..errors import LD19ValueError
-from ..fleet.log import Clock
-from ..fleet.run import convert
+from ..errors import LD19ValueError, LogFormatError, OutputExistsError
+from ..fleet.log import Clock, Job, scans_path
+from ..fleet.run import convert, plan
+from ..io.publish import exists_message
 
 __all__ = ["run_convert"]
 
@@ -58,6 +60,15 @@ def _report(summary: pa.Table) -> int:
     return bad
 
 
+def _refuse_existing(jobs: Sequence[Job]) -> None:
+    """Refuse, before any work, the logs whose scans file is there from an earlier run (``--force`` replaces)."""
+    for job in jobs:
+        fs, root = fsspec.core.url_to_fs(job.out)
+        path = f"{root.rstrip('/')}/{scans_path(job.robot, job.log)}"
+        if fs.exists(path):
+            raise OutputExistsError(exists_message(path))
+
+
 def run_convert(
     logs: Sequence[str],
     out: str,
@@ -68,13 +79,22 @@ def run_convert(
     clock: Clock = "auto",
     model: str = "LD19",
     progress: Callable[[str, float, float], None] | None = None,
+    force: bool = False,
 ) -> int:
     """Convert ``logs`` to Parquet under ``out`` (see :func:`ld19.fleet.convert`) and print the summary.
 
-    Returns the exit status: 0 when every log converted whole, 1 when any log is reported with an error.
+    An existing scans file of one of ``logs`` is refused at once unless ``force`` (and, converting, one that
+    appears meanwhile is kept: the log's row says so). Returns the exit status: 0 when every log converted whole,
+    1 when any log is reported with an error; when no log holds lidar data, raises that log's error (status 2).
     """
+    if not force:
+        _refuse_existing(plan(logs, out, bins=bins, clock=clock, model=model))
     with _client(scheduler, workers) as client:
-        summary = convert(logs, out, client=client, bins=bins, clock=clock, model=model, progress=progress)
+        options = {"bins": bins, "clock": clock, "model": model, "progress": progress}
+        summary = convert(logs, out, client=client, replace=force, **options)  # type: ignore[arg-type]
     bad = _report(summary)
+    rows = summary.to_pylist()
+    if rows and all(row["packets"] == 0 for row in rows):
+        raise LogFormatError(rows[0]["error"])  # no log to convert: each row says why (no packets, damage, ...)
     print(f"wrote {out}/scans and {out}/summary.parquet", file=sys.stderr)
     return 1 if bad else 0

@@ -54,6 +54,7 @@ def run_demo(
     out_png: Path,
     out_json: Path | None,
     progress: Progress | None = None,
+    force: bool = False,
 ) -> int:
     """Run ``behaviour`` for ``seconds`` simulated s in built-in room ``room_name``, the sensor's noise drawn from
     random seed ``seed``.
@@ -61,7 +62,14 @@ def run_demo(
     Prints the summary, writes ``out_png`` (world-frame picture: room, path, last scan, summary box) and, if given,
     ``out_json`` (:meth:`RunResult.summary` plus the wall time). ``progress(done_s, total_s, label)`` is called about
     once a simulated second. Returns 0, or 2 when matplotlib is missing (the summary and JSON are still produced).
+    Both files are written by the command line's output rule: an existing one is refused, before the run, unless
+    ``force``; each is published whole.
     """
+    from .cli.safety import refuse_existing, safe_output
+
+    for path in (out_png, out_json):
+        if path is not None:
+            refuse_existing(path, force=force)
     wall0 = time.perf_counter()
     world = room(room_name)
     result = run(world, behaviour, seconds=seconds, seed=seed, target=demo_target(behaviour, world), progress=progress)
@@ -73,27 +81,33 @@ def run_demo(
         print(PLOT_HINT, file=sys.stderr)
         status = 2
     else:
-        from .plot import plot_run
-
-        targets = (
-            [] if result.target_xy is None or result.target is None else [(*result.target_xy[-1], result.target.radius)]
-        )
-        plot_run(
-            result.world,
-            result.path,
-            Path(out_png),
-            last_scan_xy=result.last_scan_xy,
-            footprint_radius=result.robot.footprint_radius,
-            collisions=result.collision_xy,
-            targets=[(float(x), float(y), float(r)) for x, y, r in targets],
-            title=f"ld19 closed loop: {behaviour} in {room_name!r} (noise seed {seed}, the seed family's defaults)",
-            summary=text,
-        )
+        with safe_output(out_png, force=force) as tmp:
+            _plot(result, tmp, behaviour, room_name, seed, text)
         text = format_summary(result, time.perf_counter() - wall0)
         print(text)
         print(f"wrote {out_png}")
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     if out_json is not None:
-        Path(out_json).write_text(json.dumps(summary, indent=1) + "\n")
+        with safe_output(out_json, force=force) as tmp:
+            tmp.write_text(json.dumps(summary, indent=1) + "\n")
         print(f"wrote {out_json}")
     return status
+
+
+def _plot(result: RunResult, path: Path, behaviour: str, room_name: str, seed: int, text: str) -> None:
+    """The demo's picture of ``result`` at ``path`` (world frame REP-103, metres)."""
+    from .plot import plot_run
+
+    target = result.target
+    targets = [] if result.target_xy is None or target is None else [(*result.target_xy[-1], target.radius)]
+    plot_run(
+        result.world,
+        result.path,
+        path,
+        last_scan_xy=result.last_scan_xy,
+        footprint_radius=result.robot.footprint_radius,
+        collisions=result.collision_xy,
+        targets=[(float(x), float(y), float(r)) for x, y, r in targets],
+        title=f"ld19 closed loop: {behaviour} in {room_name!r} (noise seed {seed}, the seed family's defaults)",
+        summary=text,
+    )

@@ -132,14 +132,20 @@ def run_evaluation(
     progress: Progress | None = None,
     family: str = "seed",
     scenario_names: Sequence[str] | None = None,
+    force: bool = False,
 ) -> int:
     """Evaluate ``family`` (``seed``, ``improved`` or ``both``) in ``rooms`` random rooms, :func:`pole_rooms` thin-pole
     rooms and the named :data:`~ld19.sim.scenarios.SCENARIOS` (only those in ``scenario_names`` if given); print
     markdown tables, write ``out_json`` (every run listed) if given; return 0. ``progress(done_s, total_s, label)``
-    receives simulated seconds done and in total.
+    receives simulated seconds done and in total. An existing ``out_json`` is refused before the run unless
+    ``force``; the file is published whole (the command line's output rule).
     """
+    from .cli.safety import refuse_existing, safe_output
+
     if rooms < 0:
         raise LD19ValueError("rooms must be >= 0")
+    if out_json is not None:
+        refuse_existing(out_json, force=force)
     families = _families(family)
     scenarios = [s for s in SCENARIOS if scenario_names is None or s.name in scenario_names]
     wall0 = time.perf_counter()
@@ -178,5 +184,6 @@ def run_evaluation(
     }
     print(render_tables(report))
     if out_json is not None:
-        Path(out_json).write_text(json.dumps(report, indent=1, allow_nan=False) + "\n")
+        with safe_output(out_json, force=force) as tmp:
+            tmp.write_text(json.dumps(report, indent=1, allow_nan=False) + "\n")
     return 0

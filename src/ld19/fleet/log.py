@@ -22,8 +22,9 @@ from fsspec.implementations.local import LocalFileSystem
 
 from .. import __version__
 from ..clocks import TABLE_CLOCKS, TableClock
-from ..errors import LD19ValueError
-from ..io.logs import LogFormatError, read_log, read_log_model
+from ..errors import LD19ValueError, OutputExistsError
+from ..io.logs import LogFormatError, no_lidar_data, read_log, read_log_model
+from ..io.publish import exists_message, publish
 from ..protocol import MODELS
 from ..scan import LaserScans
 from ..scan_config import ScanConfig
@@ -54,6 +55,9 @@ class Job:
     run: str = ""  #: the run's token, in the temporary file's name (so a run removes only its own leftovers)
     #: Parquet codec: zstd (level 1: the smallest files), lz4 (26 % larger files, CPU about the same), snappy, none
     compression: str = "zstd"
+    #: replace an earlier run's scans file of this log; ``False``: one there, even one that appeared while this
+    #: log was converted, is kept and the log's row says so (``ld19 convert`` without ``--force``)
+    replace: bool = True
 
 
 def tmp_name(log: str, run: str, attempt: str) -> str:
@@ -167,11 +171,22 @@ class _Writer:
     def write(self, table: pa.Table) -> None:
         self._pq.write_table(table, row_group_size=ROW_GROUP)
 
-    def commit(self) -> None:
-        """Close the file and move it to its final name (replacing an earlier run's file of the same log)."""
+    def commit(self, replace: bool) -> None:
+        """Close the file and move it to its final name: replacing an earlier run's file of the same log, or, unless
+        ``replace``, refusing it (exclusively on local disks: of two runs the later is refused)."""
         self._pq.close()
         self._file.close()
-        self.fs.mv(self.tmp, self.final)
+        try:
+            if isinstance(self.fs, LocalFileSystem):
+                publish(self.tmp, self.final, replace=replace)
+            elif not replace and self.fs.exists(self.final):  # object stores offer no exclusive rename
+                raise OutputExistsError(exists_message(self.final))
+            else:
+                self.fs.mv(self.tmp, self.final)
+        except BaseException:
+            if self.fs.exists(self.tmp):
+                self.fs.rm(self.tmp)
+            raise
 
     def abandon(self) -> None:
         """Close and remove the temporary file (on an unexpected error)."""
@@ -256,7 +271,12 @@ def _convert(job: Job, tally: _Tally, progress: Progress | None) -> Stream | Non
         except BaseException:
             writer.abandon()
             raise
-        writer.commit()
+        if stream.stats.packets == 0:  # not lidar data: no scans file, the row says why
+            writer.abandon()
+            if tally.error is None:
+                tally.error = str(no_lidar_data(job.source, stream.stats.bytes_fed))
+            return stream
+        writer.commit(job.replace)
         tally.output = scans_path(job.robot, job.log)
         return stream
 
@@ -272,13 +292,22 @@ def convert_log(job: Job, progress: Progress | None = None) -> dict[str, Any]:
         stream = _convert(job, tally, progress)
     except (OSError, LogFormatError, ValueError) as exc:
         tally.error, stream = f"{type(exc).__name__}: {exc}", None
+    if tally.output is None:
+        _earlier_file(job, tally)
     return _summary_row(job, tally, stream)
+
+
+def _earlier_file(job: Job, tally: _Tally) -> None:
+    """A log that wrote no file this time may have one from an earlier run: the summary names what is on disk."""
+    fs, root = fsspec.core.url_to_fs(job.out)
+    rel = scans_path(job.robot, job.log)
+    if fs.exists(f"{root.rstrip('/')}/{rel}"):
+        tally.output = rel
+        tally.error = f"{tally.error}; {rel} is an earlier run's file, kept"
 
 
 def _summary_row(job: Job, tally: _Tally, stream: Stream | None) -> dict[str, Any]:
     stats = stream.stats if stream is not None else None
-    if stats is not None and stats.packets == 0 and tally.error is None:
-        tally.error = f"no {tally.model} packets in {stats.bytes_fed} bytes: not a capture of this lidar model"
     first, last = tally.first_stamp, tally.last_stamp
     row: dict[str, Any] = {
         "robot": job.robot,

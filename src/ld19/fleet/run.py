@@ -49,8 +49,10 @@ def plan(
     config: ScanConfig | None = None,
     model: str = "LD19",
     compression: str = "zstd",
+    replace: bool = True,
 ) -> list[Job]:
-    """The :class:`~ld19.fleet.log.Job` of each log in ``paths``; ``ValueError`` if two would write one file."""
+    """The :class:`~ld19.fleet.log.Job` of each log in ``paths``; ``ValueError`` if two would write one file.
+    ``replace``: see ``Job.replace``."""
     check_bins(bins, -math.pi)
     if compression not in CODECS:
         raise LD19ValueError(f"compression={compression!r}: expected one of {', '.join(CODECS)}")
@@ -68,7 +70,7 @@ def plan(
                 f"{source} and {seen[robot, log]} would both be robot {robot!r} log {log!r}: rename one"
             )
         seen[robot, log] = source
-        jobs.append(Job(source, robot, log, str(out), int(bins), clock, config, model, run, compression))
+        jobs.append(Job(source, robot, log, str(out), int(bins), clock, config, model, run, compression, replace))
     return jobs
 
 
@@ -162,6 +164,7 @@ def convert(
     model: str = "LD19",
     compression: str = "zstd",
     progress: Progress | None = None,
+    replace: bool = True,
 ) -> pa.Table:
     """Convert each log (ld19 log or raw capture, any fsspec URL) in ``paths`` to Parquet under ``out``.
 
@@ -173,9 +176,12 @@ def convert(
     ``Job.compression``). With ``client=None`` the logs are converted here, one after the other; with a
     ``dask.distributed.Client`` each log is one task on its cluster (the workers must reach ``paths`` and ``out``).
     Returns the summary, one row per log in the order given (``SUMMARY_SCHEMA``), also written to
-    ``out/summary.parquet``; a log that fails is a row with its ``error``, and the others complete.
+    ``out/summary.parquet``; a log that fails is a row with its ``error``, and the others complete. A log's scans
+    file from an earlier run is replaced, or with ``replace=False`` kept (its row's ``error`` says so); the
+    summary names the file on disk either way.
     """
-    jobs = plan(paths, out, bins=bins, clock=clock, config=config, model=model, compression=compression)
+    options = {"bins": bins, "clock": clock, "config": config, "model": model, "compression": compression}
+    jobs = plan(paths, out, replace=replace, **options)  # type: ignore[arg-type]
     rows = _in_process(jobs, progress) if client is None else _on_dask(jobs, client, progress)
     _clean(jobs)
     table = pa.Table.from_pylist(rows, schema=SUMMARY_SCHEMA)

@@ -33,6 +33,7 @@ __all__ = [
     "LogFormatError",
     "LogWriter",
     "log_model",
+    "no_lidar_data",
     "read_log",
     "read_log_bytes",
     "read_log_model",
@@ -103,8 +104,32 @@ class LogWriter:
         self.close()
 
 
+#: A file whose first 8 bytes differ from ``LOG_MAGIC`` in at most this many bits is an ld19 log, a damaged one
+#: unless they are equal (a raw capture or another file comes this close by chance with odds below 1e-13).
+MAGIC_TOLERANCE: Final = 4
+
+
+def magic_distance(head: bytes) -> int | None:
+    """How many bits the first 8 bytes of a file differ from ``LOG_MAGIC`` by (``None``: shorter than 8 bytes)."""
+    if len(head) < len(LOG_MAGIC):
+        return None
+    return sum((a ^ b).bit_count() for a, b in zip(head, LOG_MAGIC, strict=False))
+
+
 def _is_ld19_log(head: bytes) -> bool:
-    return head.startswith(LOG_MAGIC)
+    """Whether a file starting with ``head`` is an ld19 log, damaged or not (the one rule of the readers)."""
+    distance = magic_distance(head)
+    return distance is not None and distance <= MAGIC_TOLERANCE
+
+
+def _check_magic(head: bytes, path: str | Path) -> None:
+    """Refuse an ld19 log whose header's first 8 bytes are damaged: it is no raw capture, and is not read."""
+    distance = magic_distance(head)
+    if distance:
+        raise LogFormatError(
+            f"{path}: damaged ld19 log header (its first 8 bytes {head[:8]!r} differ from {LOG_MAGIC!r} in "
+            f"{distance} bits); the file is not read as a raw capture"
+        )
 
 
 def _binary(source: str | Path | BinaryIO) -> AbstractContextManager[BinaryIO]:
@@ -138,6 +163,7 @@ def read_log(path: str | Path | BinaryIO) -> Iterator[Chunk]:
                     return
         if len(head) < _HEADER.size:
             raise LogFormatError(f"{path}: truncated ld19 log header ({len(head)} of {_HEADER.size} bytes)")
+        _check_magic(head, path)
         _, version, name_len = _HEADER.unpack(head)
         record = _RECORDS.get(version)
         if record is None:
@@ -167,6 +193,17 @@ def read_log(path: str | Path | BinaryIO) -> Iterator[Chunk]:
                 )
             yield Chunk(host_time, data, wall[0] if wall and math.isfinite(wall[0]) else None)
             offset += record.size + length
+
+
+def no_lidar_data(path: str | Path, bytes_read: int, damage: LogFormatError | None = None) -> LogFormatError:
+    """The error of a log or capture that gave no LD19-family packet: its ``damage`` when it has one (a damaged
+    header stops the reading at once), else one line naming the file."""
+    if damage is not None:
+        return damage
+    return LogFormatError(
+        f"{path} holds no LD19-family packets ({bytes_read} bytes read): it is no log or capture of an LD19-family "
+        "lidar"
+    )
 
 
 def read_log_model(path: str | Path | BinaryIO) -> str | None:

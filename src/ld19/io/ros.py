@@ -324,6 +324,8 @@ def export_log(
     to the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete and closed),
     else the returned ``log.damage`` holds it.
     """
+    from .logs import no_lidar_data
+
     step = _behaviour(behaviour) if behaviour is not None else None
     stream = _log_stream(Path(log), model, config)
     stamper = _Stamper(clock, start_time, Path(log))
@@ -341,6 +343,8 @@ def export_log(
     try:
         with bag:
             reads = _copy(Path(log), stream, stamper, bag, step, progress)
+        if stream.stats.packets == 0:
+            raise no_lidar_data(log, stream.stats.bytes_fed, reads.damage)
         if bag.scans_written == 0:
             raise LD19ValueError(
                 f"{log} holds no complete scan (is it a capture of an LD19-family lidar?); no bag written"

@@ -75,6 +75,7 @@ def _replay(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from ...io.logs import no_lidar_data
     from ...io.salvage import GoodChunks
 
     chunks = GoodChunks(args.file)
@@ -92,6 +93,8 @@ def _replay(args: argparse.Namespace) -> int:
                 f"lost {s.lost_packets}  {'complete' if s.complete else 'partial'}"
             )
     stats = stream.stats
+    if stats.packets == 0:
+        raise no_lidar_data(args.file, stats.bytes_fed, chunks.damage)
     freq = float(np.median(freqs)) if freqs else math.nan
     print(
         f"{args.file}: {stats.bytes_fed} bytes, {stats.packets} packets, {stats.crc_errors} CRC errors, "
@@ -108,9 +111,10 @@ REPLAY = Command(
 )
 
 
-def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
+def pick_scan(scans: Iterator[Scan], index: int | None, path: str, stream: Stream | None = None) -> Scan:
     """The complete scan number ``index`` (negative: from the end; ``None``: the last), keeping at most
-    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer."""
+    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer (when ``stream``, the one decoding
+    ``scans``, found no packet at all, the error says so)."""
     from collections import deque
 
     keep: deque[Scan] = deque(maxlen=1 if index is None or index >= 0 else -index)
@@ -119,6 +123,10 @@ def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
         if index is None or index < 0 or count == index:
             keep.append(scan)
         count += 1
+    if count == 0 and stream is not None and stream.stats.packets == 0:
+        from ...io.logs import no_lidar_data
+
+        raise no_lidar_data(path, stream.stats.bytes_fed)
     if count == 0:
         raise LD19ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
     if len(keep) < (keep.maxlen or 1):
@@ -144,8 +152,13 @@ def _plot(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     chunks = GoodChunks(args.file)
-    scans, _ = log_scans(chunks, requested_model(args))
-    chosen = pick_scan(scans, args.scan, args.file)
+    scans, stream = log_scans(chunks, requested_model(args))
+    try:
+        chosen = pick_scan(scans, args.scan, args.file, stream)
+    except LD19ValueError:
+        if chunks.damage is not None and stream.stats.packets == 0:
+            raise chunks.damage from None  # a damaged header: say so, not "no packets"
+        raise
     with safe_output(out, force=args.force) as tmp:
         plot_scans([chosen], tmp, title=f"{Path(args.file).name}: scan at t = {chosen.start_time:.2f} s")
     print(f"wrote {out}")
@@ -246,6 +259,7 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
         help="stamps: auto (host times of ld19 logs, sensor clock of raw captures), host, sensor (default: auto)",
     )
     add_model(p)
+    add_force(p)
 
 
 def _convert(args: argparse.Namespace) -> int:
@@ -268,13 +282,15 @@ def _convert(args: argparse.Namespace) -> int:
         clock=args.clock,
         model=args.model,
         progress=lambda label, done, total: bar(done, total, label),
+        force=args.force,
     )
 
 
 #: ``ld19 convert``: logs to Parquet, one row per scan, in this process or on a Dask cluster.
 CONVERT = Command(
     "convert",
-    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed",
+    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed, 2 if none "
+    "holds lidar data",
     _convert_options,
     _convert,
 )

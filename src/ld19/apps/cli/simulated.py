@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import add_behaviour, add_hz, add_model, add_noise_seed, add_room, add_seconds
+from .options import add_behaviour, add_force, add_hz, add_model, add_noise_seed, add_room, add_seconds
 from .parser import Command
 from .progress import ProgressBar
 
@@ -35,19 +35,23 @@ def _demo_options(p: argparse.ArgumentParser) -> None:
     add_noise_seed(p)
     p.add_argument("--out", default="ld19-demo.png", help="PNG picture to write (default: ld19-demo.png)")
     p.add_argument("--json", default=None, help="also write the summary as JSON to this file")
+    add_force(p)
 
 
 def _demo(args: argparse.Namespace) -> int:
     from ..demo import run_demo
 
+    out = Path(args.out)
+    out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     return run_demo(
         behaviour=args.behaviour,
         room_name=args.room,
         seconds=args.seconds,
         seed=args.seed,
-        out_png=Path(args.out),
+        out_png=out,
         out_json=Path(args.json) if args.json else None,
         progress=ProgressBar(),
+        force=args.force,
     )
 
 
@@ -77,13 +81,19 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         help="behaviour family: seed (the seed robot's exact behaviours), improved (behaviours.improved), or both "
         "side by side (default: seed)",
     )
+    add_force(p)
 
 
 def _evaluate(args: argparse.Namespace) -> int:
     from ..evaluate import run_evaluation
 
     return run_evaluation(
-        rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=ProgressBar(), family=args.family
+        rooms=args.rooms,
+        seed=args.seed,
+        out_json=Path(args.json),
+        progress=ProgressBar(),
+        family=args.family,
+        force=args.force,
     )
 
 
