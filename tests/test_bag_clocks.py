@@ -106,5 +106,5 @@ def test_an_empty_capture_is_refused_and_leaves_no_bag(tmp_path: Path, capsys: p
     empty = tmp_path / "empty.bin"
     empty.write_bytes(b"")
     assert main(["export", str(empty), str(tmp_path / "out")]) == 2
-    assert "holds no complete scan" in capsys.readouterr().err
+    assert "holds no LD19-family packets" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()

@@ -27,6 +27,7 @@ __all__ = [
     "NoPacketsError",
     "OutputExistsError",
     "OutputIsDirectoryError",
+    "OutputWriteError",
     "PortBusyError",
     "PortNotFoundError",
     "PortPermissionError",
@@ -75,6 +76,10 @@ class OutputExistsError(LD19Error, FileExistsError):
 
 class OutputIsDirectoryError(OutputExistsError, IsADirectoryError):
     """A file to be written is named by the path of an existing directory (give a file name instead)."""
+
+
+class OutputWriteError(LD19Error, OSError):
+    """Writing an output failed part-way (a full disk, an I/O error): the message says what the output keeps."""
 
 
 class LidarError(LD19Error, RuntimeError):

@@ -13,7 +13,7 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from ...errors import LD19ValueError, OutputExistsError
+from ...errors import LD19ValueError, OutputExistsError, OutputWriteError
 from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, scan_config
 from .parser import Command
 from .safety import GrowingOutput
@@ -192,7 +192,7 @@ def _write_failed(log: LogWriter, out: GrowingOutput, exc: OSError) -> NoReturn:
         out.abandon()
         what = f"{out.target} left as it was" if out.replacing else f"no read was kept ({out.target} removed)"
     reason = exc.strerror or str(exc)
-    raise OSError(exc.errno, f"cannot write {out.target}: {reason}; recording stopped, {what}") from None
+    raise OutputWriteError(exc.errno, f"cannot write {out.target}: {reason}; recording stopped, {what}") from None
 
 
 class _RecordStatus:
