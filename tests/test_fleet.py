@@ -150,7 +150,7 @@ def test_summary_counts_every_log(logs: list[FleetLog], local: tuple[Path, pa.Ta
 def test_schema_is_documented_and_read_back_by_pyarrow_and_dask(local: tuple[Path, pa.Table]) -> None:
     out, _ = local
     files = sorted((out / "scans").rglob("*.parquet"))
-    assert len(files) == 20 and not list((out / "scans").rglob(".*"))
+    assert len(files) == 19 and not list((out / "scans").rglob(".*"))  # 20 logs: the text one has no packets, no file
     for path in files:
         file = pq.ParquetFile(path)
         assert file.schema_arrow.remove_metadata().equals(fleet.SCAN_SCHEMA.remove_metadata())

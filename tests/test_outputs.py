@@ -203,3 +203,20 @@ def test_a_file_with_no_lidar_data_is_one_clear_error(
     ), err
     scans = tmp_path / "out" / "scans"  # convert: its summary says why the log has no scans file
     assert not list(scans.rglob("*.parquet")) if command == "convert" else not Path(out).exists()
+
+
+def test_a_failed_reconversion_keeps_the_earlier_file_in_the_summary(
+    good_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import pyarrow.parquet as pq
+
+    argv, scans = _convert(tmp_path, good_log, "")
+    assert main(argv) == 0
+    earlier = scans.read_bytes()
+    log = tmp_path / "r0" / "log0.ld19"
+    log.write_bytes(b"LD19LOG\x01" + log.read_bytes()[8:])  # the log is damaged since: its re-run reads nothing
+    assert main([*argv, "--force"]) == 2
+    assert capsys.readouterr().err.splitlines()[-1].startswith(f"ld19: {log}: damaged ld19 log header")
+    assert scans.read_bytes() == earlier
+    (row,) = pq.read_table(tmp_path / "out" / "summary.parquet").to_pylist()
+    assert row["output"] == "scans/r0/log0.parquet" and "scans/r0/log0.parquet is an earlier run's file" in row["error"]
