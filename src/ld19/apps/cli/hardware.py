@@ -116,7 +116,9 @@ def _create_log(out: GrowingOutput, model: str) -> LogWriter:
 
 
 def _replacing(out: GrowingOutput) -> str:
-    return f" (the old {out.target} is replaced once this recording has data on disk)" if out.replacing else ""
+    if not out.replacing:
+        return ""
+    return f" (written as {out.path.name} until it has data on disk, then moved over the old {out.target.name})"
 
 
 def _record_to(
