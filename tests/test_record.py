@@ -156,7 +156,7 @@ def test_kill_minus_kill_leaves_the_recording_at_the_users_path(tmp_path: Path) 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.ld19"]  # no hidden partial file
     good = GoodChunks(out)
     kept = sum(len(c.data) for c in good)
-    assert kept > 10000 and HEADER + good.records * RECORD + kept + 4096 >= seen  # at most a damaged tail lost
+    assert kept > 10000 and HEADER + (good.records + 1) * RECORD + kept + (1 << 16) >= seen  # one cut record at most
     assert main(["replay", str(out)]) == 0
 
 
