@@ -220,3 +220,33 @@ def test_a_failed_reconversion_keeps_the_earlier_file_in_the_summary(
     assert scans.read_bytes() == earlier
     (row,) = pq.read_table(tmp_path / "out" / "summary.parquet").to_pylist()
     assert row["output"] == "scans/r0/log0.parquet" and "scans/r0/log0.parquet is an earlier run's file" in row["error"]
+
+
+def test_the_summary_covers_every_scans_file_on_disk(
+    good_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run interrupted before its summary (or one whose summary another run overwrote) leaves a scans file no row
+    names: the next run's summary rebuilds its row from the file."""
+    import pyarrow.parquet as pq
+
+    argv, scans = _convert(tmp_path, good_log, "")
+    assert main(argv) == 0
+    first = pq.read_table(tmp_path / "out" / "summary.parquet").to_pylist()[0]
+    (tmp_path / "out" / "summary.parquet").unlink()  # as if the run had been killed before writing it
+    (tmp_path / "r1").mkdir()
+    shutil.copy(good_log, tmp_path / "r1" / "log1.ld19")
+    assert main(["convert", str(tmp_path / "r1" / "log1.ld19"), "--out", str(tmp_path / "out")]) == 0
+    capsys.readouterr()
+    rows = {row["robot"]: row for row in pq.read_table(tmp_path / "out" / "summary.parquet").to_pylist()}
+    assert set(rows) == {"r0", "r1"} and rows["r1"]["error"] is None
+    rebuilt = rows["r0"]
+    assert rebuilt["output"] == "scans/r0/log0.parquet" and "rebuilt from the file" in rebuilt["error"]
+    assert rebuilt["scans"] == pq.ParquetFile(scans).metadata.num_rows == first["scans"] > 0
+    assert (rebuilt["first_stamp"], rebuilt["last_stamp"], rebuilt["model"], rebuilt["clock"]) == (
+        first["first_stamp"],
+        first["last_stamp"],
+        first["model"],
+        first["clock"],
+    )
+    assert rebuilt["duration"] == pytest.approx(first["duration"], abs=1e-9)
+    assert rebuilt["source"] == first["source"]

@@ -140,7 +140,9 @@ def _clean(jobs: Sequence[Job]) -> None:
 
 
 def _write_summary(out: str, table: pa.Table) -> None:
-    """Write ``out/summary.parquet``: this run's rows, and an earlier run's rows of other logs."""
+    """Write ``out/summary.parquet``: this run's rows, an earlier run's rows of other logs, and a row rebuilt from
+    the file for each scans file on disk that no row names (its run was interrupted before its summary, or another
+    convert wrote the summary at the same time), so the summary covers what is on disk."""
     fs, root = fsspec.core.url_to_fs(out)
     path = f"{root.rstrip('/')}/summary.parquet"
     if fs.exists(path):
@@ -148,9 +150,40 @@ def _write_summary(out: str, table: pa.Table) -> None:
         ours = {(r, g) for r, g in zip(table["robot"].to_pylist(), table["log"].to_pylist(), strict=True)}
         keep = [(r, g) not in ours for r, g in zip(old["robot"].to_pylist(), old["log"].to_pylist(), strict=True)]
         table = pa.concat_tables([old.filter(pa.array(keep, pa.bool_())), table])
+    named = set(table["output"].to_pylist())
+    files = sorted(fs.glob(f"{root.rstrip('/')}/scans/*/*.parquet"))
+    rows = [_file_row(fs, file) for file in files if _relative(file) not in named]
+    if rows:
+        table = pa.concat_tables([table, pa.Table.from_pylist(rows, schema=SUMMARY_SCHEMA)])
     tmp = f"{root.rstrip('/')}/.summary.parquet.{uuid.uuid4().hex}.tmp"
     pq.write_table(table, tmp, filesystem=fs)
     fs.mv(tmp, path)
+
+
+def _relative(file: str) -> str:
+    """A scans file's path relative to the output directory (``scans/<robot>/<log>.parquet``)."""
+    return "/".join(file.rstrip("/").split("/")[-3:])
+
+
+def _file_row(fs: Any, file: str) -> dict[str, Any]:
+    """The summary row of a scans file that no row names, rebuilt from the file: its scans, stamps and metadata;
+    the stream's counters were not kept, and the row's ``error`` says so."""
+    with fs.open(file, "rb") as handle:
+        meta = pq.ParquetFile(handle).schema_arrow.metadata or {}
+        times = pq.read_table(handle, columns=["stamp", "scan_time"])
+    rel = _relative(file)
+    _, robot, name = rel.split("/")
+    stamps, turns = times["stamp"].to_pylist(), times["scan_time"].to_pylist()
+    row: dict[str, Any] = dict.fromkeys(SUMMARY_SCHEMA.names, 0)
+    row.update(robot=robot, log=name.removesuffix(".parquet"), output=rel, scans=len(stamps))
+    row.update({k: meta.get(f"ld19.{k}".encode(), b"").decode() or None for k in ("source", "model", "clock")})
+    row["source"] = row["source"] or rel
+    row.update(first_stamp=stamps[0] if stamps else None, last_stamp=stamps[-1] if stamps else None)
+    row["duration"] = stamps[-1] + turns[-1] - stamps[0] if stamps else 0.0
+    row["error"] = (
+        "no summary row (its run was interrupted, or ran at the same time): rebuilt from the file; counters unknown"
+    )
+    return row
 
 
 def convert(
