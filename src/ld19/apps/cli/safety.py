@@ -1,5 +1,7 @@
-"""The ``ld19`` command's safety machinery: one place for errors, signals that stop cleanly, outputs written under
-a temporary name and renamed on success, logs read up to their first damage, argument types that refuse nonsense.
+"""The ``ld19`` command's safety machinery: one place for errors, signals that stop cleanly, the output rule of
+every writing command (an existing output refused without ``--force``; written under a temporary name and published
+exclusively when whole, :func:`safe_output`; a recording written in place as it grows, :class:`GrowingOutput`),
+logs read up to their first damage, argument types that refuse nonsense.
 
 Kept apart from the commands so that they stay short; nothing here is public API.
 """
