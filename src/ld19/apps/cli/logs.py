@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -76,6 +75,7 @@ def _replay(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from ...io.logs import no_lidar_data
     from ...io.salvage import GoodChunks
 
     chunks = GoodChunks(args.file)
@@ -93,6 +93,8 @@ def _replay(args: argparse.Namespace) -> int:
                 f"lost {s.lost_packets}  {'complete' if s.complete else 'partial'}"
             )
     stats = stream.stats
+    if stats.packets == 0:
+        raise no_lidar_data(args.file, stats.bytes_fed, chunks.damage)
     freq = float(np.median(freqs)) if freqs else math.nan
     print(
         f"{args.file}: {stats.bytes_fed} bytes, {stats.packets} packets, {stats.crc_errors} CRC errors, "
@@ -109,9 +111,10 @@ REPLAY = Command(
 )
 
 
-def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
+def pick_scan(scans: Iterator[Scan], index: int | None, path: str, stream: Stream | None = None) -> Scan:
     """The complete scan number ``index`` (negative: from the end; ``None``: the last), keeping at most
-    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer."""
+    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer (when ``stream``, the one decoding
+    ``scans``, found no packet at all, the error says so)."""
     from collections import deque
 
     keep: deque[Scan] = deque(maxlen=1 if index is None or index >= 0 else -index)
@@ -120,6 +123,10 @@ def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
         if index is None or index < 0 or count == index:
             keep.append(scan)
         count += 1
+    if count == 0 and stream is not None and stream.stats.packets == 0:
+        from ...io.logs import no_lidar_data
+
+        raise no_lidar_data(path, stream.stats.bytes_fed)
     if count == 0:
         raise LD19ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
     if len(keep) < (keep.maxlen or 1):
@@ -145,8 +152,13 @@ def _plot(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     chunks = GoodChunks(args.file)
-    scans, _ = log_scans(chunks, requested_model(args))
-    chosen = pick_scan(scans, args.scan, args.file)
+    scans, stream = log_scans(chunks, requested_model(args))
+    try:
+        chosen = pick_scan(scans, args.scan, args.file, stream)
+    except LD19ValueError:
+        if chunks.damage is not None and stream.stats.packets == 0:
+            raise chunks.damage from None  # a damaged header: say so, not "no packets"
+        raise
     with safe_output(out, force=args.force) as tmp:
         plot_scans([chosen], tmp, title=f"{Path(args.file).name}: scan at t = {chosen.start_time:.2f} s")
     print(f"wrote {out}")
@@ -161,7 +173,7 @@ _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
 
 def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("log", help="log file (ld19 log or raw .bin capture)")
-    p.add_argument("out", help="bag directory to create (it must not exist)")
+    p.add_argument("out", help="bag directory to create (refused if it exists, unless --force)")
     p.add_argument(
         "--format",
         default="rosbag2",
@@ -189,22 +201,20 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     add_config_options(p)
     add_behaviour(p, "also write the behaviour's command for each scan to /cmd_vel (geometry_msgs/Twist)")
     add_model(p)
+    add_force(p)
     add_strict(p)
 
 
 def _export(args: argparse.Namespace) -> int:
-    import shutil
-
     from ...io.ros import export_log
 
     bar = ProgressBar()
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, args.model)
-    existed = os.path.lexists(args.out)
-    try:
+    with safe_output(args.out, force=args.force, directory=True) as tmp:
         stats = export_log(
             args.log,
-            args.out,
+            tmp,
             storage=_EXPORT_STORAGE[args.format],  # type: ignore[arg-type]
             frame_id=args.frame_id,
             bins=bins,
@@ -219,14 +229,10 @@ def _export(args: argparse.Namespace) -> int:
             config=scan_config(args),
             strict=False,
         )
-    except BaseException:
-        if not existed:  # never leave a partial bag behind: the re-run would find it "exists already"
-            shutil.rmtree(args.out, ignore_errors=True)
-        raise
     topics = f"{stats.scans} LaserScan on {args.topic_name}" + (
         f", {stats.twists} Twist on /cmd_vel" if args.behaviour else ""
     )
-    print(f"wrote {topics} to {stats.storage_file} in {stats.seconds:.1f} s")
+    print(f"wrote {topics} to {Path(args.out) / stats.storage_file.name} in {stats.seconds:.1f} s")
     return damage_status(stats.log, args.strict) if stats.log is not None else 0
 
 
@@ -253,6 +259,7 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
         help="stamps: auto (host times of ld19 logs, sensor clock of raw captures), host, sensor (default: auto)",
     )
     add_model(p)
+    add_force(p)
 
 
 def _convert(args: argparse.Namespace) -> int:
@@ -275,13 +282,15 @@ def _convert(args: argparse.Namespace) -> int:
         clock=args.clock,
         model=args.model,
         progress=lambda label, done, total: bar(done, total, label),
+        force=args.force,
     )
 
 
 #: ``ld19 convert``: logs to Parquet, one row per scan, in this process or on a Dask cluster.
 CONVERT = Command(
     "convert",
-    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed",
+    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed, 2 if none "
+    "holds lidar data",
     _convert_options,
     _convert,
 )
