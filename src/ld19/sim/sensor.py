@@ -231,7 +231,8 @@ class VirtualLD19:
         target, start, t0 = self._motor
         if self.config.motor_tau_s <= 0 or target == start:
             return np.full(t.shape, target)
-        return target + (start - target) * np.exp(-np.maximum(t - t0, 0.0) / self.config.motor_tau_s)
+        omega: np.ndarray = target + (start - target) * np.exp(-np.maximum(t - t0, 0.0) / self.config.motor_tau_s)
+        return omega
 
     def _block(self, b: int) -> _Randoms:
         if self._block_cache is not None and self._block_cache[0] == b:
