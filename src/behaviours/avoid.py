@@ -32,13 +32,18 @@ _DEFAULT = Params()
 class AvoidState:
     """Avoid's memory. ``AvoidState()`` (or passing ``None``) is the state right after entering the behaviour.
 
-    Attributes:
-        last_act: the last action, one of CLEAR (0), LEFT_BLOCKED (1), RIGHT_BLOCKED (2), BOTH_BLOCKED (3).
-        turn_until: the time (s) before which a timed turn is in progress and scans are ignored.
-        command: the command the base is executing: the last one the seed robot published (STOP at first).
-        published: True if this call's twist is a new command the seed robot would publish now; False if it would
-            publish nothing (a timed turn is in progress, or too little valid data), in which case the returned
-            twist is ``command``, the one the base keeps executing.
+    Attributes
+    ----------
+    last_act
+        the last action, one of CLEAR (0), LEFT_BLOCKED (1), RIGHT_BLOCKED (2), BOTH_BLOCKED (3).
+    turn_until
+        the time (s) before which a timed turn is in progress and scans are ignored.
+    command
+        the command the base is executing: the last one the seed robot published (STOP at first).
+    published
+        True if this call's twist is a new command the seed robot would publish now; False if it would
+        publish nothing (a timed turn is in progress, or too little valid data), in which case the returned
+        twist is ``command``, the one the base keeps executing.
     """
 
     last_act: int = CLEAR

@@ -25,13 +25,18 @@ _DEFAULT = Params()
 class FollowState:
     """Follow's memory. ``FollowState()`` (or passing ``None``) is the state right after entering the behaviour.
 
-    Attributes:
-        yaw: the yaw PID (feedback: minus the target bearing, rad). The seed shares it with guard: pass
-            ``GuardState(yaw=follow_state.yaw)`` to switch modes as the robot does.
-        dist: the distance PID (feedback: ``threshold/2 - dist``, m).
-        command: the command the base is executing: the last one the seed robot published (STOP at first).
-        published: True if the seed robot would publish this call's twist; False when the sweep holds no valid
-            reading at all, in which case the returned twist is ``command``, kept from before.
+    Attributes
+    ----------
+    yaw
+        the yaw PID (feedback: minus the target bearing, rad). The seed shares it with guard: pass
+        ``GuardState(yaw=follow_state.yaw)`` to switch modes as the robot does.
+    dist
+        the distance PID (feedback: ``threshold/2 - dist``, m).
+    command
+        the command the base is executing: the last one the seed robot published (STOP at first).
+    published
+        True if the seed robot would publish this call's twist; False when the sweep holds no valid
+        reading at all, in which case the returned twist is ``command``, kept from before.
     """
 
     yaw: PIDState = FRESH

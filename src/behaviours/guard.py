@@ -26,11 +26,15 @@ class GuardState:
     """Guard's memory. ``GuardState()`` (or passing ``None``) is the state right after entering the behaviour.
     Times in s (the caller's ``now``), commands in m/s and rad/s.
 
-    Attributes:
-        yaw: the yaw PID (shared with follow in the seed, see :class:`~behaviours.follow.FollowState`).
-        command: the command the base is executing: the last one the seed robot published (STOP at first).
-        published: True if the seed robot would publish this call's twist; False when the sweep holds at most one
-            valid reading, in which case the returned twist is ``command``, kept from before.
+    Attributes
+    ----------
+    yaw
+        the yaw PID (shared with follow in the seed, see :class:`~behaviours.follow.FollowState`).
+    command
+        the command the base is executing: the last one the seed robot published (STOP at first).
+    published
+        True if the seed robot would publish this call's twist; False when the sweep holds at most one
+        valid reading, in which case the returned twist is ``command``, kept from before.
     """
 
     yaw: PIDState = FRESH

@@ -35,32 +35,50 @@ class Params:
     so these are not ``ld19.LD19Error``), so an invalid set is rejected as a whole. Use
     :func:`dataclasses.replace` to derive a changed set (it validates again).
 
-    Attributes:
-        threshold: obstacle / target distance (m), in [0.3, 1.5]. Readings ``<=`` (avoid) or ``<`` (follow, guard)
-            this distance count.
-        scan_angle: full width of the window looked at (rad), in [0, pi/2]; the window is +-scan_angle/2 around
-            straight ahead. The seed's constructor says 360 deg, but entering a mode sets 90 deg, the default here.
-        speed: cruise speed (m/s), > 0. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
-            follow's linear command is clamped to +-speed.
-        yaw_gains: PID gains of the yaw (turn) loop; feedback is minus the target bearing (rad), output in rad/s.
-        dist_gains: PID gains of the distance loop; feedback is ``threshold/2 - dist`` (m), output in m/s.
-        half_angle: half of the usable field of view (rad), in (0, pi]: the left and right halves hold
-            ``int(half_angle / angle_increment)`` samples each (the seed's 240 deg field of view).
-        turn_rate_factor: angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), > 0.
-        turn_speed_divisor: forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), > 0.
-        side_turn_angle: the nominal angle of avoid's one-side turn (rad), >= 0. The turn lasts
-            ``side_turn_angle / w / turn_duration_divisor`` s, so the default "90 deg" really turns 45 deg.
-        both_turn_angle: the nominal angle of avoid's turn when both sides are blocked (rad), >= 0; the default
-            "180 deg" really turns 90 deg.
-        turn_duration_divisor: the divisor of the turn durations above, > 0 (the seed's ``/ 2``).
-        yaw_deadband: follow and guard turn only when the target bearing's magnitude exceeds this (rad), >= 0.
-        dist_setpoint: centre of follow's distance deadband (m), >= 0; a separate constant from the distance the
-            PID steers to (``threshold / 2``), as in the seed.
-        dist_band: half-width of follow's distance deadband (m), >= 0: no linear command while
-            ``|dist_setpoint - dist| <= dist_band``.
-        z_zero: an angular command with magnitude below this is sent as 0 (rad/s), >= 0.
-        x_zero: a linear command (follow) with magnitude below this is sent as 0 (m/s), >= 0.
-        integral_limit: PID integral clamp (+-, error units * s), >= 0.
+    Attributes
+    ----------
+    threshold
+        obstacle / target distance (m), in [0.3, 1.5]. Readings ``<=`` (avoid) or ``<`` (follow, guard)
+        this distance count.
+    scan_angle
+        full width of the window looked at (rad), in [0, pi/2]; the window is +-scan_angle/2 around
+        straight ahead. The seed's constructor says 360 deg, but entering a mode sets 90 deg, the default here.
+    speed
+        cruise speed (m/s), > 0. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
+        follow's linear command is clamped to +-speed.
+    yaw_gains
+        PID gains of the yaw (turn) loop; feedback is minus the target bearing (rad), output in rad/s.
+    dist_gains
+        PID gains of the distance loop; feedback is ``threshold/2 - dist`` (m), output in m/s.
+    half_angle
+        half of the usable field of view (rad), in (0, pi]: the left and right halves hold
+        ``int(half_angle / angle_increment)`` samples each (the seed's 240 deg field of view).
+    turn_rate_factor
+        angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), > 0.
+    turn_speed_divisor
+        forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), > 0.
+    side_turn_angle
+        the nominal angle of avoid's one-side turn (rad), >= 0. The turn lasts
+        ``side_turn_angle / w / turn_duration_divisor`` s, so the default "90 deg" really turns 45 deg.
+    both_turn_angle
+        the nominal angle of avoid's turn when both sides are blocked (rad), >= 0; the default
+        "180 deg" really turns 90 deg.
+    turn_duration_divisor
+        the divisor of the turn durations above, > 0 (the seed's ``/ 2``).
+    yaw_deadband
+        follow and guard turn only when the target bearing's magnitude exceeds this (rad), >= 0.
+    dist_setpoint
+        centre of follow's distance deadband (m), >= 0; a separate constant from the distance the
+        PID steers to (``threshold / 2``), as in the seed.
+    dist_band
+        half-width of follow's distance deadband (m), >= 0: no linear command while
+        ``|dist_setpoint - dist| <= dist_band``.
+    z_zero
+        an angular command with magnitude below this is sent as 0 (rad/s), >= 0.
+    x_zero
+        a linear command (follow) with magnitude below this is sent as 0 (m/s), >= 0.
+    integral_limit
+        PID integral clamp (+-, error units * s), >= 0.
     """
 
     threshold: float = 0.6

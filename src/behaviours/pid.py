@@ -41,13 +41,18 @@ class Gains(NamedTuple):
 class PIDState:
     """Immutable PID memory. ``PIDState()`` is a controller that has never been updated.
 
-    Attributes:
-        last_time: ``now`` of the last effective update (s), ``None`` before the first one.
-        last_error: error of the last effective update (0 after a clear).
-        integral: clamped running integral of the error (error units * s).
+    Attributes
+    ----------
+    last_time
+        ``now`` of the last effective update (s), ``None`` before the first one.
+    last_error
+        error of the last effective update (0 after a clear).
+    integral
+        clamped running integral of the error (error units * s).
         p_term, i_term, d_term: the last P term (``kp*error``), the integral and the raw derivative (error units / s),
-            as the original stores them (``i_term`` is the integral itself, ``d_term`` is not yet multiplied by kd).
-        output: ``p_term + ki*i_term + kd*d_term`` of the last effective update (0 after a clear).
+        as the original stores them (``i_term`` is the integral itself, ``d_term`` is not yet multiplied by kd).
+    output
+        ``p_term + ki*i_term + kd*d_term`` of the last effective update (0 after a clear).
     """
 
     last_time: float | None = None

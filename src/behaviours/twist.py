@@ -10,9 +10,12 @@ __all__ = ["STOP", "Twist"]
 class Twist(NamedTuple):
     """A planar velocity command in the robot's frame (x forward, z up).
 
-    Attributes:
-        linear_x: forward speed (m/s), negative = backwards.
-        angular_z: yaw rate (rad/s), counter-clockwise (to the left) positive.
+    Attributes
+    ----------
+    linear_x
+        forward speed (m/s), negative = backwards.
+    angular_z
+        yaw rate (rad/s), counter-clockwise (to the left) positive.
     """
 
     linear_x: float = 0.0

@@ -47,32 +47,53 @@ class Params:
     :class:`ValueError`, each naming the field and its range (plain built-in errors: ``behaviours`` imports nothing
     from ld19).
 
-    Attributes:
-        threshold: follow and guard acquire a target whose nearest point is within this distance (m).
-        footprint_radius: radius of the robot's circular footprint around the scan origin (m).
-        margin: clearance kept beyond the footprint (m); "blocked" means within ``footprint_radius + margin``.
-        speed: avoid's cruise speed (m/s).
-        max_speed: the linear speed limit of every command (m/s), >= ``speed``; follow may use it to keep up,
-            avoid drives at it while escaping an area it made no progress in.
-        max_turn_rate: the angular speed limit of every command (rad/s).
+    Attributes
+    ----------
+    threshold
+        follow and guard acquire a target whose nearest point is within this distance (m).
+    footprint_radius
+        radius of the robot's circular footprint around the scan origin (m).
+    margin
+        clearance kept beyond the footprint (m); "blocked" means within ``footprint_radius + margin``.
+    speed
+        avoid's cruise speed (m/s).
+    max_speed
+        the linear speed limit of every command (m/s), >= ``speed``; follow may use it to keep up,
+        avoid drives at it while escaping an area it made no progress in.
+    max_turn_rate
+        the angular speed limit of every command (rad/s).
         linear_accel, angular_accel: the rate limits of growing commands (m/s^2, rad/s^2); braking is immediate.
-        lookahead: avoid's horizon (m): a heading free this far counts as fully open.
-        brake_distance: the forward (or backward) speed ramps down linearly to 0 as the free travel along the
-            current heading falls from this distance (m) to 0.
-        turn_cost: avoid's preference for straight on, in m of free travel per rad of heading change.
-        hold_cost: avoid's preference for the heading it chose last, m per rad (against dithering).
-        escape_cost: while avoid escapes an area it made no progress in, its preference for the escape heading
-            (m of free travel per rad away from it; ``hold_cost`` otherwise).
-        follow_distance: follow keeps the target's nearest point this far from the scan origin (m).
-        target_max_width: a cluster of points wider than this (m, first to last point) is not a target (a wall).
-        cluster_gap: consecutive points (in angle order) further apart than this (m) start a new cluster.
-        track_gate: the tracked target is the cluster nearest to its prediction within this distance (m).
-        track_timeout: a target not seen for longer than this (s) is dropped (coasted until then).
-        heading_gain: P gain of the heading loops (rad/s per rad).
-        distance_gain: P gain of follow's distance loop (m/s per m).
-        latency: the age (s) of a scan's returns when it is processed, and the delay until its command acts: the
-            tracker turns what it sees by the last yaw rate times this, and the heading loops predict this far.
-        period: the nominal time between scans (s), used for the first call and as the rate limits' longest step.
+    lookahead
+        avoid's horizon (m): a heading free this far counts as fully open.
+    brake_distance
+        the forward (or backward) speed ramps down linearly to 0 as the free travel along the
+        current heading falls from this distance (m) to 0.
+    turn_cost
+        avoid's preference for straight on, in m of free travel per rad of heading change.
+    hold_cost
+        avoid's preference for the heading it chose last, m per rad (against dithering).
+    escape_cost
+        while avoid escapes an area it made no progress in, its preference for the escape heading
+        (m of free travel per rad away from it; ``hold_cost`` otherwise).
+    follow_distance
+        follow keeps the target's nearest point this far from the scan origin (m).
+    target_max_width
+        a cluster of points wider than this (m, first to last point) is not a target (a wall).
+    cluster_gap
+        consecutive points (in angle order) further apart than this (m) start a new cluster.
+    track_gate
+        the tracked target is the cluster nearest to its prediction within this distance (m).
+    track_timeout
+        a target not seen for longer than this (s) is dropped (coasted until then).
+    heading_gain
+        P gain of the heading loops (rad/s per rad).
+    distance_gain
+        P gain of follow's distance loop (m/s per m).
+    latency
+        the age (s) of a scan's returns when it is processed, and the delay until its command acts: the
+        tracker turns what it sees by the last yaw rate times this, and the heading loops predict this far.
+    period
+        the nominal time between scans (s), used for the first call and as the rate limits' longest step.
     """
 
     threshold: float = 0.8

@@ -73,10 +73,14 @@ class TargetState:
     """Follow's and guard's memory (the same type, so switching between them keeps the target); ``None`` or
     ``TargetState()`` is the state on entering.
 
-    Attributes:
-        track: the tracked target, ``None`` while there is none.
-        command: the last command returned.
-        time: ``now`` of the last call (s), ``None`` before the first.
+    Attributes
+    ----------
+    track
+        the tracked target, ``None`` while there is none.
+    command
+        the last command returned.
+    time
+        ``now`` of the last call (s), ``None`` before the first.
     """
 
     track: Track | None = None

@@ -44,15 +44,24 @@ _BISECT = 10  # bisection steps when a move is cut at the contact: 2**-10 of one
 class RobotConfig:
     """A base's kinematics and limits (defaults: a small 0.2 m wide robot like the seed's).
 
-    Attributes:
-        drive: ``"diff"`` (unicycle: ``linear_y`` is ignored) or ``"mecanum"`` (holonomic).
-        max_linear: speed limit per axis (m/s).
-        max_angular: yaw-rate limit (rad/s).
-        max_linear_accel: acceleration limit per axis (m/s^2).
-        max_angular_accel: angular acceleration limit (rad/s^2).
-        footprint_radius: radius of the circular footprint (m), centred on the robot's origin.
-        mount: the lidar's pose in the robot frame (x m forward, y m left, yaw rad).
-        dt: integration step (s).
+    Attributes
+    ----------
+    drive
+        ``"diff"`` (unicycle: ``linear_y`` is ignored) or ``"mecanum"`` (holonomic).
+    max_linear
+        speed limit per axis (m/s).
+    max_angular
+        yaw-rate limit (rad/s).
+    max_linear_accel
+        acceleration limit per axis (m/s^2).
+    max_angular_accel
+        angular acceleration limit (rad/s^2).
+    footprint_radius
+        radius of the circular footprint (m), centred on the robot's origin.
+    mount
+        the lidar's pose in the robot frame (x m forward, y m left, yaw rad).
+    dt
+        integration step (s).
     """
 
     drive: Drive = "diff"
