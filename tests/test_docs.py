@@ -198,3 +198,50 @@ def test_every_quantity_names_its_unit() -> None:
 )
 def test_the_unit_rule(text: str, has_unit: bool) -> None:
     assert bool(UNIT.search(text)) is has_unit
+
+
+#: The numpy docstring sections (https://numpydoc.readthedocs.io/en/latest/format.html), as the reference renders
+#: them: a title, then a line of dashes as long as it.
+SECTIONS = (
+    "Parameters|Returns|Yields|Receives|Other Parameters|Raises|Warns|Warnings|See Also|Notes|References|Examples"
+    "|Attributes|Methods"
+)
+GOOGLE = re.compile(rf"^\s*(?:{SECTIONS}|Args|Arguments|Keyword Args|Keyword Arguments|Example|Note|Todo):\s*$", re.M)
+NUMPY = re.compile(rf"^(\s*)({SECTIONS})\n\1(-+)\s*$", re.M)
+#: Files whose Google-style sections wait for a branch that edits them to land; convert them then.
+PENDING_STYLE = ("behaviours/improved/avoid.py", "behaviours/window.py")
+
+
+def docstrings() -> Iterator[tuple[str, int, str]]:
+    """``(file, line, docstring)`` of every module, class and function under ``src``."""
+    for path in sorted(SRC.rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in [tree, *ast.walk(tree)]:
+            if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+                doc = ast.get_docstring(node, clean=True)
+                if doc:
+                    yield str(path.relative_to(SRC)), getattr(node, "lineno", 1), doc
+
+
+def test_docstring_sections_are_in_the_numpy_style() -> None:
+    """A docstring with sections writes them as numpy does (``Parameters`` over dashes), never Google's ``Args:``."""
+    google = [f"{f}:{line}" for f, line, doc in docstrings() if GOOGLE.search(doc) and f not in PENDING_STYLE]
+    assert google == [], "write these sections in the numpy style (a title over a line of dashes):\n" + "\n".join(
+        google
+    )
+    short = [f"{f}:{line}" for f, line, doc in docstrings() for m in NUMPY.finditer(doc) if len(m[3]) != len(m[2])]
+    assert short == [], "underline each section title with as many dashes as it has letters:\n" + "\n".join(short)
+
+
+@pytest.mark.parametrize(
+    ("doc", "google", "numpy"),
+    [
+        ("Do it.\n\nArgs:\n    x: a length (m).\n", True, False),
+        ("Do it.\n\nAttributes:\n    x: a length (m).\n", True, False),
+        ("Do it.\n\nParameters\n----------\nx : float\n    a length (m).\n", False, True),
+        ("Do it: the arguments are named.\n", False, False),
+    ],
+)
+def test_the_style_rule(doc: str, google: bool, numpy: bool) -> None:
+    assert bool(GOOGLE.search(doc)) is google
+    assert bool(NUMPY.search(doc)) is numpy
