@@ -33,6 +33,7 @@ plugins:
             show_source: false
             members_order: source
             filters: public
+            show_if_no_docstring: true
             show_signature_annotations: true
             separate_signature: true
 validation:
