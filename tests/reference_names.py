@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_docs import constant_doc, public_modules  # noqa: E402
+from test_docs import constant_doc, public_modules
 
 
 def anchor(module: str, name: str) -> str:

@@ -1,4 +1,5 @@
-"""The README's programs, run exactly as written: the robot program on the virtual LD19's pty."""
+"""The README's programs (and those the site took from it), run exactly as written: the robot program on the
+virtual LD19's pty."""
 
 from __future__ import annotations
 
@@ -10,15 +11,19 @@ from pathlib import Path
 from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 
 
 def block_after(marker: str) -> str:
-    """The fenced code block that follows ``<!-- marker -->`` in the README."""
-    text = README.read_text()
-    match = re.search(rf"<!-- {re.escape(marker)} -->\s*```\w*\n(.*?)```", text, re.S)
-    assert match, f"README.md has no code block after <!-- {marker} -->"
-    return match.group(1)
+    """The fenced code block that follows ``<!-- marker -->`` in the README or, where it moved, a page of the site."""
+    found = [
+        match.group(1)
+        for page in PAGES
+        for match in re.finditer(rf"<!-- {re.escape(marker)} -->\s*```\w*\n(.*?)```", page.read_text(), re.S)
+    ]
+    assert len(found) == 1, f"{len(found)} code blocks after <!-- {marker} --> in README.md and docs/: expected one"
+    return found[0]
 
 
 def test_the_robot_program_drives_on_the_virtual_ld19_and_stops_the_base(tmp_path: Path) -> None:

@@ -7,11 +7,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from reference_names import anchor, anchors
-from test_docs import public_modules
-
 import ld19
 import ld19.testing
+from reference_names import anchor, anchors
+from test_docs import public_modules
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 MKDOCS = (DOCS.parent / "mkdocs.yml").read_text()

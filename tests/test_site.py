@@ -22,12 +22,12 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from site_blocks import LANGUAGES, PYTHON_CONTEXTS, ROOT, SHELL_CONTEXTS, Block, all_blocks
 
 from ld19.apps.cli import build_parser
 from ld19.io.logs import LogWriter
 from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
+from site_blocks import LANGUAGES, PYTHON_CONTEXTS, ROOT, SHELL_CONTEXTS, Block, all_blocks
 
 BLOCKS = all_blocks()
 RUN = [b for b in BLOCKS if b.language != "text"]
@@ -37,21 +37,24 @@ FOREVER = ("emulate", "serve", "view")  # commands that run until stopped
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A directory with 3 s of the virtual LD19: ``capture.bin`` (raw bytes) and ``run.ld19`` (a log of them)."""
+    """A directory with 3 s of the virtual LD19: ``capture.bin`` (raw bytes), ``run.ld19`` (a log of them), and
+    both again in a fleet's layout, ``logs/robot-1/`` and ``logs/robot-2/``."""
     where = tmp_path_factory.mktemp("recording")
     data = VirtualLD19(room("default"), seed=1).advance(3.0)
     (where / "capture.bin").write_bytes(data)
     with LogWriter(where / "run.ld19") as log:
         for i in range(0, len(data), 4700):
             log.write(data[i : i + 4700], host_time=100.0 + i / 23040, wall_time=1.8e9 + i / 23040)
+    for robot in ("robot-1", "robot-2"):
+        (where / "logs" / robot).mkdir(parents=True)
+        shutil.copy(where / "run.ld19", where / "logs" / robot / "0800.ld19")
     return where
 
 
 @pytest.fixture()
 def workdir(recording: Path, tmp_path: Path) -> Path:
     """A fresh working directory holding the recording."""
-    for name in ("capture.bin", "run.ld19"):
-        shutil.copy(recording / name, tmp_path / name)
+    shutil.copytree(recording, tmp_path, dirs_exist_ok=True)
     return tmp_path
 
 
@@ -88,7 +91,8 @@ def _python(block: Block, cwd: Path) -> None:
     program = cwd / ("test_block.py" if context == "pytest" else "block.py")
     program.write_text(block.text)
     if context == "pytest":
-        run = _run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", program.name], cwd)
+        quick = "--hypothesis-profile=ld19-dev"  # the plugin's quick profile: 40 examples, no speed health checks
+        run = _run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", quick, program.name], cwd)
     elif context == "port":
         with PtyLidar(VirtualLD19(room("default"))) as device:
             run = _run([sys.executable, program.name, device.path, *block.context[1:]], cwd)
@@ -117,6 +121,13 @@ def _until_ready(args: list[str], cwd: Path) -> None:
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=TIMEOUT)
     assert first and p.returncode in (0, 130), f"{argv}: {first}{out}{err}"
+
+
+def _glob(arg: str, cwd: Path) -> list[str]:
+    """``arg`` expanded as a shell would: the matching paths in ``cwd``, or ``arg`` itself when none match."""
+    if "*" not in arg or "://" in arg:
+        return [arg]
+    return sorted(str(p.relative_to(cwd)) for p in cwd.glob(arg)) or [arg]
 
 
 SETUP = re.compile(r"^(sudo|python3? -m venv|(\S*/)?pip install|python3? -m build|(\S*/)?python3? -m pytest)\b")
@@ -149,7 +160,7 @@ def _shell(block: Block, cwd: Path) -> None:
             if device is not None:
                 line = line.replace("/dev/ttyUSB0", device.path)
             for part in (p.strip() for p in line.split("&&")):
-                command = shlex.split(part, comments=True)
+                command = [e for a in shlex.split(part, comments=True) for e in _glob(a, cwd)]
                 if not command:
                     continue
                 if SETUP.match(part):
