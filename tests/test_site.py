@@ -1,15 +1,20 @@
 """Every code block of the README and the site runs, in the context it declares (see ``site_blocks``).
 
 Python blocks run as programs (or as a test module) in a fresh directory with a recorded capture and log, or
-against the virtual LD19's pty; each ``ld19 ...`` line of a shell block runs the command. Environment setup lines
-(``python3 -m venv``, ``pip install``, ``python -m build``, ``sudo``) are checked for well-formedness rather than
-run: each ``pip install`` names this checkout, a wheel of it or a package the project depends on, with extras that
-exist; each ``ld19`` command there parses. ``compile`` blocks (a cloud cluster) and ``parse`` lines (a bucket, a
-scheduler, a run of many minutes) are compiled or parsed by the command's parser, not run.
+against the virtual LD19's pty. Each ``ld19 ...`` line of a shell block runs the command: in this process, as
+``ld19.apps.cli.main``, so that a line does not pay the imports again; a command that runs until stopped in a
+process of its own. Environment setup lines (``python3 -m venv``, ``pip install``, ``python -m build``,
+``sudo``) are checked for well-formedness rather than run: each ``pip install`` names this checkout, a wheel of it
+or a package the project depends on, with extras that exist, and the ``.venv/bin/ld19`` command such a line
+installs parses (CI runs those lines as they are). ``compile`` blocks (a cloud cluster) and ``parse`` lines (a
+bucket, a scheduler, worker processes, a run of many minutes) are compiled, or parsed by the command's parser,
+not run.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import re
 import shlex
@@ -23,7 +28,7 @@ from pathlib import Path
 
 import pytest
 
-from ld19.apps.cli import build_parser
+from ld19.apps.cli import build_parser, main
 from ld19.io.logs import LogWriter
 from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
@@ -102,6 +107,22 @@ def _python(block: Block, cwd: Path) -> None:
     assert run.returncode == 0, f"{block.name}:\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}"
 
 
+def _in_process(args: list[str], cwd: Path) -> tuple[int, str]:
+    """Run ``ld19 args`` in this process (imports paid once, not per line) in ``cwd``: ``(status, its output)``."""
+    output = io.StringIO()
+    before = Path.cwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+            try:
+                status = main(args)
+            except SystemExit as exc:  # the parser refused the line
+                status = exc.code if isinstance(exc.code, int) else 2
+    finally:
+        os.chdir(before)
+    return status, output.getvalue()
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -167,13 +188,13 @@ def _shell(block: Block, cwd: Path) -> None:
                     _well_formed(command)
                     continue
                 assert Path(command[0]).name == "ld19", f"{block.name}: {part!r} is neither an ld19 command nor setup"
-                if context == "parse":
+                if context == "parse" or command[0] != "ld19":  # .venv/bin/ld19: the one a setup line installed
                     build_parser().parse_args(command[1:])
                 elif command[1] in FOREVER:
                     _until_ready(command[1:], cwd)
                 else:
-                    run = _run([sys.executable, "-m", "ld19", *command[1:]], cwd)
-                    assert run.returncode == 0, f"{block.name}: {part}\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}"
+                    status, output = _in_process(command[1:], cwd)
+                    assert status == 0, f"{block.name}: {part}\n{output[-3000:]}"
     finally:
         if device is not None:
             device.stop()
