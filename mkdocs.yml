@@ -2,6 +2,8 @@ site_name: ld19
 site_description: A sans-I/O Python library for the LDROBOT LD19 2-D lidar family, with pure robot behaviours
 repo_url: https://github.com/ld19/ld19
 docs_dir: docs
+exclude_docs: |
+  *.py
 strict: true
 theme:
   name: material
@@ -28,6 +30,8 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - docs/griffe_ext.py:ProjectDocstrings
             docstring_style: numpy
             show_root_heading: true
             show_source: false
