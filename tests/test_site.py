@@ -14,6 +14,8 @@ not run.
 from __future__ import annotations
 
 import contextlib
+import doctest
+import importlib
 import io
 import os
 import re
@@ -206,3 +208,19 @@ def test_the_block_runs(block: Block, workdir: Path) -> None:
         _python(block, workdir)
     else:
         _shell(block, workdir)
+
+
+def test_the_docstring_examples_the_reference_shows_run() -> None:
+    """The ``>>>`` examples of the public modules' docstrings (those marked ``doctest: +SKIP`` need a port, a
+    cluster or a bucket, and are shown, not run)."""
+    from test_docs import public_modules
+
+    tests = {}
+    for name in public_modules():
+        try:
+            module = importlib.import_module(name)
+        except ImportError:  # an optional extra that is not installed
+            continue
+        tests.update({t.name: t for t in doctest.DocTestFinder().find(module, name) if t.examples})
+    results = [doctest.DocTestRunner(optionflags=doctest.ELLIPSIS).run(t) for t in tests.values()]
+    assert sum(r.attempted for r in results) >= 5 and sum(r.failed for r in results) == 0
