@@ -1,6 +1,5 @@
 site_name: ld19
 site_description: A sans-I/O Python library for the LDROBOT LD19 2-D lidar family, with pure robot behaviours
-repo_url: https://github.com/ld19/ld19
 docs_dir: docs
 exclude_docs: |
   *.py
