@@ -82,6 +82,7 @@ nav:
           - ld19.io.foxglove: reference/ld19.io.foxglove.md
           - ld19.io.logs: reference/ld19.io.logs.md
           - ld19.io.port: reference/ld19.io.port.md
+          - ld19.io.publish: reference/ld19.io.publish.md
           - ld19.io.pty: reference/ld19.io.pty.md
           - ld19.io.ros: reference/ld19.io.ros.md
           - ld19.io.salvage: reference/ld19.io.salvage.md
