@@ -174,7 +174,7 @@ def test_serve_log_in_process(tmp_path: Path) -> None:
         )
         client.start()
         deadline = time.monotonic() + 30
-        while not stream._channel.has_sinks():  # the client has subscribed (messages before that are dropped)
+        while not stream.subscribers:  # the client has subscribed (messages before that are dropped)
             assert time.monotonic() < deadline and client.is_alive(), "the client did not subscribe"
             time.sleep(0.005)
         started = time.monotonic()

@@ -101,7 +101,7 @@ def publish_until_dropped(stream: FoxgloveStream, healthy: ClientConnection, sca
 
     reader = threading.Thread(target=read_healthy)
     end = time.monotonic() + DEADLINE
-    while not stream._channel.has_sinks():
+    while not stream.subscribers:
         assert time.monotonic() < end
         time.sleep(0.01)
     reader.start()

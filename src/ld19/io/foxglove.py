@@ -11,6 +11,11 @@ fixed-bin :meth:`ld19.Scan.to_laserscan` of a scan: ``start_angle`` = ``angle_mi
 ``ranges`` in metres (NaN = empty bin), ``intensities`` 0..255, in frame ``frame_id`` with an identity ``pose``,
 ``timestamp`` = the scan's first point on the wall clock (``time.time``).
 
+The server speaks the Foxglove WebSocket protocol itself (``foxglove.sdk.v1`` or ``foxglove.websocket.v1``:
+``serverInfo``, ``advertise``, ``subscribe``/``unsubscribe``, binary ``messageData``) from the one socket of its
+:class:`~ld19.io.ws_guard.WsGuard`, so every connection passes the guard's Host/Origin checks; the SDK only
+encodes the messages (protobuf, with its schema). No other socket is opened.
+
 The sources (:func:`log_scans`, :func:`serial_scans`, defined in :mod:`ld19.io.sources` and re-exported here) yield
 ``(wall_time_s, scan)`` pairs in real time; the application builds any other source, such as the virtual LD19
 (:func:`ld19.apps.virtual.virtual_scans`), and publishes its scans.
@@ -18,17 +23,19 @@ The sources (:func:`log_scans`, :func:`serial_scans`, defined in :mod:`ld19.io.s
 
 from __future__ import annotations
 
+import base64
+import json
 import math
+import struct
 from types import TracebackType
 from typing import TYPE_CHECKING
 
 from ._extra import missing
 from .sources import log_scans, serial_scans
+from .ws_frames import BINARY, TEXT, Client
 from .ws_guard import WsGuard
 
 try:
-    import foxglove
-    from foxglove.channels import LaserScanChannel
     from foxglove.messages import LaserScan as FoxgloveLaserScan
     from foxglove.messages import Pose, Quaternion, Timestamp, Vector3
 except ImportError as exc:  # pragma: no cover - exercised by a test that hides foxglove
@@ -40,6 +47,9 @@ if TYPE_CHECKING:
 __all__ = ["HOST", "FoxgloveStream", "foxglove_laserscan", "log_scans", "serial_scans"]
 
 HOST = "127.0.0.1"  #: the only address the server binds to
+SUBPROTOCOLS = ("foxglove.sdk.v1", "foxglove.websocket.v1")  #: the protocol's names, preferred first
+_MESSAGE_DATA = struct.Struct("<BIQ")  # opcode 0x01, subscription id, log time (ns)
+_CHANNEL = 1
 _IDENTITY = Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
 
 
@@ -62,12 +72,12 @@ class FoxgloveStream:
     """A Foxglove WebSocket server on ``127.0.0.1:port`` (0 = any free port) publishing scans on ``topic``.
 
     ``bins``, ``angle_min`` (rad) and ``direction`` (``"ccw"``/``"cw"``) are passed to ``Scan.to_laserscan``.
-    Use as a context manager; ``port`` is
-    the port actually bound. Messages logged while no client is subscribed are dropped by the SDK.
+    Use as a context manager; ``port`` is the port actually bound, the only one. Scans published while no client
+    is subscribed go nowhere.
 
-    Clients reach the SDK's server (on another, private loopback port) only through a :class:`~ld19.io.ws_guard.
-    WsGuard`: loopback ``Host`` and ``Origin`` only (plus ``allow_origins``), at most ``max_clients`` at once, a
-    client whose backlog passes ``max_backlog`` bytes is dropped (counted in ``guard.counts``).
+    Every client passes a :class:`~ld19.io.ws_guard.WsGuard`: loopback ``Host`` and ``Origin`` only (plus
+    ``allow_origins``), at most ``max_clients`` at once, a client whose backlog passes ``max_backlog`` bytes is
+    dropped (counted in ``guard.counts``).
     """
 
     def __init__(
@@ -89,39 +99,40 @@ class FoxgloveStream:
         self.angle_min = angle_min
         self.direction: Direction = direction
         self.published = 0  #: scans published so far
-        self._context = foxglove.Context()
-        self._server = foxglove.start_server(name=name, host=HOST, port=0, context=self._context)
-        try:
-            self.guard = WsGuard(
-                int(self._server.port),
-                port,
-                host=HOST,
-                allow_origins=allow_origins,
-                max_clients=max_clients,
-                max_backlog=max_backlog,
-            )
-        except BaseException:
-            self._server.stop()
-            raise
-        self._channel = LaserScanChannel(topic, context=self._context)
+        self._session = _FoxgloveSession(name, topic)
+        self.guard = WsGuard(
+            self._session,
+            port,
+            host=HOST,
+            subprotocols=SUBPROTOCOLS,
+            allow_origins=allow_origins,
+            max_clients=max_clients,
+            max_backlog=max_backlog,
+        )
 
     @property
     def port(self) -> int:
         """The TCP port clients connect to (on 127.0.0.1)."""
         return self.guard.port
 
+    @property
+    def subscribers(self) -> int:
+        """Clients subscribed to the topic now."""
+        return self._session.subscribers
+
     def publish(self, scan: Scan, stamp: float | None = None) -> None:
         """Bin and publish ``scan``, stamped ``stamp`` (wall-clock s; default ``scan.stamp``)."""
-        fox = foxglove_laserscan(scan.to_laserscan(self.bins, self.angle_min, self.direction), self.frame_id, stamp)
-        ns = round((scan.stamp if stamp is None else stamp) * 1e9)
-        self._channel.log(fox, log_time=max(ns, 0))
         self.published += 1
+        if not self._session.subscribers:  # read across threads: at worst one scan more or less is encoded
+            return
+        fox = foxglove_laserscan(scan.to_laserscan(self.bins, self.angle_min, self.direction), self.frame_id, stamp)
+        ns = max(round((scan.stamp if stamp is None else stamp) * 1e9), 0)
+        payload = fox.encode()
+        self.guard.call_soon(lambda: self._session.deliver(ns, payload))
 
     def close(self) -> None:
         """Stop the server (clients are disconnected)."""
-        self._channel.close()
         self.guard.close()
-        self._server.stop()
 
     def __enter__(self) -> FoxgloveStream:
         return self
@@ -130,3 +141,59 @@ class FoxgloveStream:
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
         self.close()
+
+
+class _FoxgloveSession:
+    """The Foxglove WebSocket protocol over the guard's clients (run in its loop): one channel, ``topic``."""
+
+    def __init__(self, name: str, topic: str) -> None:
+        schema = FoxgloveLaserScan.get_schema()
+        self._info = json.dumps({"op": "serverInfo", "name": name, "capabilities": [], "supportedEncodings": []})
+        channel = {
+            "id": _CHANNEL,
+            "topic": topic,
+            "encoding": "protobuf",
+            "schemaName": schema.name,
+            "schema": base64.b64encode(schema.data).decode(),
+            "schemaEncoding": schema.encoding,
+        }
+        self._advertise = json.dumps({"op": "advertise", "channels": [channel]})
+        self._clients: set[Client] = set()
+        self.subscribers = 0
+
+    def opened(self, client: Client) -> None:
+        """Greet ``client``: the server's info and its one channel."""
+        self._clients.add(client)
+        client.send(TEXT, self._info.encode())
+        client.send(TEXT, self._advertise.encode())
+
+    def received(self, client: Client, text: str) -> None:
+        """A ``subscribe`` or ``unsubscribe`` from ``client``; anything else is ignored, as the protocol says."""
+        try:
+            msg = json.loads(text)
+            if msg.get("op") == "subscribe":
+                for sub in msg["subscriptions"]:
+                    sub_id = int(sub["id"])
+                    if sub["channelId"] == _CHANNEL and 0 <= sub_id < 1 << 32:
+                        client.subscriptions[sub_id] = _CHANNEL
+            elif msg.get("op") == "unsubscribe":
+                for sub_id in msg["subscriptionIds"]:
+                    client.subscriptions.pop(int(sub_id), None)
+        except (ValueError, TypeError, KeyError, AttributeError):
+            return
+        self._count()
+
+    def closed(self, client: Client) -> None:
+        """``client`` is gone."""
+        self._clients.discard(client)
+        self._count()
+
+    def deliver(self, log_time: int, payload: bytes) -> None:
+        """One message (log time in ns since the epoch) to every subscription."""
+        for client in list(self._clients):
+            for sub_id in client.subscriptions:
+                client.send(BINARY, _MESSAGE_DATA.pack(0x01, sub_id, log_time) + payload)
+        self._count()
+
+    def _count(self) -> None:
+        self.subscribers = sum(1 for c in self._clients if c.open and c.subscriptions)

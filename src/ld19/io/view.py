@@ -8,7 +8,7 @@ inside the package.
 Serving: :class:`ViewServer` binds 127.0.0.1 only. ``GET /`` is the page, ``/view.js`` and ``/view.css`` its parts,
 ``/ws`` the WebSocket. Every request must name the server in ``Host`` (``127.0.0.1:PORT`` or ``localhost:PORT``,
 against DNS rebinding); a WebSocket ``Origin``, when sent, must be the page's own (``http://127.0.0.1:PORT`` or
-``http://localhost:PORT``). Anything else gets 403.
+``http://localhost:PORT``). Anything else gets 403; two ``Host`` or two ``Origin`` headers get 400.
 
 Flow control: the server keeps only the newest scan. The page asks for each scan: it sends the text ``next`` when
 it opens and again after drawing each scan; the server answers with the newest scan newer than the last one sent
@@ -309,12 +309,14 @@ class ViewServer:
     def _http(self, connection: ServerConnection, request: Request) -> Response | None:
         """Check ``Host`` (and ``Origin`` for ``/ws``); serve the page's files; ``None`` lets ``/ws`` upgrade."""
         ours = {f"{HOST}:{self.port}", f"localhost:{self.port}"}
-        if request.headers.get("Host") not in ours:
+        hosts, origins = request.headers.get_all("Host"), request.headers.get_all("Origin")
+        if len(hosts) > 1 or len(origins) > 1:  # a foreign value must not hide behind a local one
+            return connection.respond(HTTPStatus.BAD_REQUEST, "400 Bad Request: duplicate Host or Origin\n")
+        if not hosts or hosts[0] not in ours:
             return connection.respond(HTTPStatus.FORBIDDEN, "403 Forbidden: this server answers only to its own Host\n")
         path = request.path.partition("?")[0]
         if path == "/ws":
-            origin = request.headers.get("Origin")
-            if origin is not None and origin not in {f"http://{name}" for name in ours}:
+            if origins and origins[0] not in {f"http://{name}" for name in ours}:
                 return connection.respond(HTTPStatus.FORBIDDEN, "403 Forbidden: foreign Origin\n")
             return None
         if path not in _PAGES:

@@ -127,7 +127,7 @@ def _serve(args: argparse.Namespace) -> int:
         print(
             f"published {stream.published} scans; clients: {c['accepted']} accepted, {c['dropped_stalled']} dropped "
             f"for stalling, refused: {c['bad_origin']} foreign Origin, {c['bad_host']} foreign Host, "
-            f"{c['full']} over --max-clients",
+            f"{c['bad_request']} malformed, {c['full']} over --max-clients",
             file=sys.stderr,
         )
     return 0
