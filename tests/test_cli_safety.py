@@ -202,7 +202,7 @@ def test_impossible_numbers_are_refused(argv: list[str], capsys: pytest.CaptureF
         main(argv)
     assert exit_.value.code == 2
     err = capsys.readouterr().err
-    assert "is not a" in err and "Traceback" not in err
+    assert "expected a" in err and "Traceback" not in err
 
 
 # -- record ------------------------------------------------------------------------------------------------------

@@ -27,7 +27,7 @@ from ... import __version__
 from .hardware import MOTOR, RECORD, SCAN
 from .live import SERVE, VIEW
 from .logs import CONVERT, EXPORT, PLOT, REPLAY
-from .parser import Command, add_commands
+from .parser import Command, OneLineParser, add_commands
 from .safety import run_guarded
 from .simulated import DEMO, EMULATE, EVALUATE
 
@@ -53,7 +53,7 @@ COMMANDS: Final[tuple[Command, ...]] = (
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ld19`` command."""
     summary = __doc__.split("\n")[0].replace("``", "") if __doc__ else None  # the docstring's first line, as text
-    parser = argparse.ArgumentParser(prog="ld19", description=summary)
+    parser = OneLineParser(prog="ld19", description=summary)
     parser.add_argument("--version", action="version", version=f"ld19 {__version__}")
     add_commands(parser, COMMANDS)
     return parser

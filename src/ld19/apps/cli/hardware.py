@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ...errors import LD19ValueError
-from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, scan_config
+from .options import add_baud, add_config_options, add_force, add_model, add_port, add_port_options, number, scan_config
 from .parser import Command
 from .safety import safe_output
 
@@ -160,7 +160,9 @@ RECORD = Command(
 def _motor_options(p: argparse.ArgumentParser) -> None:
     add_port(p, "(its RX must be wired to the adapter's TX)")
     p.add_argument("action", choices=["start", "stop", "hz"], help="start, stop, or hz N: set the rate to N Hz")
-    p.add_argument("value", nargs="?", type=float, default=None, help="the rate in Hz, for `hz` (LD14P: 2..8)")
+    p.add_argument(
+        "value", nargs="?", type=number("value"), default=None, help="the rate in Hz, for `hz` (LD14P: 2..8)"
+    )
     add_model(p, default="LD14P")
     add_baud(p)
 

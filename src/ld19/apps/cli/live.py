@@ -20,12 +20,12 @@ from .options import (
     add_port,
     add_source_options,
     layout,
+    number,
     requested_model,
     scan_config,
     warn_empty_bins,
 )
 from .parser import Command
-from .safety import client_count, port_number
 
 if TYPE_CHECKING:
     from ...scan import Scan
@@ -69,7 +69,7 @@ def _serve_options(p: argparse.ArgumentParser) -> None:
         "--port",
         dest="ws_port",
         metavar="PORT",
-        type=port_number,
+        type=number("--port"),
         default=8765,
         help="WebSocket port on 127.0.0.1 (default: 8765; 0: any)",
     )
@@ -84,10 +84,10 @@ def _serve_options(p: argparse.ArgumentParser) -> None:
         help="also let web pages from ORIGIN connect, e.g. https://app.foxglove.dev (repeatable; default: only "
         "pages served from localhost, and clients that send no Origin, such as the Foxglove desktop app)",
     )
-    p.add_argument("--max-clients", type=client_count, default=8, help="clients at once (default: 8)")
+    p.add_argument("--max-clients", type=number("--max-clients"), default=8, help="clients at once (default: 8)")
     p.add_argument(
         "--max-backlog",
-        type=float,
+        type=number("--max-backlog"),
         default=8.0,
         metavar="MB",
         help="a client that falls this many MB behind is dropped, so it cannot stall the rest (default: 8)",
@@ -145,7 +145,10 @@ def _view_options(p: argparse.ArgumentParser) -> None:
     src.add_argument("--virtual", action="store_true", help="the virtual LD19 (no hardware needed)")
     src.add_argument("--log", default=None, help=_LOG_HELP)
     p.add_argument(
-        "--http-port", type=int, default=8019, help="port of the page on 127.0.0.1 (default: 8019; 0: any free one)"
+        "--http-port",
+        type=number("--http-port"),
+        default=8019,
+        help="port of the page on 127.0.0.1 (default: 8019; 0: any free one)",
     )
     p.add_argument("--open", action="store_true", help="open the page in the default web browser")
     add_behaviour(p, "also draw this behaviour's window and the twist it computes from each scan")

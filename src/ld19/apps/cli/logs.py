@@ -27,6 +27,7 @@ from .options import (
     add_strict,
     epoch,
     layout,
+    number,
     requested_model,
     scan_config,
     warn_empty_bins,
@@ -132,7 +133,10 @@ def _plot_options(p: argparse.ArgumentParser) -> None:
     add_model(p)
     p.add_argument("--out", default="scan.png", help="PNG to write (default: scan.png)")
     p.add_argument(
-        "--scan", type=int, default=None, help="index of the complete scan to draw, negative from the end (default: -1)"
+        "--scan",
+        type=number("--scan"),
+        default=None,
+        help="index of the complete scan to draw, negative from the end (default: -1)",
     )
     add_force(p)
     add_strict(p)
@@ -244,7 +248,9 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="output directory or URL (scans/<robot>/<log>.parquet, summary)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786")
-    where.add_argument("--workers", type=int, default=None, metavar="N", help="N local worker processes")
+    where.add_argument(
+        "--workers", type=number("--workers"), default=None, metavar="N", help="N local worker processes"
+    )
     add_bins(p)
     p.add_argument(
         "--clock",

@@ -26,10 +26,11 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Final
 
 from ...errors import LD19ValueError
-from .safety import baud_rate
 
 if TYPE_CHECKING:
     from ...protocol import Model
@@ -37,6 +38,8 @@ if TYPE_CHECKING:
     from ...scan_config import ScanConfig
 
 __all__ = [
+    "LIMITS",
+    "Limit",
     "add_baud",
     "add_behaviour",
     "add_bins",
@@ -55,6 +58,7 @@ __all__ = [
     "add_strict",
     "epoch",
     "layout",
+    "number",
     "requested_model",
     "scan_config",
     "warn_empty_bins",
@@ -84,19 +88,95 @@ def _model_name(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from exc
 
 
+@dataclass(frozen=True, slots=True)
+class Limit:
+    """The values a numeric option takes: finite, ``lo <= value <= hi`` (``lo < value`` when ``open_lo``), whole
+    when ``integer``; ``unit`` is said in the error. The bounds keep every value inside the format it goes into."""
+
+    lo: float
+    hi: float
+    unit: str = ""
+    integer: bool = False
+    open_lo: bool = False
+
+    def check(self, text: str) -> float:
+        """``text`` as the option's value, or ``argparse.ArgumentTypeError`` saying what was expected."""
+        kind = "a whole number" if self.integer else "a number"
+        span = f"above {_fmt(self.lo)}, at most" if self.open_lo else f"from {_fmt(self.lo)} to"
+        unit = f" {self.unit}" if self.unit else ""
+        expected = f"{text!r}: expected {kind} {span} {_fmt(self.hi)}{unit}"
+        try:
+            value: float = int(text) if self.integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(expected) from None
+        below = value <= self.lo if self.open_lo else value < self.lo
+        if not math.isfinite(value) or below or value > self.hi:
+            raise argparse.ArgumentTypeError(expected)
+        return value
+
+
+def _fmt(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
+_U32 = 2**32 - 1
+#: Every numeric option of the ``ld19`` command and the values it takes (positional ones by their ``dest``).
+LIMITS: Final[dict[str, Limit]] = {
+    "--seconds": Limit(0, 1e8, "s"),  # 0: stop at once
+    "--hz": Limit(0, 100, "Hz", open_lo=True),  # the model's own range is checked when the sensor is made
+    "value": Limit(0, 100, "Hz", open_lo=True),  # `ld19 motor hz VALUE`
+    "--speed": Limit(0, 1000, "times real time", open_lo=True),
+    "--seed": Limit(0, 2**63 - 1, integer=True),
+    "--rooms": Limit(0, 100_000, "rooms", integer=True),
+    "--baud": Limit(1, 10_000_000, "bit/s", integer=True),
+    "--range-min": Limit(0, 1000, "m"),
+    "--range-max": Limit(0, 1000, "m", open_lo=True),
+    "--yaw-offset": Limit(-360, 360, "degrees"),
+    "--angle-min": Limit(-360, 360, "degrees"),
+    "--angle-crop-min": Limit(0, 360, "degrees"),
+    "--angle-crop-max": Limit(0, 360, "degrees"),
+    "--start-time": Limit(0, 2**31 - 1, "s since the epoch"),  # a ROS 2 stamp's int32 seconds
+    "--bins": Limit(1, 1_000_000, "bins", integer=True),
+    "--scan": Limit(-_U32, _U32, integer=True),
+    "--port": Limit(0, 65535, "(a TCP port; 0: any free one)", integer=True),
+    "--http-port": Limit(0, 65535, "(a TCP port; 0: any free one)", integer=True),
+    "--max-clients": Limit(1, 10_000, "clients", integer=True),
+    "--max-backlog": Limit(0.1, 4096, "MB"),  # at least the guard's 64 kB read
+    "--workers": Limit(1, 1024, "workers", integer=True),
+}
+
+
+def number(option: str) -> Callable[[str], Any]:
+    """The ``type=`` of the numeric option ``option``: its text parsed and checked against ``LIMITS[option]``."""
+    limit = LIMITS[option]
+
+    def parse(text: str) -> float:
+        return limit.check(text)
+
+    parse.__name__ = f"number({option})"
+    parse.limit = limit  # type: ignore[attr-defined]
+    return parse
+
+
 def epoch(text: str) -> float:
     """``--start-time``: seconds since the Unix epoch, or an ISO 8601 date and time (UTC unless it says)."""
     import datetime
 
     try:
-        return float(text)
+        float(text)
     except ValueError:
         pass
+    else:
+        return LIMITS["--start-time"].check(text)
     try:
         when = datetime.datetime.fromisoformat(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected seconds since the epoch or ISO 8601") from None
-    return (when if when.tzinfo else when.replace(tzinfo=datetime.UTC)).timestamp()
+    seconds = (when if when.tzinfo else when.replace(tzinfo=datetime.UTC)).timestamp()
+    return LIMITS["--start-time"].check(repr(seconds))
+
+
+epoch.limit = LIMITS["--start-time"]  # type: ignore[attr-defined]  # what number() marks on its own types
 
 
 class _GivenModel(argparse.Action):
@@ -135,7 +215,7 @@ def add_baud(p: Container, what: str = "") -> None:
     """``--baud``: the UART rate in bit/s, default the model's; ``what`` names the source it is for, if any."""
     p.add_argument(
         "--baud",
-        type=baud_rate,
+        type=number("--baud"),
         default=None,
         help=f"{what}baud rate, bit/s (default: the model's, 230400 for the LD19)",
     )
@@ -143,7 +223,9 @@ def add_baud(p: Container, what: str = "") -> None:
 
 def add_seconds(p: Container) -> None:
     """``--seconds``: stop a long-running command after this many (wall-clock) seconds."""
-    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
+    p.add_argument(
+        "--seconds", type=number("--seconds"), default=None, help="stop after this many seconds (default: until Ctrl-C)"
+    )
 
 
 def add_port_options(p: Container) -> None:
@@ -170,7 +252,7 @@ def add_hz(p: Container, what: str = "") -> None:
     """``--hz``: the virtual sensor's rotation rate in Hz, default the model's own."""
     p.add_argument(
         "--hz",
-        type=float,
+        type=number("--hz"),
         default=None,
         help=f"{what}rotation rate within the model's range, Hz (default: its own, LD19: 10)",
     )
@@ -178,7 +260,9 @@ def add_hz(p: Container, what: str = "") -> None:
 
 def add_noise_seed(p: Container) -> None:
     """``--seed``: the random seed of the virtual sensor's noise and dropouts."""
-    p.add_argument("--seed", type=int, default=0, help="random seed of the sensor's noise and dropouts (default: 0)")
+    p.add_argument(
+        "--seed", type=number("--seed"), default=0, help="random seed of the sensor's noise and dropouts (default: 0)"
+    )
 
 
 def add_behaviour(p: Container, help: str, default: str | None = None) -> None:
@@ -194,7 +278,7 @@ def add_source_options(p: Container, serial: str) -> None:
     add_seconds(p)
     add_room(p, "--virtual: ")
     add_hz(p, "--virtual: ")
-    p.add_argument("--speed", type=float, default=1.0, help="--log: replay speed factor (default: 1)")
+    p.add_argument("--speed", type=number("--speed"), default=1.0, help="--log: replay speed factor (default: 1)")
     add_baud(p, f"{serial}: ")
     add_model(p)
 
@@ -208,7 +292,7 @@ def add_bins(p: Container) -> None:
     """``--bins``: fixed bins per turn of a LaserScan."""
     p.add_argument(
         "--bins",
-        type=int,
+        type=number("--bins"),
         default=360,
         help="fixed bins per turn (default: 360, 1 degree each; an LD19 at 10 Hz measures 450 points a turn)",
     )
@@ -233,21 +317,21 @@ def add_config_options(p: Container) -> None:
     g = p.add_argument_group("scan options (the robot frame: REP-103, x forward, y left)")
     g.add_argument(
         "--range-min",
-        type=float,
+        type=number("--range-min"),
         default=None,
         metavar="M",
         help="shortest valid range, m (default: the model's, LD19: 0.02)",
     )
     g.add_argument(
         "--range-max",
-        type=float,
+        type=number("--range-max"),
         default=None,
         metavar="M",
         help="longest valid range, m (default: the model's, LD19: 12)",
     )
     g.add_argument(
         "--yaw-offset",
-        type=float,
+        type=number("--yaw-offset"),
         default=0.0,
         metavar="DEG",
         help="mounting yaw: the sensor's 0 degrees from the robot's x axis, degrees counter-clockwise (default: 0)",
@@ -264,14 +348,14 @@ def add_config_options(p: Container) -> None:
     )
     g.add_argument(
         "--angle-crop-min",
-        type=float,
+        type=number("--angle-crop-min"),
         default=135.0,
         metavar="DEG",
         help="vendor angle_crop_min: degrees in the scan's direction from 0 (default: 135)",
     )
     g.add_argument(
         "--angle-crop-max",
-        type=float,
+        type=number("--angle-crop-max"),
         default=225.0,
         metavar="DEG",
         help="vendor angle_crop_max: degrees, at least --angle-crop-min (default: 225)",
@@ -286,7 +370,7 @@ def add_layout_options(p: Container, topic: bool = True) -> None:
     add_bins(g)
     g.add_argument(
         "--angle-min",
-        type=float,
+        type=number("--angle-min"),
         default=-180.0,
         metavar="DEG",
         help="angle_min: where bin 0 starts, degrees (default: -180, REP-103 [-180, 180); the vendor node: 0). "

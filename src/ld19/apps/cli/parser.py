@@ -11,9 +11,9 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NoReturn
 
-__all__ = ["Command", "CommandParser", "Options", "Run", "add_commands"]
+__all__ = ["Command", "CommandParser", "OneLineParser", "Options", "Run", "add_commands"]
 
 #: Adds a command's options to its parser.
 Options = Callable[[argparse.ArgumentParser], None]
@@ -33,7 +33,16 @@ class Command:
     description: str | None = None
 
 
-class CommandParser(argparse.ArgumentParser):
+class OneLineParser(argparse.ArgumentParser):
+    """An :class:`argparse.ArgumentParser` whose errors are one line on stderr and exit status 2, as every other
+    error of the ``ld19`` command (the usage is one ``--help`` away)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE (see PROG --help)`` as one line and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
+class CommandParser(OneLineParser):
     """An :class:`argparse.ArgumentParser` whose options are added by ``options(self)`` when it is first used."""
 
     def __init__(self, *args: Any, options: Options | None = None, **kwargs: Any) -> None:

@@ -1,5 +1,5 @@
 """The ``ld19`` command's safety machinery: one place for errors, signals that stop cleanly, outputs written under
-a temporary name and renamed on success, logs read up to their first damage, argument types that refuse nonsense.
+a temporary name and renamed on success, logs read up to their first damage (numeric options: ``options.number``).
 
 Kept apart from the commands so that they stay short; nothing here is public API.
 """
@@ -23,10 +23,7 @@ if TYPE_CHECKING:
     from ...io.salvage import GoodChunks
 
 __all__ = [
-    "baud_rate",
-    "client_count",
     "damage_status",
-    "port_number",
     "run_guarded",
     "safe_output",
     "stop_on_signals",
@@ -36,35 +33,6 @@ _STOP_SIGNALS = ("SIGTERM", "SIGHUP")
 EXIT_ERROR = 2  # ld19's own errors and OSErrors: one line on stderr
 EXIT_PIPE = 141  # stdout closed by the reader (`ld19 replay log -v | head`): as a shell reports SIGPIPE
 EXIT_STOPPED = 130  # Ctrl-C or a stop signal before a command could end cleanly by itself
-
-
-def baud_rate(text: str) -> int:
-    """``--baud``: a positive whole number of bits per second."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of bits per second") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"{value} is not a baud rate: expected a positive number, e.g. 230400")
-    return value
-
-
-def client_count(text: str) -> int:
-    """``--max-clients``: a positive whole number."""
-    if not text.strip().isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of clients: expected 1 or more")
-    return int(text)
-
-
-def port_number(text: str) -> int:
-    """``--port``: a TCP port 0..65535 (0: any free port)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port number") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"{value} is not a TCP port: expected 0..65535 (0: any free port)")
-    return value
 
 
 @contextlib.contextmanager

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import add_behaviour, add_hz, add_model, add_noise_seed, add_room, add_seconds
+from .options import add_behaviour, add_hz, add_model, add_noise_seed, add_room, add_seconds, number
 from .parser import Command
 from .progress import ProgressBar
 
@@ -31,7 +31,7 @@ def _demo_options(p: argparse.ArgumentParser) -> None:
         default="avoid",
     )
     add_room(p)
-    p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds (default: 60)")
+    p.add_argument("--seconds", type=number("--seconds"), default=60.0, help="simulated seconds (default: 60)")
     add_noise_seed(p)
     p.add_argument("--out", default="ld19-demo.png", help="PNG picture to write (default: ld19-demo.png)")
     p.add_argument("--json", default=None, help="also write the summary as JSON to this file")
@@ -58,10 +58,12 @@ DEMO = Command("demo", "closed-loop demo on the virtual LD19 (no hardware needed
 def _evaluate_options(p: argparse.ArgumentParser) -> None:
     from ..evaluate import FAMILY_CHOICES
 
-    p.add_argument("--rooms", type=int, default=100, help="random rooms per behaviour (default: 100, ~8 min)")
+    p.add_argument(
+        "--rooms", type=number("--rooms"), default=100, help="random rooms per behaviour (default: 100, ~8 min)"
+    )
     p.add_argument(
         "--seed",
-        type=int,
+        type=number("--seed"),
         default=0,
         help="random seed of the first room; room i has seed + i, which also seeds its sensor noise (default: 0)",
     )
