@@ -30,6 +30,7 @@ __all__ = [
     "START",
     "STOP",
     "CommandNotSupportedError",
+    "decode_commands",
     "encode_command",
     "encode_scan_hz",
     "encode_start",
@@ -51,6 +52,22 @@ def encode_command(code: int, value: int = 0) -> bytes:
     integer("value", value, 0, 0xFFFFFFFF, "the command's 32-bit value")
     body = bytes((HEADER, code, _DATA_LEN)) + value.to_bytes(_DATA_LEN, "little")
     return body + bytes((crc8(body),))
+
+
+def decode_commands(data: bytes) -> tuple[list[tuple[int, int]], bytes]:
+    """The whole, CRC-valid command frames in ``data`` as ``(code, value)`` pairs, in order, and the bytes left
+    that may begin a frame (feed them back with the next bytes). Anything else is skipped a byte at a time, as the
+    packet decoder skips unknown bytes. What a virtual sensor that takes commands reads from its port."""
+    found: list[tuple[int, int]] = []
+    i = 0
+    while (i := data.find(bytes((HEADER,)), i)) >= 0 and len(data) - i >= COMMAND_LEN:
+        frame = data[i : i + COMMAND_LEN]
+        if frame[2] == _DATA_LEN and crc8(frame[:-1]) == frame[-1]:
+            found.append((frame[1], int.from_bytes(frame[3:7], "little")))
+            i += COMMAND_LEN
+        else:
+            i += 1
+    return found, (data[i:] if i >= 0 else b"")
 
 
 def require_commands(model: str | Model) -> Model:

@@ -32,14 +32,17 @@ import termios
 import threading
 import time
 import tty
+from collections.abc import Callable
 from types import TracebackType
-from typing import Final, Literal
+from typing import TYPE_CHECKING, Final, Literal
 
 import numpy as np
 
+from ..commands import SET_SCAN_HZ, START, STOP, decode_commands
 from ..errors import LD19StateError, LD19ValueError, OutputExistsError
-from ..sim.raycast import warm_up
-from ..sim.sensor import VirtualLD19
+
+if TYPE_CHECKING:
+    from ..sim.sensor import VirtualLD19
 
 __all__ = ["Mode", "PtyLidar"]
 
@@ -57,6 +60,11 @@ _BAUD_CONSTANTS: Final = {
 class PtyLidar:
     """A pseudo-terminal that streams ``sensor``'s bytes at ``baud`` (default: the model's baud, else 230400).
 
+    ``sensor`` may also be a function that builds it: :meth:`start` then opens the port first (:meth:`open`, whose
+    path can be shown at once) and builds and warms up the sensor after; a reader that opens the port meanwhile
+    waits for its first bytes. A sensor whose model takes commands (the LD14P) obeys the start, stop and
+    set-rate frames of :mod:`ld19.commands` written to the port: stopped, it sends nothing (its clock runs on).
+
     ``link`` is the symlink path to create (default: a fresh temporary directory's ``ttyLD19``); ``tick_s`` the
     writer's period in s; ``max_backlog_s`` how many seconds of bytes may wait for the line before the oldest are
     dropped; ``garbage_bytes_per_s`` the rate of the ``"garbage"`` mode (default: the sensor's own byte rate) and
@@ -67,7 +75,7 @@ class PtyLidar:
 
     def __init__(
         self,
-        sensor: VirtualLD19,
+        sensor: VirtualLD19 | Callable[[], VirtualLD19],
         *,
         baud: int | None = None,
         link: str | os.PathLike[str] | None = None,
@@ -80,12 +88,16 @@ class PtyLidar:
         if not speed > 0:
             raise LD19ValueError(f"speed={speed!r} must be a positive factor of real time")
         self.speed = float(speed)
-        self.sensor = sensor
-        self.baud: int = baud if baud is not None else (sensor.model.baud or 230400)
+        self._build = sensor if callable(sensor) else None
+        self.sensor: VirtualLD19 = None if callable(sensor) else sensor  # type: ignore[assignment]  # built by start
+        self._baud = baud
+        self.baud: int = baud or 230400
         self.tick_s = float(tick_s)
         self.max_backlog_s = float(max_backlog_s)
-        byte_rate = sensor.model.packets_per_second * 47
-        self.garbage_bytes_per_s = float(byte_rate if garbage_bytes_per_s is None else garbage_bytes_per_s)
+        self._garbage = garbage_bytes_per_s
+        self.garbage_bytes_per_s = 0.0
+        if self.sensor is not None:
+            self._adopt()
         self._rng = np.random.default_rng(seed)
         self._tmpdir: str | None = None
         self._link = os.fspath(link) if link is not None else None
@@ -99,6 +111,15 @@ class PtyLidar:
         self.bytes_written = 0  #: bytes accepted by the pty
         self.bytes_lost = 0  #: bytes dropped: pty buffer full, backlog overflow, or the port was absent
         self.backlog_bytes = 0  #: bytes waiting for the line (read under :attr:`lock` with the counters)
+        self.running = True  #: False after a stop command, until a start command
+        self._commands = b""  # bytes written to the port, not yet a whole command frame
+        self._linked = False  # the symlink at path is ours
+
+    def _adopt(self) -> None:
+        """Take the rates that follow from the sensor."""
+        self.baud = self._baud if self._baud is not None else (self.sensor.model.baud or 230400)
+        byte_rate = self.sensor.model.packets_per_second * 47
+        self.garbage_bytes_per_s = float(byte_rate if self._garbage is None else self._garbage)
 
     # -- properties -----------------------------------------------------------------------------------------------
     @property
@@ -136,16 +157,31 @@ class PtyLidar:
         with self.lock:
             self.sensor.set_pose(x, y, yaw)
 
+    def open(self) -> str:
+        """Open the pty and create the symlink, if not yet done (no bytes flow before :meth:`start`); its path."""
+        if self._master is None:
+            if self._link is None:
+                self._tmpdir = tempfile.mkdtemp(prefix="ld19-sim-")
+                self._link = os.path.join(self._tmpdir, "ttyLD19")
+            self._open()
+        return self.path
+
     def start(self) -> PtyLidar:
-        """Open the pty, create the symlink and start streaming; returns ``self``."""
+        """Open the port (:meth:`open`), build the sensor if given a function, and start streaming; ``self``."""
         if self._thread is not None:
             raise LD19StateError("this PtyLidar is already started: stop() it before starting it again")
-        if self.sensor.config.caster == "numba":
-            warm_up()  # compile (or load) the ray caster now, not in the paced thread
-        if self._link is None:
-            self._tmpdir = tempfile.mkdtemp(prefix="ld19-sim-")
-            self._link = os.path.join(self._tmpdir, "ttyLD19")
-        self._open()
+        self.open()
+        try:
+            if self._build is not None:
+                self.sensor, self._build = self._build(), None
+                self._adopt()
+            if self.sensor.config.caster == "numba":
+                from ..sim.raycast import warm_up
+
+                warm_up()  # compile (or load) the ray caster now, not in the paced thread
+        except BaseException:
+            self.stop()
+            raise
         self._stop.clear()
         self._thread = threading.Thread(target=self._run, name="ld19-sim-pty", daemon=True)
         self._thread.start()
@@ -205,11 +241,13 @@ class PtyLidar:
             self._master = self._slave_path = self._poll = None
             raise OutputExistsError(f"{link} exists and is not a symlink: pick another --link (it is never replaced)")
         os.symlink(self._slave_path, link)
+        self._linked = True
 
     def _close(self) -> None:
-        if self._link is not None:
+        if self._link is not None and self._linked:  # only the link made here: never a file that was there
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self._link)
+            self._linked = False
         if self._master is not None:
             with contextlib.suppress(OSError):
                 os.close(self._master)
@@ -239,8 +277,10 @@ class PtyLidar:
                     count = int(garbage)
                     garbage -= count
                     data = self._rng.integers(0, 256, count, dtype=np.uint8).tobytes()
-                elif mode == "silent":
+                elif mode == "silent" or not self.running:
                     data = b""
+                if master is not None:
+                    self._obey(master)
                 if master is None or self._nobody_reads():
                     self.bytes_lost += len(backlog) + len(data)
                     backlog.clear()
@@ -267,6 +307,24 @@ class PtyLidar:
                 del backlog[:n]
                 self.backlog_bytes = len(backlog)
                 budget -= n
+
+    def _obey(self, master: int) -> None:
+        """Read what was written to the port; a sensor that takes commands obeys the whole frames in it."""
+        try:
+            written = os.read(master, 4096)
+        except OSError:  # nothing written (BlockingIOError), or no reader (EIO)
+            return
+        if not self.sensor.model.takes_commands:
+            return
+        commands, self._commands = decode_commands(self._commands + written)
+        for code, value in commands:
+            if code == START:
+                self.running = True
+            elif code == STOP:
+                self.running = False
+            elif code == SET_SCAN_HZ:
+                with contextlib.suppress(LD19ValueError):  # outside the model's range: ignored, as a sensor would
+                    self.sensor.set_scan_hz(value / 360)
 
     def _nobody_reads(self) -> bool:
         """Whether no process has the slave open (the master reports a hang-up): a closed port discards bytes."""

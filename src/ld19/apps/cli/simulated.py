@@ -19,6 +19,7 @@ from .progress import ProgressBar
 
 if TYPE_CHECKING:
     from ...io.pty import PtyLidar
+    from ...sim import VirtualLD19
 
 __all__ = ["DEMO", "EMULATE", "EVALUATE"]
 
@@ -122,26 +123,37 @@ def _emulate_options(p: argparse.ArgumentParser) -> None:
 
 def _emulate(args: argparse.Namespace) -> int:
     from ...io.pty import PtyLidar
+    from ...protocol import get_model
+
+    # The port first, its path printed at once; the simulator is built and warmed up after (a reader that opens
+    # the port meanwhile waits for its first bytes), so a program started right after this line finds the port.
+    pty = PtyLidar(lambda: _emulated_sensor(args), link=args.link, baud=get_model(args.model).baud)
+    try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
+        print(pty.open(), flush=True)
+        pty.start()
+        moving = "" if args.drive is None else f", robot driven by {args.drive}"
+        print(
+            f"virtual {args.model} in room {args.room!r} at {pty.sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
+            f"{pty.slave_path} (Ctrl-C to stop)",
+            file=sys.stderr,
+        )
+        _emulate_until(pty, args.seconds, args.drive is not None)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        pty.stop()
+    return 0
+
+
+def _emulated_sensor(args: argparse.Namespace) -> VirtualLD19:
+    """The virtual sensor the options describe: standing still, or driven (``--drive``)."""
     from ...sim import VirtualLD19, room
     from ...sim.drive import DrivenLD19, parse_drive
 
     world = room(args.room)
     options = {"model": args.model, "scan_hz": args.hz, "seed": args.seed, "keep_truth": False}
     drive = None if args.drive is None else parse_drive(args.drive)
-    sensor = VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
-    with PtyLidar(sensor, link=args.link) as pty:
-        try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
-            print(pty.path, flush=True)
-            moving = "" if args.drive is None else f", robot driven by {args.drive}"
-            print(
-                f"virtual {args.model} in room {args.room!r} at {sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
-                f"{pty.slave_path} (Ctrl-C to stop)",
-                file=sys.stderr,
-            )
-            _emulate_until(pty, args.seconds, args.drive is not None)
-        except KeyboardInterrupt:
-            pass
-    return 0
+    return VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
 
 
 def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
