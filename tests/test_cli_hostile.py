@@ -17,7 +17,7 @@ from ld19.apps.cli.options import LIMITS
 from ld19.sim import VirtualLD19, room
 
 HOSTILE = ["nan", "inf", "-inf", "-1", "1e308", "9" * 30, "-" + "9" * 30, "", "1e3x", "0x10"]
-NOT_NUMERIC = {"_model_name", "_direction"}  # the option types that are not numbers: a name, a direction
+NOT_NUMERIC = {"_model_name", "_direction", "_scenario_names"}  # types of names and a direction, not numbers
 
 
 def commands() -> Iterator[tuple[str, argparse.ArgumentParser]]:

@@ -38,7 +38,17 @@ from ..sim.scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
 from ..sim.world import World
 from .report import render_tables
 
-__all__ = ["AVOID_SECONDS", "FAMILY_CHOICES", "FOLLOW_SECONDS", "FOOTPRINTS", "GUARD_SECONDS", "run_evaluation"]
+__all__ = [
+    "AVOID_SECONDS",
+    "FAMILY_CHOICES",
+    "FOLLOW_SECONDS",
+    "FOOTPRINTS",
+    "GUARD_SECONDS",
+    "QUICK_ROOMS",
+    "QUICK_SCALE",
+    "QUICK_SCENARIOS",
+    "run_evaluation",
+]
 
 AVOID_SECONDS: Final = 60.0  #: simulated seconds of each random-room avoid run
 FOLLOW_SECONDS: Final = 20.0  #: simulated seconds of each random-room follow run
@@ -47,6 +57,12 @@ FOOTPRINTS: Final = (0.10, 0.30, 0.45)  #: m, the footprint radii of the random-
 FOLLOW_TARGETS: Final = ((0.1, 0.6), 120.0)  #: gap range (m) and bearing bound (deg) of follow's targets
 GUARD_TARGETS: Final = ((0.2, 0.5), 180.0)  #: the same for guard
 FAMILY_CHOICES: Final = (*behaviours.FAMILIES, "both")  #: ``--family``: one family, or every one side by side
+#: ``--quick``: random rooms (each with its pole room)
+QUICK_ROOMS: Final = 1
+#: ``--quick``: the named scenarios, one per behaviour
+QUICK_SCENARIOS: Final = ("avoid-table-legs", "follow-0.4-ahead", "guard-30deg")
+#: ``--quick``: every run this fraction of its usual simulated seconds
+QUICK_SCALE: Final = 0.25
 
 Tick = Callable[[RunResult | None, float, str], None]
 
@@ -82,8 +98,11 @@ def _place(world: World, rng: np.random.Generator, gap: tuple[float, float], bea
     return t  # pragma: no cover - the start's 0.5 m clearance leaves room for a small target
 
 
-def _room_runs(kind: str, world: World, i: int, seed: int, families: Sequence[str], tick: Tick) -> list[dict[str, Any]]:
-    """Avoid with every footprint in ``world``, then (``kind`` "random" only, not "poles") follow and guard."""
+def _room_runs(
+    kind: str, world: World, i: int, seed: int, families: Sequence[str], tick: Tick, scale: float
+) -> list[dict[str, Any]]:
+    """Avoid with every footprint in ``world``, then (``kind`` "random" only, not "poles") follow and guard; each
+    run ``scale`` times its usual length."""
     records: list[dict[str, Any]] = []
     room_seed = seed + i
     head = {"set": kind, "room": world.name, "room_seed": room_seed}
@@ -92,10 +111,13 @@ def _room_runs(kind: str, world: World, i: int, seed: int, families: Sequence[st
     guard_t = _place(world, rng, *GUARD_TARGETS)
     for family in families:
         jobs: list[tuple[str, float, TargetMotion | None, float]] = [
-            ("avoid", AVOID_SECONDS, None, fp) for fp in FOOTPRINTS
+            ("avoid", AVOID_SECONDS * scale, None, fp) for fp in FOOTPRINTS
         ]
         if kind == "random":
-            jobs += [("follow", FOLLOW_SECONDS, follow_t, 0.10), ("guard", GUARD_SECONDS, guard_t, 0.10)]
+            jobs += [
+                ("follow", FOLLOW_SECONDS * scale, follow_t, 0.10),
+                ("guard", GUARD_SECONDS * scale, guard_t, 0.10),
+            ]
         for behaviour, secs, target, fp in jobs:
             res = _run(world, family, behaviour, secs, room_seed, target=target, robot=RobotConfig(footprint_radius=fp))
             rec = head | {"family": family, "behaviour": behaviour, "footprint_radius_m": fp}
@@ -105,10 +127,11 @@ def _room_runs(kind: str, world: World, i: int, seed: int, families: Sequence[st
 
 
 def _scenario_runs(
-    scenarios: Sequence[Scenario], families: Sequence[str], tick: Tick, seed: int
+    scenarios: Sequence[Scenario], families: Sequence[str], tick: Tick, seed: int, scale: float
 ) -> list[dict[str, Any]]:
     records = []
-    for sc in scenarios:
+    for named in scenarios:
+        sc = dataclasses.replace(named, seconds=named.seconds * scale)
         for family in families:
             world = world_named(sc.room)
             target, sensor = sc.target(world), sc.sensor or None
@@ -132,20 +155,29 @@ def run_evaluation(
     progress: Progress | None = None,
     family: str = "seed",
     scenario_names: Sequence[str] | None = None,
+    seconds_scale: float = 1.0,
 ) -> int:
     """Evaluate ``family`` (``seed``, ``improved`` or ``both``) in ``rooms`` random rooms, :func:`pole_rooms` thin-pole
     rooms and the named :data:`~ld19.sim.scenarios.SCENARIOS` (only those in ``scenario_names`` if given); print
     markdown tables, write ``out_json`` (every run listed) if given; return 0. ``progress(done_s, total_s, label)``
-    receives simulated seconds done and in total.
+    receives simulated seconds done and in total. ``seconds_scale`` (> 0) multiplies every run's simulated
+    seconds (``--quick``: :data:`QUICK_SCALE`).
     """
     if rooms < 0:
         raise LD19ValueError("rooms must be >= 0")
     families = _families(family)
+    unknown = sorted(set(scenario_names or ()) - {s.name for s in SCENARIOS})
+    if unknown or not 0 < seconds_scale <= 1e6:
+        raise LD19ValueError(
+            f"scenario_names {unknown} are not scenarios, or seconds_scale={seconds_scale!r} is not > 0"
+        )
     scenarios = [s for s in SCENARIOS if scenario_names is None or s.name in scenario_names]
     wall0 = time.perf_counter()
     per_room = len(FOOTPRINTS) * AVOID_SECONDS + FOLLOW_SECONDS + GUARD_SECONDS
-    total = len(families) * (
-        rooms * per_room + pole_rooms(rooms) * len(FOOTPRINTS) * AVOID_SECONDS + sum(s.seconds for s in scenarios)
+    total = (
+        len(families)
+        * seconds_scale
+        * (rooms * per_room + pole_rooms(rooms) * len(FOOTPRINTS) * AVOID_SECONDS + sum(s.seconds for s in scenarios))
     )
     done = 0.0
 
@@ -155,10 +187,14 @@ def run_evaluation(
         if progress is not None:
             progress(done, total, label)
 
-    records = [r for i in range(rooms) for r in _room_runs("random", random_room(seed + i), i, seed, families, tick)]
+    records = [
+        r
+        for i in range(rooms)
+        for r in _room_runs("random", random_room(seed + i), i, seed, families, tick, seconds_scale)
+    ]
     for i in range(pole_rooms(rooms)):
-        records += _room_runs("poles", pole_room(seed + i), i, seed, families, tick)
-    scenario_records = _scenario_runs(scenarios, families, tick, seed)
+        records += _room_runs("poles", pole_room(seed + i), i, seed, families, tick, seconds_scale)
+    scenario_records = _scenario_runs(scenarios, families, tick, seed, seconds_scale)
     report = {
         "families": list(families),
         "rooms": rooms,
@@ -167,7 +203,12 @@ def run_evaluation(
         "params": {f: repr(family_params(f, RobotConfig())) for f in families},
         "speed_m_s": {f: family_params(f, RobotConfig()).speed for f in families},
         "footprints_m": list(FOOTPRINTS),
-        "seconds_per_room": {"avoid": AVOID_SECONDS, "follow": FOLLOW_SECONDS, "guard": GUARD_SECONDS},
+        "seconds_per_room": {
+            "avoid": AVOID_SECONDS * seconds_scale,
+            "follow": FOLLOW_SECONDS * seconds_scale,
+            "guard": GUARD_SECONDS * seconds_scale,
+        },
+        "seconds_scale": seconds_scale,
         "targets": {"follow": FOLLOW_TARGETS, "guard": GUARD_TARGETS, "radius_m": TARGET_RADIUS},
         "follow_goal_m": FOLLOW_GOAL,
         "follow_tolerance": {"distance_m": FOLLOW_TOL, "bearing_deg": math.degrees(FOLLOW_BEARING_TOL)},

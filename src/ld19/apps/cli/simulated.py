@@ -60,7 +60,21 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
     from ..evaluate import FAMILY_CHOICES
 
     p.add_argument(
-        "--rooms", type=number("--rooms"), default=100, help="random rooms per behaviour (default: 100, ~8 min)"
+        "--rooms", type=number("--rooms"), default=None, help="random rooms per behaviour (default: 100, ~8 min)"
+    )
+    p.add_argument(
+        "--scenarios",
+        type=_scenario_names,
+        default=None,
+        metavar="all|none|NAME[,NAME...]",
+        help="the named scenarios to run: all (the default: 28 runs, about a minute per family), none, or names "
+        "separated by commas (a wrong name lists them all)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a quick look (well under a minute): 1 random room and one named scenario per behaviour, each run a "
+        "quarter as long (--rooms and --scenarios still apply)",
     )
     p.add_argument(
         "--seed",
@@ -82,11 +96,34 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _evaluate(args: argparse.Namespace) -> int:
-    from ..evaluate import run_evaluation
+def _scenario_names(text: str) -> tuple[str, ...] | None:
+    """``--scenarios``: ``all`` (``None``), ``none`` (``()``) or names of :data:`ld19.sim.scenarios.SCENARIOS`."""
+    from ...sim.scenarios import SCENARIOS
 
+    if text in ("all", "none"):
+        return None if text == "all" else ()
+    names = tuple(n.strip() for n in text.split(","))
+    unknown = [n for n in names if n not in {s.name for s in SCENARIOS}]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"{', '.join(map(repr, unknown))}: expected all, none or names among {', '.join(s.name for s in SCENARIOS)}"
+        )
+    return names
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from ..evaluate import QUICK_ROOMS, QUICK_SCALE, QUICK_SCENARIOS, run_evaluation
+
+    rooms = args.rooms if args.rooms is not None else QUICK_ROOMS if args.quick else 100
+    scenarios = args.scenarios if args.scenarios is not None or not args.quick else QUICK_SCENARIOS
     return run_evaluation(
-        rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=ProgressBar(), family=args.family
+        rooms=rooms,
+        seed=args.seed,
+        out_json=Path(args.json),
+        progress=ProgressBar(),
+        family=args.family,
+        scenario_names=scenarios,
+        seconds_scale=QUICK_SCALE if args.quick else 1.0,
     )
 
 
