@@ -9,11 +9,11 @@ import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from ld19.apps.cli import build_parser, main
-from ld19.apps.cli.options import LIMITS
 from ld19.sim import VirtualLD19, room
 
 HOSTILE = ["nan", "inf", "-inf", "-1", "1e308", "9" * 30, "-" + "9" * 30, "", "1e3x", "0x10"]
@@ -45,6 +45,13 @@ def numeric_options() -> list[tuple[str, argparse.Action, list[str]]]:
 NUMERIC = numeric_options()
 
 
+def limits() -> dict[str, Any]:
+    """The table of the options' limits (imported here, so the whole-command tests run on any version)."""
+    from ld19.apps.cli.options import LIMITS
+
+    return LIMITS
+
+
 def key(action: argparse.Action) -> str:
     return action.option_strings[0] if action.option_strings else action.dest
 
@@ -52,13 +59,13 @@ def key(action: argparse.Action) -> str:
 def test_every_numeric_option_is_checked_by_the_one_rule_and_every_limit_is_used() -> None:
     unchecked = [f"{name} {key(a)}" for name, a, _ in NUMERIC if not hasattr(a.type, "limit")]
     assert not unchecked, f"numeric options with their own type, not options.number: {unchecked}"
-    assert {key(a) for _, a, _ in NUMERIC} == set(LIMITS)
+    assert {key(a) for _, a, _ in NUMERIC} == set(limits())
     assert len(NUMERIC) > 50  # every command's: the walk found them (demo, evaluate, scan, ... convert)
 
 
 def inside(value: str, option: str) -> bool:
-    """Whether ``value`` is a number within ``LIMITS[option]`` (read from the table, judged here)."""
-    limit = LIMITS[option]
+    """Whether ``value`` is a number within ``limits()[option]`` (read from the table, judged here)."""
+    limit = limits()[option]
     try:
         x = int(value) if limit.integer else float(value)
     except ValueError:
@@ -85,6 +92,7 @@ def test_hostile_values_are_one_line_and_exit_2(
 
 
 def test_the_limits_bound_what_the_formats_hold() -> None:
+    LIMITS = limits()
     assert LIMITS["--start-time"].hi <= 2**31 - 1  # a ROS 2 stamp's int32 seconds
     assert LIMITS["--max-backlog"].lo * 1e6 >= 65536  # the guard's smallest backlog
     assert LIMITS["--port"].hi == LIMITS["--http-port"].hi == 65535
