@@ -45,6 +45,10 @@ def virtual_scans(
     stream = Stream(sensor.model, config)
     if watch is not None:
         watch(stream)
+    if sensor.config.caster == "numba":
+        from ..sim.raycast import warm_up
+
+        warm_up()  # now, not in the first read: that read would bring the whole warm-up's scans at once, stale
     last = time.monotonic()
     while until is None or time.monotonic() < until:
         time.sleep(step)
