@@ -156,7 +156,7 @@ def test_every_listening_socket_refuses_every_attack(command: str) -> None:
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_the_end_is_clean_whatever_the_clients_do(command: str) -> None:
     """Clients connected when ``--seconds`` runs out: one reading, one stalled, one gone mid-message."""
-    proc, _ = start(command, 6)
+    proc, url = start(command, 6)
     path = COMMANDS[command][1]
     ask = (
         b"next"
@@ -164,7 +164,7 @@ def test_the_end_is_clean_whatever_the_clients_do(command: str) -> None:
         else json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 1}]}).encode()
     )
     try:
-        (address,) = listening_sockets(proc.pid)
+        address = ("127.0.0.1", int(url.rstrip("/").rsplit(":", 1)[1]))  # the address it printed
         with client(address, path) as (reading, _), client(address, path) as (stalled, _):
             with client(address, path) as (gone, _):
                 gone.sendall(masked(0x1, ask)[:5])  # half a frame, then away
