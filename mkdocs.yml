@@ -89,6 +89,7 @@ nav:
           - ld19.io.serial: reference/ld19.io.serial.md
           - ld19.io.sources: reference/ld19.io.sources.md
           - ld19.io.view: reference/ld19.io.view.md
+          - ld19.io.ws_frames: reference/ld19.io.ws_frames.md
           - ld19.io.ws_guard: reference/ld19.io.ws_guard.md
       - ld19.sim:
           - ld19.sim: reference/ld19.sim.md
