@@ -10,7 +10,7 @@ from typing import Any
 
 from ..errors import LidarError, PortBusyError, PortNotFoundError, PortPermissionError
 
-__all__ = ["open_serial", "send_frame", "write_frame"]
+__all__ = ["open_serial", "port_errors", "send_frame", "write_frame"]
 
 
 def _list_ports() -> str:
@@ -50,6 +50,13 @@ def open_serial(port: str, baudrate: int, timeout: float) -> Any:
         raise LidarError(f"could not open {port}: {exc}") from exc
 
 
+def port_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions by which pyserial reports a port that failed or went away while open (read, write)."""
+    import serial
+
+    return (serial.SerialException, OSError)
+
+
 def send_frame(port: str, frame: bytes | bytearray, baudrate: int, timeout: float = 1.0) -> None:
     """Open ``port`` at ``baudrate``, write ``frame`` (a command from ``ld19.commands``), wait until it has left
     the port (at most ``timeout`` s) and close it again. Failures are a :class:`LidarError` saying what went wrong.
@@ -64,10 +71,8 @@ def send_frame(port: str, frame: bytes | bytearray, baudrate: int, timeout: floa
 
 def write_frame(serial_port: Any, port: str, frame: bytes | bytearray) -> None:
     """Write ``frame`` to the open pyserial ``serial_port`` (named ``port`` in errors) and wait until it has left."""
-    import serial
-
     try:
         serial_port.write(bytes(frame))
         serial_port.flush()
-    except (serial.SerialException, OSError) as exc:
+    except port_errors() as exc:
         raise LidarError(f"could not send to {port}: {exc}") from exc

@@ -32,7 +32,7 @@ from ..errors import (
 )
 from ..protocol import MODELS, Model, get_model
 from ..validation import integer, real
-from .port import open_serial, send_frame, write_frame
+from .port import open_serial, port_errors, send_frame, write_frame
 
 if TYPE_CHECKING:
     from ..scan import Scan
@@ -153,6 +153,13 @@ class Lidar:
         self.close()
 
     def _reopen(self, cause: BaseException) -> None:
+        for pause in self._reconnect_pauses(cause):
+            time.sleep(pause)
+
+    def _reconnect_pauses(self, cause: BaseException) -> Iterator[float]:
+        """Close the port lost to ``cause`` and reopen it: yields the pause (s) to wait before each retry, ends
+        once it is open again, raises :class:`LidarDisconnectedError` when reconnect is off or time is up. (A
+        generator, so the blocking reader sleeps and ``ld19.aio`` awaits the same retries.)"""
         self.close()
         if not self.reconnect:
             raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from cause
@@ -166,7 +173,7 @@ class Lidar:
                     raise LidarDisconnectedError(
                         f"{self.port} went away ({cause}) and did not come back within {self.reconnect_timeout} s"
                     ) from cause
-                time.sleep(0.05)
+                yield 0.05
         self._reconnects += 1
         # Bytes from before the break do not continue the same revolution: start clean.
         self.stream = self._new_stream()
@@ -174,27 +181,31 @@ class Lidar:
     # -- reading ---------------------------------------------------------------------------------------------
     def read_scans(self) -> list[Scan]:
         """Read what the port has (waiting at most ``read_timeout``) and return the scans it completes."""
-        import serial
-
         if self._serial is None:
             raise LidarError(f"{self.port} is closed: call open() first")
         try:
-            waiting = self._serial.in_waiting
-            data = self._serial.read(waiting if waiting > 0 else 1)
-            if data and self._serial.in_waiting:
-                data += self._serial.read(self._serial.in_waiting)
-        except (serial.SerialException, OSError) as exc:
+            data = self._read_waiting()
+        except port_errors() as exc:
             self._reopen(exc)
             return []
+        return self._take(data)
+
+    def _read_waiting(self) -> bytes:
+        """The bytes waiting in the port (or the next one, within the port's timeout); pyserial's errors pass."""
+        waiting = self._serial.in_waiting
+        data: bytes = self._serial.read(waiting if waiting > 0 else 1)
+        if data and self._serial.in_waiting:
+            data += self._serial.read(self._serial.in_waiting)
+        return data
+
+    def _take(self, data: bytes) -> list[Scan]:
+        """Count one read of ``data``, stamp it with the host clock and return the scans it completes; raise
+        :class:`NoDataError` after ``no_data_timeout`` of silence, :class:`NoPacketsError` after ``sync_bytes``
+        of bytes that form no packet."""
         now = self._clock()
         self._reads += 1
         if not data:
-            if now - self._last_byte_time > self.no_data_timeout:
-                self._last_byte_time = now  # once per no_data_timeout of silence, not on every read after it
-                raise NoDataError(
-                    f"no bytes from {self.port} in {self.no_data_timeout:g} s: is the lidar powered, and its TX "
-                    "wired to the adapter's RX (and grounds joined)?"
-                )
+            self._check_silence(now)
             return []
         self._last_byte_time = now
         packets_before = self.stream.stats.packets
@@ -213,6 +224,18 @@ class Lidar:
                 )
         self._scans += len(scans)
         return scans
+
+    def _check_silence(self, now: float) -> float:
+        """Raise :class:`NoDataError` if no byte came for ``no_data_timeout`` by ``now`` (host time, s); else
+        return how long (s) until that would be so."""
+        left = self._last_byte_time + self.no_data_timeout - now
+        if left < 0:
+            self._last_byte_time = now  # once per no_data_timeout of silence, not on every read after it
+            raise NoDataError(
+                f"no bytes from {self.port} in {self.no_data_timeout:g} s: is the lidar powered, and its TX "
+                "wired to the adapter's RX (and grounds joined)?"
+            )
+        return left
 
     def __iter__(self) -> Iterator[Scan]:
         """Scans as they complete, forever (until an error or :meth:`close`)."""
