@@ -52,6 +52,7 @@ LAYERS: dict[str, Layer] = {
     "behaviours": BEHAVIOURS,
     "ld19.sim": SIM,
     "ld19.io": ADAPTERS,
+    "ld19.aio": ADAPTERS,  # the serial adapter read by an asyncio event loop
     "ld19.fleet": ADAPTERS,
     "ld19.testing": TESTING,
     "ld19.apps": APPS,
@@ -179,6 +180,8 @@ def test_every_module_is_parsed() -> None:
         ("ld19.io.view", "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from ..apps import cli\n", False),
         ("ld19", "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .io.serial import Lidar\n", True),
         ("ld19.errors", "from .io.serial import Lidar\n", False),  # an unlisted top-level module is the bottom
+        ("ld19.aio", "from .io.serial import Lidar\n", True),  # an adapter over another
+        ("ld19.stream", "def f():\n    from . import aio\n", False),  # the pipeline never reaches up to it
     ],
 )
 def test_the_checker_sees_what_it_must(module: str, source: str, ok: bool) -> None:

@@ -18,9 +18,22 @@ import ld19.testing
 
 
 def test_import_is_light() -> None:
-    code = "import sys, ld19; heavy = {'numpy', 'numba', 'ld19.decoder', 'ld19.scan'} & set(sys.modules); print(heavy)"
+    code = (
+        "import sys, ld19; heavy = {'numpy', 'numba', 'asyncio', 'ld19.decoder', 'ld19.scan', 'ld19.aio'} "
+        "& set(sys.modules); print(heavy)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "set()"
+
+
+def test_submodules_load_on_first_access_and_stay_out_of_star_imports() -> None:
+    code = (
+        "import sys, ld19; assert 'aio' in dir(ld19) and 'aio' not in ld19.__all__; "
+        "exec('from ld19 import *'); assert 'asyncio' not in sys.modules; "
+        "aio = ld19.aio; import ld19.aio as again; print(aio is again, 'asyncio' in sys.modules, aio.open.__name__)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True", "open"]
 
 
 def _type_checking_imports(package: ModuleType) -> dict[str, str]:
@@ -32,7 +45,7 @@ def _type_checking_imports(package: ModuleType) -> dict[str, str]:
         assert isinstance(node, ast.ImportFrom) and node.level == 1, ast.unparse(node)
         for alias in node.names:
             assert alias.asname == alias.name, f"{alias.name} must be imported 'as' itself (an explicit re-export)"
-            out[alias.name] = str(node.module)
+            out[alias.name] = alias.name if node.module is None else node.module  # `from . import aio`: a submodule
     return out
 
 
@@ -47,7 +60,9 @@ def test_every_export_resolves(package: ModuleType) -> None:
     assert set(package.__all__) <= set(dir(package))
     assert package.__all__ == sorted(package._LAZY)  # __all__ derives from the one table of exports
     # the type checkers' view is the same table, but for the errors, which ld19 imports at once (errors.__all__)
-    assert _type_checking_imports(package) == {n: m for n, m in package._LAZY.items() if m != "errors"}
+    # and the submodules loaded on first access (``ld19.aio``), each as itself
+    submodules = {name: name for name in getattr(package, "_SUBMODULES", ())}
+    assert _type_checking_imports(package) == {n: m for n, m in package._LAZY.items() if m != "errors"} | submodules
     with pytest.raises(AttributeError, match=f"module '{package.__name__}' has no attribute 'Decodr'"):
         _ = package.Decodr
 

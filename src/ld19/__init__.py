@@ -1,7 +1,8 @@
 """ld19: a fast, sans-I/O driver library for the LDROBOT LD19 lidar and the sensors sharing its protocol.
 
 Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:`Stream`, :class:`ScanAssembler`)
--> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
+-> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`);
+``ld19.aio`` reads a lidar in an asyncio event loop (loaded on first use: ``import ld19`` does not import asyncio).
 """
 
 from typing import TYPE_CHECKING
@@ -11,6 +12,7 @@ from ._lazy import exports, lazy_module
 from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: loaded at once, its __all__ is the list)
 
 if TYPE_CHECKING:
+    from . import aio as aio
     from .crc import crc8 as crc8
     from .decoder import BACKEND as BACKEND
     from .decoder import BACKENDS as BACKENDS
@@ -70,6 +72,8 @@ _LAZY = exports(
         "stream": ("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"),
     }
 )
-__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY)
+#: Submodules that load on first access as attributes of the package (not in ``__all__``: a star import loads none).
+_SUBMODULES = ("aio",)
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, submodules=_SUBMODULES)
 
 __version__ = "0.1.0"

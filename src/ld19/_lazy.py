@@ -2,12 +2,13 @@
 
 ``ld19`` and ``ld19.testing`` use it so that importing them costs a few milliseconds: numpy, numba and hypothesis
 load only when a name that needs them is first read. The table is the one list of exports; ``__all__`` and
-``dir()`` derive from it.
+``dir()`` derive from it. A package may also name submodules that load on first access as attributes (``ld19.aio``
+after a plain ``import ld19``); they are in ``dir()`` but not in ``__all__``, so ``from ld19 import *`` loads none.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from importlib import import_module
 from typing import Any
 
@@ -26,16 +27,24 @@ def exports(table: Mapping[str, tuple[str, ...]]) -> dict[str, str]:
 
 
 def lazy_module(
-    package: str, namespace: dict[str, Any], table: Mapping[str, str], on_load: Callable[[str], None] | None = None
+    package: str,
+    namespace: dict[str, Any],
+    table: Mapping[str, str],
+    on_load: Callable[[str], None] | None = None,
+    submodules: Collection[str] = (),
 ) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
     """``(__all__, __getattr__, __dir__)`` for ``package`` whose globals are ``namespace`` and exports ``table``.
 
     A name is imported from its module on first access and then stored in ``namespace``, so later reads are plain
     attribute reads as after an eager import. ``on_load(module)`` runs after each first load (``ld19.testing``
-    registers its hypothesis profiles there).
+    registers its hypothesis profiles there). Each name in ``submodules`` is the package's submodule of that name,
+    imported on first access.
     """
 
     def __getattr__(name: str) -> Any:
+        if name in submodules:
+            namespace[name] = import_module(f".{name}", package)
+            return namespace[name]
         module = table.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -46,6 +55,6 @@ def lazy_module(
         return value
 
     def __dir__() -> list[str]:
-        return sorted({*namespace, *table})
+        return sorted({*namespace, *table, *submodules})
 
     return sorted(table), __getattr__, __dir__
