@@ -174,8 +174,10 @@ class AsyncLidar:
         return newest
 
     async def __aiter__(self) -> AsyncIterator[Scan]:
-        """Scans as they complete, until :meth:`aclose` (or an error, raised here)."""
+        """Scans as they complete, until :meth:`aclose` or the port is gone for good (its error is raised here)."""
         while True:
+            if self.closed and not self._queue and self._error is None:
+                return
             try:
                 scan = await self.next_scan()
             except LidarError:
@@ -289,8 +291,10 @@ class _ThreadReader:
         self._thread = threading.Thread(target=self._run, name=f"ld19-aio-{self._lidar.port}", daemon=True)
         self._thread.start()
 
-    def _ended(self) -> None:
-        self.alive = False
+    def _ended(self, exc: BaseException | None = None) -> None:
+        self.alive = False  # with the error that ended the thread, so the consumer sees both at once
+        if exc is not None:
+            self._owner._fail(exc)
         self._owner._ready.set()
 
     def _run(self) -> None:
@@ -326,7 +330,7 @@ class _ThreadReader:
                 if self._stop.wait(pause):
                     return False
         except LidarError as exc:
-            self._loop.call_soon_threadsafe(self._owner._fail, exc)
+            self._loop.call_soon_threadsafe(self._ended, exc)
             return False
         return True
 

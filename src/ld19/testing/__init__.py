@@ -21,7 +21,8 @@ Scan level (:mod:`ld19.testing.scan_strategies`):
   (index 0 ahead, ``angle_min = 0``, ``2*pi/N``) or the vendor driver's (``2*pi/(N-1)``), with NaN, 0 and inf.
 
 pytest (:mod:`ld19.testing.plugin`, loaded automatically): fixtures ``virtual_lidar`` (a pty streaming the
-virtual LD19) and ``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
+virtual LD19), ``async_virtual_lidar`` (the same for :mod:`ld19.aio`: :class:`AsyncVirtualLidar`) and
+``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
 ``"ld19-dev"`` (:func:`register_profiles`, :data:`PROFILES`); :func:`recorded_stream` makes the fixture's stream.
 See docs/testing.md for examples and how each strategy shrinks.
 """
@@ -34,6 +35,7 @@ from typing import TYPE_CHECKING
 from .._lazy import exports, lazy_module
 
 if TYPE_CHECKING:
+    from .aio import AsyncVirtualLidar as AsyncVirtualLidar
     from .damaged import DAMAGE_KINDS as DAMAGE_KINDS
     from .damaged import Damage as Damage
     from .damaged import RecordedStream as RecordedStream
@@ -63,13 +65,18 @@ _LAZY = exports(
         "scan_strategies": ("CONVENTIONS", "SOURCES", "laserscans", "scans", "to_convention"),
         "profiles": ("PROFILES", "register_profiles"),
         "fixtures": ("recorded_stream",),
+        "aio": ("AsyncVirtualLidar",),
     }
 )
 
 
+#: The modules that import no hypothesis (loading them registers no profiles).
+_NO_HYPOTHESIS = ("profiles", "aio")
+
+
 def _register_profiles(module: str) -> None:
     """Register the ld19 hypothesis profiles once a strategy module is loaded (hypothesis is then importable)."""
-    if module != "profiles":
+    if module not in _NO_HYPOTHESIS:
         import_module(".profiles", __name__).register_profiles()
 
 

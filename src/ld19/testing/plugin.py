@@ -10,6 +10,9 @@ Fixtures:
   unless the test is marked ``@pytest.mark.ld19_world("corridor")`` (a name of ``ld19.sim.ROOMS``, or a
   ``World``), or parametrized indirectly (``@pytest.mark.parametrize("virtual_lidar", ["corridor"],
   indirect=True)``).
+- ``async_virtual_lidar``: an :class:`ld19.testing.AsyncVirtualLidar` over the same started pty (same world
+  marker): ``async_virtual_lidar.run(main)`` runs ``main(lidar)`` with an :mod:`ld19.aio` lidar open, in a fresh
+  event loop (no asyncio plugin needed), or open ``async_virtual_lidar.open()`` in your own ``asyncio.run``.
 - ``lidar_stream``: an :class:`ld19.testing.RecordedStream`: 2 s of the virtual LD19 in ``room("default")`` with
   seeded damage (a few bit flips, a garbage burst, a dropped byte) and its exact ground truth; mark a test
   ``@pytest.mark.ld19_stream(seconds=..., seed=..., damage=True)`` to change it.
@@ -26,6 +29,7 @@ import pytest
 if TYPE_CHECKING:
     from ld19.io.pty import PtyLidar
 
+    from .aio import AsyncVirtualLidar
     from .damaged import RecordedStream
 
 
@@ -50,16 +54,30 @@ def _world(spec: Any) -> Any:
     return room(str(spec))
 
 
-@pytest.fixture
-def virtual_lidar(request: pytest.FixtureRequest) -> Iterator[PtyLidar]:
-    """A started ``ld19.io.pty.PtyLidar`` streaming the virtual LD19 (see the module docstring); stopped afterwards."""
+def _pty(request: pytest.FixtureRequest) -> PtyLidar:
     from ld19.io.pty import PtyLidar
     from ld19.sim import VirtualLD19
 
     marker = request.node.get_closest_marker("ld19_world")
     spec = getattr(request, "param", marker.args[0] if marker is not None and marker.args else None)
-    with PtyLidar(VirtualLD19(_world(spec))) as lidar:
+    return PtyLidar(VirtualLD19(_world(spec)))
+
+
+@pytest.fixture
+def virtual_lidar(request: pytest.FixtureRequest) -> Iterator[PtyLidar]:
+    """A started ``ld19.io.pty.PtyLidar`` streaming the virtual LD19 (see the module docstring); stopped afterwards."""
+    with _pty(request) as lidar:
         yield lidar
+
+
+@pytest.fixture
+def async_virtual_lidar(request: pytest.FixtureRequest) -> Iterator[AsyncVirtualLidar]:
+    """An ``ld19.testing.AsyncVirtualLidar``: the virtual LD19 on a started pty, for ``ld19.aio`` (see the module
+    docstring); stopped afterwards."""
+    from .aio import AsyncVirtualLidar
+
+    with _pty(request) as device:
+        yield AsyncVirtualLidar(device)
 
 
 @pytest.fixture
