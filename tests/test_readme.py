@@ -1,4 +1,5 @@
-"""The README's programs, run exactly as written: the robot program on the virtual LD19's pty."""
+"""The README's programs, run exactly as written: the robot programs (blocking and asyncio) on the virtual LD19's
+pty."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 from ld19.io.pty import PtyLidar
 from ld19.sim import VirtualLD19, room
@@ -21,9 +24,14 @@ def block_after(marker: str) -> str:
     return match.group(1)
 
 
-def test_the_robot_program_drives_on_the_virtual_ld19_and_stops_the_base(tmp_path: Path) -> None:
+#: The README's two robot programs: the blocking one and its asyncio twin (ld19.aio).
+ROBOT_PROGRAMS = pytest.mark.parametrize("marker", ["robot-program", "async-robot-program"])
+
+
+@ROBOT_PROGRAMS
+def test_the_robot_program_drives_on_the_virtual_ld19_and_stops_the_base(tmp_path: Path, marker: str) -> None:
     program = tmp_path / "robot.py"
-    program.write_text(block_after("robot-program"))
+    program.write_text(block_after(marker))
     with PtyLidar(VirtualLD19(room("default"))) as device:
         run = subprocess.run(
             [sys.executable, str(program), device.path, "1.5"], capture_output=True, text=True, timeout=120
@@ -36,9 +44,10 @@ def test_the_robot_program_drives_on_the_virtual_ld19_and_stops_the_base(tmp_pat
     assert any(not line.startswith("drive +0.00 m/s +0.00") for line in drives)  # and it did drive
 
 
-def test_the_robot_program_stops_the_base_when_the_port_is_wrong(tmp_path: Path) -> None:
+@ROBOT_PROGRAMS
+def test_the_robot_program_stops_the_base_when_the_port_is_wrong(tmp_path: Path, marker: str) -> None:
     program = tmp_path / "robot.py"
-    program.write_text(block_after("robot-program"))
+    program.write_text(block_after(marker))
     run = subprocess.run(
         [sys.executable, str(program), str(tmp_path / "ttyNONE"), "1"], capture_output=True, text=True, timeout=60
     )
