@@ -7,6 +7,7 @@ its coroutine with plain ``asyncio.run`` (or the plugin's ``async_virtual_lidar.
 from __future__ import annotations
 
 import asyncio
+import os
 import threading
 import time
 import tracemalloc
@@ -307,3 +308,24 @@ def test_options_and_the_loop_are_checked(round_room: PtyLidar, tmp_path: object
             lidar.latest()
 
     asyncio.run(main())
+
+
+def test_read_ready_takes_what_waits_and_reports_a_port_gone() -> None:
+    """The one read of a readable port: the bytes waiting, nothing when none wait, a pyserial error at end of file."""
+    import serial
+
+    from ld19.io.port import port_errors, read_ready
+
+    r, w = os.pipe()
+    os.set_blocking(r, False)
+    try:
+        assert read_ready(r) == b""  # a spurious wake-up: nothing waits, nothing is wrong
+        os.write(w, b"\x54\x2c" * 100)
+        assert read_ready(r, limit=150) == b"\x54\x2c" * 75
+        assert read_ready(r) == b"\x54\x2c" * 25
+        os.close(w)
+        with pytest.raises(serial.SerialException, match="readiness to read but returned no data"):
+            read_ready(r)
+        assert serial.SerialException in port_errors()  # what makes the reader reconnect
+    finally:
+        os.close(r)

@@ -30,7 +30,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any, Final, Literal, Protocol, get_args
 
 from .errors import LD19StateError, LD19TimeoutError, LidarError, NoDataError
-from .io.port import port_errors
+from .io.port import port_errors, read_ready
 from .io.serial import Lidar, LinkStats
 from .validation import choice, integer, real
 
@@ -104,7 +104,6 @@ class AsyncLidar:
                     ) from exc
         elif mode == "fd":
             raise LD19StateError(f"reader='fd' needs POSIX file descriptors: use reader='thread' on {os.name}")
-        self.lidar._serial.timeout = self.lidar.read_timeout
         return _ThreadReader(self)
 
     # -- what the readers hand over (in the loop's thread) ---------------------------------------------------------
@@ -226,9 +225,7 @@ class _FdReader:
         return self._fd is not None or (self._task is not None and not self._task.done())
 
     def _watch(self) -> None:
-        serial = self._lidar._serial
-        serial.timeout = 0  # readiness says bytes wait: a read never waits for more
-        fd = serial.fileno()
+        fd = self._lidar._serial.fileno()  # pyserial keeps it non-blocking
         self._loop.add_reader(fd, self._readable)
         self._fd = fd
 
@@ -239,8 +236,10 @@ class _FdReader:
 
     def _readable(self) -> int:
         """Read and feed what waits; the number of bytes read."""
+        if self._fd is None:
+            return 0
         try:
-            data = self._lidar._read_waiting()
+            data = read_ready(self._fd)
         except port_errors() as exc:
             self._unwatch()
             self._task = self._loop.create_task(self._reconnect(exc))

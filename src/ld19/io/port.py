@@ -6,11 +6,12 @@ The low-level half of the serial adapter (:mod:`ld19.io.serial` reads scans over
 from __future__ import annotations
 
 import errno
+import os
 from typing import Any
 
 from ..errors import LidarError, PortBusyError, PortNotFoundError, PortPermissionError
 
-__all__ = ["open_serial", "port_errors", "send_frame", "write_frame"]
+__all__ = ["open_serial", "port_errors", "read_ready", "send_frame", "write_frame"]
 
 
 def _list_ports() -> str:
@@ -55,6 +56,21 @@ def port_errors() -> tuple[type[BaseException], ...]:
     import serial
 
     return (serial.SerialException, OSError)
+
+
+def read_ready(fd: int, limit: int = 1 << 16) -> bytes:
+    """The bytes (at most ``limit``) waiting in the open port whose non-blocking descriptor ``fd`` an event loop
+    reported readable: one system call, ``b""`` when nothing waits after all. A readable port that gives no byte
+    has gone away: a ``serial.SerialException``, as pyserial reports it (one of :func:`port_errors`)."""
+    import serial
+
+    try:
+        data = os.read(fd, limit)
+    except BlockingIOError:
+        return b""
+    if not data:
+        raise serial.SerialException("device reports readiness to read but returned no data (device disconnected?)")
+    return data
 
 
 def send_frame(port: str, frame: bytes | bytearray, baudrate: int, timeout: float = 1.0) -> None:
