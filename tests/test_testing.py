@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import itertools
 import math
 import os
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 import ld19
 from ld19.filters import NO_RETURN
 from ld19.testing import (
+    AsyncVirtualLidar,
     RecordedStream,
     build_stream,
     chunkings,
@@ -34,6 +36,7 @@ from oracle import oracle_decode
 from strategies import as_tuples
 
 if TYPE_CHECKING:
+    from ld19.aio import AsyncLidar
     from ld19.io.pty import PtyLidar
 
 LD19 = ld19.get_model("LD19")
@@ -276,6 +279,23 @@ def test_virtual_lidar_indirect(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "table_legs" and os.path.exists(virtual_lidar.path)
 
 
+@pytest.mark.ld19_world("corridor")
+def test_async_virtual_lidar_fixture(async_virtual_lidar: AsyncVirtualLidar) -> None:
+    assert async_virtual_lidar.device.sensor.world.name == "corridor"
+
+    async def first(lidar: AsyncLidar) -> tuple[bool, bool]:
+        scan = await lidar.next_scan(timeout=10.0)
+        return scan.complete, lidar.closed
+
+    assert async_virtual_lidar.run(first) == (True, False)  # the lidar open while main runs...
+
+    async def mine() -> bool:
+        async with async_virtual_lidar.open(keep=2) as lidar:
+            return (await lidar.next_scan(timeout=10.0)).complete
+
+    assert asyncio.run(mine())  # ... and closed afterwards: a test's own loop can open it again
+
+
 def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
     # A run that uses none of it loads only the plugin's own small modules (no numpy, simulator or strategies).
     code = (
@@ -309,7 +329,7 @@ def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
         text=True,
         cwd=str(tmp_path),
     )
-    assert "virtual_lidar" in out.stdout and "lidar_stream" in out.stdout
+    assert "virtual_lidar" in out.stdout and "lidar_stream" in out.stdout and "async_virtual_lidar" in out.stdout
 
 
 def test_plugin_registers_the_profiles_for_the_command_line(tmp_path: object) -> None:
