@@ -335,3 +335,23 @@ def test_stream_takes_the_scan_options_whole() -> None:
     with pytest.raises(TypeError, match=r"Stream\(\) got unexpected keyword argument\(s\) body_radius: .*ScanConfig"):
         ld19.Stream(body_radius=0.1)
     assert ld19.ScanAssembler(body_radius=0.1).config == ld19.ScanConfig(body_radius=0.1)
+
+
+def test_the_packet_count_is_the_snapshots_without_building_it(backend: str) -> None:
+    frames = [
+        ld19.encode_packet(
+            speed=3600,
+            start_angle=960 * k,
+            end_angle=960 * k + 880,
+            timestamp=3 * k,
+            distances=[1000] * 12,
+            intensities=[200] * 12,
+        )
+        for k in range(5)
+    ]
+    stream = ld19.Stream("LD19", backend=backend)
+    assert stream.packets == 0
+    stream.feed(frames[0] + b"\x54\x2c\x00" + frames[1][:20])  # a false start, and a packet cut in two
+    assert stream.packets == stream.stats.packets == 1
+    stream.feed(frames[1][20:] + bytes([frames[2][0] ^ 1]) + frames[2][1:] + b"".join(frames[3:]))  # one damaged
+    assert stream.packets == stream.stats.packets == 4

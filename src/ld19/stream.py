@@ -196,6 +196,12 @@ class _Pipeline:
         """Packets detected missing inside the scans returned so far."""
         return self._core.lost_packets
 
+    @property
+    def packets(self) -> int:
+        """Valid packets decoded so far: ``stats.packets`` without building the snapshot (a reader asks per read)."""
+        packets: int = getattr(self._core, "packets")  # noqa: B009  (a counter read by name, as StreamStats.of does)
+        return packets
+
     def __repr__(self) -> str:
         s = self.stats
         return (

@@ -208,9 +208,9 @@ class Lidar:
             self._check_silence(now)
             return []
         self._last_byte_time = now
-        packets_before = self.stream.stats.packets
+        packets_before = self.stream.packets
         scans = self.stream.feed(data, host_time=now)
-        if self.stream.stats.packets > packets_before:
+        if self.stream.packets > packets_before:
             self._bytes_since_packet = 0
         else:
             self._bytes_since_packet += len(data)
