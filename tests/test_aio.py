@@ -73,7 +73,7 @@ def test_async_for_yields_complete_revolutions(async_virtual_lidar: AsyncVirtual
         assert 9.5 < scan.frequency < 10.5
         assert 420 < len(scan) < 480  # 4500 samples/s at 10 Hz
         assert scan.clock_offset is not None  # stamped with the host clock
-    assert np.round(np.diff([s.start_time for s in scans]), 2).tolist() == [0.1, 0.1]
+    assert np.round(np.diff([s.start_time for s in scans]) % 30.0, 2).tolist() == [0.1, 0.1]
 
 
 @pytest.mark.parametrize("reader", READERS)
@@ -114,7 +114,7 @@ def test_latest_under_a_slow_consumer_skips_counted_scans_and_memory_stays_flat(
         finally:
             tracemalloc.stop()
     assert len(taken) >= 10
-    gaps = np.diff(taken)
+    gaps = np.diff(taken) % 30.0  # the LD19's device clock wraps at 30 s
     assert np.all(gaps > 0.05)  # each one newer than the last
     assert np.sum(gaps > 0.15) > len(gaps) // 2  # mostly not the next in line: the newest, the rest skipped
     assert sizes["late"] - sizes["early"] < 1_000_000  # 500 more revolutions read: nothing grows with them
@@ -142,7 +142,7 @@ def test_cancelling_a_read_closes_nothing_and_loses_no_bytes(
         assert not lidar.closed
         # The very next revolution, whole: the bytes read before the cancel were kept.
         assert after.complete and after.lost_packets == 0
-        assert round(after.start_time - before.start_time, 2) == 0.1
+        assert round((after.start_time - before.start_time) % 30.0, 2) == 0.1  # device time wraps at 30 s
         return mid_read
 
     async def main(lidar: AsyncLidar) -> None:
@@ -255,7 +255,7 @@ def test_two_sensors_in_one_loop_each_at_full_rate() -> None:
         got_near, got_far = asyncio.run(main(near.path, far.path))
     for scans, radius in ((got_near, 1.0), (got_far, 2.5)):
         assert len(scans) == 10 and all(s.complete and 9.5 < s.frequency < 10.5 for s in scans)
-        assert np.round(np.diff([s.start_time for s in scans]), 2).tolist() == [0.1] * 9
+        assert np.round(np.diff([s.start_time for s in scans]) % 30.0, 2).tolist() == [0.1] * 9
         assert all(abs(float(np.median(s.range[s.valid])) - radius) < 0.05 for s in scans)  # each its own room
 
 
