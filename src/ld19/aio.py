@@ -225,7 +225,8 @@ class _FdReader:
         return self._fd is not None or (self._task is not None and not self._task.done())
 
     def _watch(self) -> None:
-        fd = self._lidar._serial.fileno()  # pyserial keeps it non-blocking
+        fd = self._lidar._serial.fileno()
+        os.set_blocking(fd, False)  # as pyserial leaves it; a read in the loop must never wait
         self._loop.add_reader(fd, self._readable)
         self._fd = fd
 
