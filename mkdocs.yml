@@ -66,6 +66,7 @@ nav:
       - reference/index.md
       - ld19:
           - ld19: reference/ld19.md
+          - ld19.aio: reference/ld19.aio.md
           - ld19.clocks: reference/ld19.clocks.md
           - ld19.commands: reference/ld19.commands.md
           - ld19.crc: reference/ld19.crc.md
@@ -113,6 +114,7 @@ nav:
           - ld19.fleet.summary: reference/ld19.fleet.summary.md
       - ld19.testing:
           - ld19.testing: reference/ld19.testing.md
+          - ld19.testing.aio: reference/ld19.testing.aio.md
           - ld19.testing.damaged: reference/ld19.testing.damaged.md
           - ld19.testing.fixtures: reference/ld19.testing.fixtures.md
           - ld19.testing.plugin: reference/ld19.testing.plugin.md
