@@ -24,7 +24,8 @@ def test_import_is_light() -> None:
 
 
 def _type_checking_imports(package: ModuleType) -> dict[str, str]:
-    """``{name: module}`` of the ``if TYPE_CHECKING:`` imports of ``package``'s ``__init__.py`` (what mypy sees)."""
+    """``{name: module}`` of the ``if TYPE_CHECKING:`` imports of ``package``'s ``__init__.py`` (what mypy sees);
+    a subpackage (``from . import io as io``) maps to ``""``."""
     tree = ast.parse(Path(str(package.__file__)).read_text())
     block = next(n for n in tree.body if isinstance(n, ast.If) and ast.unparse(n.test) == "TYPE_CHECKING")
     out = {}
@@ -32,8 +33,12 @@ def _type_checking_imports(package: ModuleType) -> dict[str, str]:
         assert isinstance(node, ast.ImportFrom) and node.level == 1, ast.unparse(node)
         for alias in node.names:
             assert alias.asname == alias.name, f"{alias.name} must be imported 'as' itself (an explicit re-export)"
-            out[alias.name] = str(node.module)
+            out[alias.name] = node.module or ""
     return out
+
+
+def _subpackages(package: ModuleType) -> tuple[str, ...]:
+    return tuple(getattr(package, "_SUBPACKAGES", ()))
 
 
 @pytest.mark.parametrize("package", [ld19, ld19.testing], ids=lambda p: p.__name__)
@@ -47,9 +52,35 @@ def test_every_export_resolves(package: ModuleType) -> None:
     assert set(package.__all__) <= set(dir(package))
     assert package.__all__ == sorted(package._LAZY)  # __all__ derives from the one table of exports
     # the type checkers' view is the same table, but for the errors, which ld19 imports at once (errors.__all__)
-    assert _type_checking_imports(package) == {n: m for n, m in package._LAZY.items() if m != "errors"}
+    expected = {n: m for n, m in package._LAZY.items() if m != "errors"} | dict.fromkeys(_subpackages(package), "")
+    assert _type_checking_imports(package) == expected
     with pytest.raises(AttributeError, match=f"module '{package.__name__}' has no attribute 'Decodr'"):
         _ = package.Decodr
+
+
+SUBPACKAGE_USE = (
+    "import sys, ld19; assert 'numpy' not in sys.modules; "
+    "assert callable(ld19.io.read_log) and ld19.io.read_log is __import__('ld19.io').io.read_log; "
+    "assert ld19.sim.VirtualLD19 and ld19.testing.packets and ld19.fleet.convert; print(sorted(ld19.__dict__))"
+)
+
+
+def test_subpackages_are_attributes_loaded_on_first_use() -> None:
+    out = subprocess.run([sys.executable, "-c", SUBPACKAGE_USE], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert {"fleet", "io", "sim", "testing"} <= set(ld19._SUBPACKAGES) <= set(dir(ld19))
+    listing = "import sys, ld19; dir(ld19); print(sorted(sys.modules))"  # listing them loads none of them
+    assert "ld19.sim" not in subprocess.run([sys.executable, "-c", listing], capture_output=True, text=True).stdout
+    with pytest.raises(AttributeError, match="no attribute 'apps'"):  # only the subpackages named load this way
+        ld19.__getattr__("apps")
+
+
+@pytest.mark.parametrize("package", [ld19, ld19.testing], ids=lambda p: p.__name__)
+def test_dir_lists_the_public_names_only(package: ModuleType) -> None:
+    listed = set(dir(package))
+    assert not {"TYPE_CHECKING", "lazy_module", "exports", "import_module", "annotations"} & listed
+    assert {n for n in listed if n.startswith("_") and not n.startswith("__")} == set()
+    assert set(package.__all__) | set(_subpackages(package)) <= listed
 
 
 def test_main_exports() -> None:

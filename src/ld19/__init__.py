@@ -2,6 +2,8 @@
 
 Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:`Stream`, :class:`ScanAssembler`)
 -> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
+The subpackages ``ld19.io``, ``ld19.sim``, ``ld19.fleet`` and ``ld19.testing`` load on first use as attributes
+(``import ld19; ld19.io.read_log(path)``).
 """
 
 from typing import TYPE_CHECKING
@@ -11,6 +13,10 @@ from ._lazy import exports, lazy_module
 from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: loaded at once, its __all__ is the list)
 
 if TYPE_CHECKING:
+    from . import fleet as fleet
+    from . import io as io
+    from . import sim as sim
+    from . import testing as testing
     from .crc import crc8 as crc8
     from .decoder import BACKEND as BACKEND
     from .decoder import BACKENDS as BACKENDS
@@ -70,6 +76,8 @@ _LAZY = exports(
         "stream": ("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"),
     }
 )
-__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY)
+#: The subpackages read as attributes (``ld19.io``...), each imported on first access (see ``_lazy.lazy_module``).
+_SUBPACKAGES = ("fleet", "io", "sim", "testing")
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, submodules=_SUBPACKAGES)
 
 __version__ = "0.1.0"

@@ -2,13 +2,15 @@
 
 ``ld19`` and ``ld19.testing`` use it so that importing them costs a few milliseconds: numpy, numba and hypothesis
 load only when a name that needs them is first read. The table is the one list of exports; ``__all__`` and
-``dir()`` derive from it.
+``dir()`` derive from it. A package may also name subpackages (``ld19.io``, ``ld19.sim``...) that are imported on
+first access as attributes, so ``import ld19; ld19.io.read_log(...)`` works without ``import ld19.io``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from importlib import import_module
+from types import ModuleType
 from typing import Any
 
 
@@ -26,16 +28,24 @@ def exports(table: Mapping[str, tuple[str, ...]]) -> dict[str, str]:
 
 
 def lazy_module(
-    package: str, namespace: dict[str, Any], table: Mapping[str, str], on_load: Callable[[str], None] | None = None
+    package: str,
+    namespace: dict[str, Any],
+    table: Mapping[str, str],
+    on_load: Callable[[str], None] | None = None,
+    submodules: tuple[str, ...] = (),
 ) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
     """``(__all__, __getattr__, __dir__)`` for ``package`` whose globals are ``namespace`` and exports ``table``.
 
     A name is imported from its module on first access and then stored in ``namespace``, so later reads are plain
     attribute reads as after an eager import. ``on_load(module)`` runs after each first load (``ld19.testing``
-    registers its hypothesis profiles there).
+    registers its hypothesis profiles there). Each of ``submodules`` is imported on first access as an attribute.
+    ``dir()`` lists the exports, the subpackages and the dunder names: not what the ``__init__`` itself imports
+    (``TYPE_CHECKING``, this module's functions).
     """
 
     def __getattr__(name: str) -> Any:
+        if name in submodules:
+            return import_module(f".{name}", package)  # the import binds it in namespace too
         module = table.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -46,6 +56,8 @@ def lazy_module(
         return value
 
     def __dir__() -> list[str]:
-        return sorted({*namespace, *table})
+        loaded = {n for n, v in namespace.items() if isinstance(v, ModuleType) and not n.startswith("_")}
+        dunders = {n for n in namespace if n.startswith("__") and n.endswith("__")}
+        return sorted({*table, *submodules, *loaded, *dunders} - {"__builtins__"})
 
     return sorted(table), __getattr__, __dir__
