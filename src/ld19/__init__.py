@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from .decoder import Decoder as Decoder
     from .decoder import DecoderStats as DecoderStats
     from .decoder import decode as decode
+    from .io.reader import read as read
     from .io.serial import Lidar as Lidar
     from .io.serial import open as open
     from .protocol import MODELS as MODELS
@@ -56,6 +57,7 @@ _LAZY = exports(
         "crc": ("crc8",),
         "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
         "errors": tuple(_errors.__all__),
+        "io.reader": ("read",),
         "io.serial": ("Lidar", "open"),
         "protocol": (
             "MODELS",
