@@ -55,5 +55,5 @@ def test_the_configuration_and_errors_program_names_what_is_wrong(tmp_path: Path
     )
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
-    assert lines[0].startswith(f"no lidar: serial port {tmp_path / 'ttyNONE'} does not exist")
+    assert lines[0].startswith(f"no lidar: no such serial port: {tmp_path / 'ttyNONE'} does not exist")
     assert lines[1] == "min_intensity=300 is out of range: expected 0..255"

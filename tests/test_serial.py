@@ -14,6 +14,7 @@ import pytest
 
 import ld19
 from ld19.commands import encode_scan_hz, encode_start, encode_stop
+from ld19.errors import LD19TypeError, LD19ValueError
 from ld19.io.pty import PtyLidar
 from ld19.io.serial import (
     BackgroundLidar,
@@ -88,7 +89,7 @@ def test_iterating_and_latest(device: PtyLidar) -> None:
 
 
 def test_port_missing_is_named(tmp_path: os.PathLike[str]) -> None:
-    with pytest.raises(PortNotFoundError, match=r"serial port .*ttyNOPE does not exist .*plugged in"):
+    with pytest.raises(PortNotFoundError, match=r"^no such serial port: .*ttyNOPE does not exist .*plugged in"):
         Lidar(os.path.join(tmp_path, "ttyNOPE"))
 
 
@@ -241,3 +242,27 @@ def test_a_scan_config_reaches_the_stream_whole_and_survives_a_reconnect(device:
     with ld19.open(device.path, background=True, config=config, keep=2) as background:
         assert isinstance(background, BackgroundLidar)
         assert background.lidar.stream.config is config
+
+
+@pytest.mark.parametrize("what", ["/dev/null", "directory", "regular file"])
+def test_a_path_that_is_no_serial_port_is_named_so(tmp_path: os.PathLike[str], what: str) -> None:
+    path = {"/dev/null": "/dev/null", "directory": str(tmp_path), "regular file": os.path.join(tmp_path, "notes")}
+    if what == "regular file":
+        with open(path[what], "w") as f:
+            f.write("not a tty\n")
+    with pytest.raises(LidarError, match=r" is not a serial port \(.*\): give the lidar's port") as caught:
+        Lidar(path[what])
+    assert caught.value.__cause__ is None and caught.value.__suppress_context__  # prints as one line
+    assert "ioctl" not in str(caught.value)
+
+
+def test_open_errors_print_without_the_pyserial_chain(tmp_path: os.PathLike[str]) -> None:
+    with pytest.raises(PortNotFoundError, match=r"^no such serial port: .*ls /dev/ttyUSB\*") as caught:
+        Lidar(os.path.join(tmp_path, "ttyNOPE"))
+    assert caught.value.__cause__ is None and caught.value.__suppress_context__
+
+
+@pytest.mark.parametrize(("port", "error"), [("\x00bad", LD19ValueError), ("", LD19ValueError), (3, LD19TypeError)])
+def test_a_port_that_cannot_name_a_device_is_an_ld19_error(port: object, error: type[Exception]) -> None:
+    with pytest.raises(error, match="port"):
+        ld19.open(port)  # type: ignore[arg-type]

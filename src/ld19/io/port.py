@@ -23,31 +23,54 @@ def _list_ports() -> str:
     return ", ".join(names) if names else "none found"
 
 
+def _errno(exc: BaseException) -> int | None:
+    """The OS error number behind a pyserial error: its own, or that of the ``OSError``/``termios.error`` it wraps
+    (pyserial raises "Could not configure port" with no number when the device is not a terminal)."""
+    code = getattr(exc, "errno", None)
+    if code is None and exc.__context__ is not None:
+        args = getattr(exc.__context__, "args", ())
+        code = getattr(exc.__context__, "errno", None) or (args[0] if args and isinstance(args[0], int) else None)
+    return code
+
+
+def _port_error(port: str, exc: BaseException) -> LidarError:
+    """``exc`` (from opening ``port``) as the :class:`LidarError` that says, in the user's terms, what is wrong."""
+    code = _errno(exc)
+    if code in (errno.EAGAIN, errno.EWOULDBLOCK, errno.EBUSY):
+        return PortBusyError(
+            f"{port} is already open by another reader (an ld19 process, ld19 record, a ROS node?): a second "
+            "reader would get only part of the bytes. Stop the other one, or share its scans."
+        )
+    if code in (errno.ENOENT, errno.ENODEV, errno.ENXIO):
+        return PortNotFoundError(
+            f"no such serial port: {port} does not exist (ports present: {_list_ports()}); is the lidar's USB "
+            "adapter plugged in, and is the path right? See ls /dev/ttyUSB* /dev/ttyACM*"
+        )
+    if code in (errno.EACCES, errno.EPERM):
+        return PortPermissionError(
+            f"permission denied opening {port}: add your user to the port's group, usually dialout "
+            "(sudo usermod -aG dialout $USER, then log in again), or run with access to the device"
+        )
+    if code in (errno.ENOTTY, errno.EISDIR, errno.EINVAL):
+        kind = "a directory" if code == errno.EISDIR else "a file or device that is no terminal"
+        return LidarError(
+            f"{port} is not a serial port ({kind}): give the lidar's port, e.g. /dev/ttyUSB0, /dev/ttyACM0 "
+            "or the pty path ld19 emulate prints"
+        )
+    return LidarError(f"could not open {port}: {exc}")
+
+
 def open_serial(port: str, baudrate: int, timeout: float) -> Any:
-    """Open ``port`` exclusively with pyserial (8N1, ``timeout`` s per read); failures become a clear
-    :class:`LidarError`."""
+    """Open ``port`` exclusively with pyserial (8N1, ``timeout`` s per read); failures become a
+    :class:`LidarError` that says what is wrong (no such port, no permission, busy, not a serial port), raised
+    without pyserial's error chained to it, so that it prints as one line."""
     import serial
 
     try:
         return serial.Serial(port, baudrate=baudrate, timeout=timeout, exclusive=True)
-    except serial.SerialException as exc:
-        code = getattr(exc, "errno", None)
-        if code in (errno.EAGAIN, errno.EWOULDBLOCK, errno.EBUSY):
-            raise PortBusyError(
-                f"{port} is already open by another reader (an ld19 process, ld19 record, a ROS node?): a second "
-                "reader would get only part of the bytes. Stop the other one, or share its scans."
-            ) from exc
-        if code == errno.ENOENT:
-            raise PortNotFoundError(
-                f"serial port {port} does not exist (ports present: {_list_ports()}): is the lidar's USB adapter "
-                "plugged in, and is the path right?"
-            ) from exc
-        if code in (errno.EACCES, errno.EPERM):
-            raise PortPermissionError(
-                f"permission denied opening {port}: add your user to the port's group "
-                "(usually: sudo usermod -aG dialout $USER, then log in again) or run with access to the device"
-            ) from exc
-        raise LidarError(f"could not open {port}: {exc}") from exc
+    except (serial.SerialException, OSError, ValueError) as exc:
+        error = _port_error(port, exc)
+    raise error from None
 
 
 def send_frame(port: str, frame: bytes | bytearray, baudrate: int, timeout: float = 1.0) -> None:

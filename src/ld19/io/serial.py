@@ -21,6 +21,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
 from ..errors import (
+    LD19TypeError,
     LD19ValueError,
     LidarDisconnectedError,
     LidarError,
@@ -65,6 +66,15 @@ class LinkStats:
     dropped_scans: int
 
 
+def _port_path(port: object) -> str:
+    """``port`` if it can name a device: a non-empty ``str`` without NUL bytes (``LD19TypeError``/``ValueError``)."""
+    if not isinstance(port, str):
+        raise LD19TypeError(f"port must be a str, the device path (e.g. /dev/ttyUSB0), got {type(port).__name__}")
+    if not port or "\x00" in port:
+        raise LD19ValueError(f"port={port!r} is not a device path: expected e.g. /dev/ttyUSB0 (no NUL byte, not empty)")
+    return port
+
+
 class Lidar:
     """An LD19-family lidar on a serial port, read in the caller's thread.
 
@@ -98,7 +108,7 @@ class Lidar:
         from ..scan_config import ScanConfig
         from ..validation import options_config
 
-        self.port = port
+        self.port = _port_path(port)
         self.model = get_model(model)
         baud = baudrate if baudrate is not None else self.model.baud
         if baud is None:
@@ -155,7 +165,7 @@ class Lidar:
     def _reopen(self, cause: BaseException) -> None:
         self.close()
         if not self.reconnect:
-            raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from cause
+            raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from None
         deadline = self._clock() + self.reconnect_timeout
         while True:
             try:
@@ -165,7 +175,7 @@ class Lidar:
                 if self._clock() >= deadline:
                     raise LidarDisconnectedError(
                         f"{self.port} went away ({cause}) and did not come back within {self.reconnect_timeout} s"
-                    ) from cause
+                    ) from None
                 time.sleep(0.05)
         self._reconnects += 1
         # Bytes from before the break do not continue the same revolution: start clean.
