@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import random
 import re
+import select
 import subprocess
 import sys
+import threading
+import tty
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from ld19.io.pty import PtyLidar
@@ -36,15 +43,71 @@ def test_the_robot_program_drives_on_the_virtual_ld19_and_stops_the_base(tmp_pat
     assert any(not line.startswith("drive +0.00 m/s +0.00") for line in drives)  # and it did drive
 
 
-def test_the_robot_program_stops_the_base_when_the_port_is_wrong(tmp_path: Path) -> None:
+def _robot_program_on(port: str, tmp_path: Path) -> subprocess.CompletedProcess[str]:
     program = tmp_path / "robot.py"
     program.write_text(block_after("robot-program"))
-    run = subprocess.run(
-        [sys.executable, str(program), str(tmp_path / "ttyNONE"), "1"], capture_output=True, text=True, timeout=60
-    )
-    assert run.returncode != 0
-    assert "PortNotFoundError" in run.stderr and "does not exist" in run.stderr
+    return subprocess.run([sys.executable, str(program), port, "30"], capture_output=True, text=True, timeout=120)
+
+
+def _one_line_and_stopped(run: subprocess.CompletedProcess[str], expected: str) -> None:
+    """The program failed with one line on stderr, ``lidar: `` and the message ``expected``, and stopped the base."""
+    assert run.returncode == 1, run.stderr
+    assert run.stderr.count("\n") == 1 and "Traceback" not in run.stderr, run.stderr
+    assert re.fullmatch(rf"lidar: {expected}.*\n", run.stderr), run.stderr
     assert run.stdout.splitlines() == ["drive +0.00 m/s +0.00 rad/s"]
+
+
+def test_the_robot_program_names_a_missing_port_in_one_line(tmp_path: Path) -> None:
+    run = _robot_program_on(str(tmp_path / "ttyNONE"), tmp_path)
+    _one_line_and_stopped(run, r"no such serial port: .*ttyNONE does not exist .*plugged in.*ls /dev/ttyUSB\*")
+
+
+def test_the_robot_program_says_dev_null_is_not_a_serial_port(tmp_path: Path) -> None:
+    run = _robot_program_on("/dev/null", tmp_path)
+    _one_line_and_stopped(run, r"/dev/null is not a serial port")
+    assert "ioctl" not in run.stderr
+
+
+@contextmanager
+def _pty(noise: bool) -> Iterator[str]:
+    """A pseudo-terminal's path: silent, or with random bytes (no valid packet) written on it until the end."""
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    stop = threading.Event()
+
+    def write_noise() -> None:
+        rng = random.Random(7)
+        while not stop.is_set():
+            block = bytes(rng.getrandbits(8) for _ in range(512)).replace(b"\x54", b"\x55")  # no header byte
+            if select.select([], [master], [], 0.05)[1]:
+                os.write(master, block)
+            drain = select.select([master], [], [], 0)[0]  # the program writes nothing; keep the pty's echo empty
+            if drain:
+                os.read(master, 4096)
+
+    writer = threading.Thread(target=write_noise, daemon=True)
+    if noise:
+        writer.start()
+    try:
+        yield os.ttyname(slave)
+    finally:
+        stop.set()
+        if noise:
+            writer.join(timeout=10)
+        os.close(slave)
+        os.close(master)
+
+
+def test_the_robot_program_names_a_silent_port_in_one_line(tmp_path: Path) -> None:
+    with _pty(noise=False) as port:
+        run = _robot_program_on(port, tmp_path)
+    _one_line_and_stopped(run, rf"no bytes from {re.escape(port)} in 2 s: is the lidar powered")
+
+
+def test_the_robot_program_names_a_noisy_port_in_one_line(tmp_path: Path) -> None:
+    with _pty(noise=True) as port:
+        run = _robot_program_on(port, tmp_path)
+    _one_line_and_stopped(run, rf"\d+ bytes arrived from {re.escape(port)} at 230400 baud but none formed a valid")
 
 
 def test_the_configuration_and_errors_program_names_what_is_wrong(tmp_path: Path) -> None:
