@@ -91,7 +91,8 @@ def refuse_log(data: object) -> None:
     if isinstance(data, bytes | bytearray) and data[: len(LOG_MAGIC)] == LOG_MAGIC:
         raise LD19ValueError(
             "these bytes are an ld19 log (they start with the ld19 log header), not a raw byte stream: read it with "
-            "ld19.io.read_log(path) (reads with host times) or ld19.io.read_log_bytes(path) (the stream's bytes)"
+            "ld19.read(path) (its scans, on the host clock), ld19.io.read_log(path) (reads with host times) or "
+            "ld19.io.read_log_bytes(path) (the stream's bytes)"
         )
 
 

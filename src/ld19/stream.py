@@ -269,7 +269,7 @@ def scans(
 
     ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the
     trailing partial revolution (returned only with ``include_incomplete=True``). Each scan in metres, radians (robot
-    frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with ``ld19.io.read_log``.
+    frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with :func:`ld19.read`.
     """
     is_packets, source = _source(data)
     asm = ScanAssembler(model, config, backend=backend, **options)
