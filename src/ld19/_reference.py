@@ -122,17 +122,26 @@ class ReferenceStream:
 
     # -- entry points -------------------------------------------------------------------------------------------
     def feed(self, data: object, host_time: object = None) -> list[Any]:
+        """Add bytes read from the sensor (any bytes-like object, any chunking) and return the complete revolutions
+        they close, oldest first, as ``ld19.Scan`` (metres, radians in the robot frame, seconds). ``host_time``: the
+        host clock (s) when the bytes arrived, or ``None``."""
         scans: list[Any] = self._call("feed()", data, host_time, bins=False, raw=True)
         return scans
 
     def feed_laserscans(self, data: object, host_time: object = None) -> Any:
+        """As :meth:`feed`, but return the revolutions binned into the stream's fixed bins: one ``ld19.LaserScans``
+        (ranges in metres, angles in radians, times in seconds)."""
         return self._call("feed_laserscans()", data, host_time, bins=True, raw=True)
 
     def push(self, packets: object, host_time: object = None) -> list[Any]:
+        """Add decoded packets (a 1-D ``ld19.PACKET_DTYPE`` array, any chunking) and return the complete revolutions
+        they close, as ``ld19.Scan`` (metres, radians, seconds); impossible packets are dropped and counted.
+        ``host_time``: the host clock (s) when the packets arrived, or ``None``."""
         scans: list[Any] = self._call("push()", packets, host_time, bins=False, raw=False)
         return scans
 
     def push_laserscans(self, packets: object, host_time: object = None) -> Any:
+        """As :meth:`push`, but return the revolutions binned: one ``ld19.LaserScans`` (metres, radians, seconds)."""
         return self._call("push_laserscans()", packets, host_time, bins=True, raw=False)
 
     def flush(self) -> list[Any]:

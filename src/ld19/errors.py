@@ -36,6 +36,10 @@ __all__ = [
 class LD19Error(Exception):
     """The root of every error ld19 raises on purpose."""
 
+    def __init__(self, *args: object) -> None:
+        """``LD19Error(message)``: the message says what is wrong and what to do (``args`` as for any exception)."""
+        super().__init__(*args)
+
 
 class LD19ValueError(LD19Error, ValueError):
     """An argument or configuration field has the right type but a wrong value (the message names the field)."""

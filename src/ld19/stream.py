@@ -129,6 +129,7 @@ class StreamStats(DecoderStats):
 
     @classmethod
     def of(cls, core: _Core) -> StreamStats:  # type: ignore[override]  # a stream core, not a decoder's
+        """The counters of a stream's backend core (the decoder's, then the assembler's), as one snapshot."""
         decoder = dataclasses.asdict(DecoderStats.of(core))
         decoder["rejected"] += core.packets_rejected  # packets pushed whole are checked by the assembler
         own = {f.name: getattr(core, f.name) for f in dataclasses.fields(cls) if f.name not in decoder}
@@ -223,7 +224,13 @@ class Stream(_Pipeline, FrameState):
     costs well under a microsecond. One stream is for one byte stream, fed from one thread at a time.
     """
 
-    __slots__ = ("feed", "feed_laserscans")
+    # The entries are the backend's bound methods, set per instance; the slots' docstrings are what help() shows
+    # for them on the class (an instance's own methods carry their signature and docstring).
+    __slots__ = {
+        "feed": "feed(data, host_time=None) -> list[Scan]: bytes read from the sensor (any chunking) in, the "
+        "complete revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "feed_laserscans": "feed_laserscans(data, host_time=None) -> LaserScans: as feed, binned into fixed bins.",
+    }
     _ENTRIES = ("feed", "feed_laserscans")
     feed: Callable[..., list[Scan]]
     feed_laserscans: Callable[..., LaserScans]
@@ -242,7 +249,11 @@ class ScanAssembler(_Pipeline):
     are safe: a packet with impossible fields (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
     """
 
-    __slots__ = ("push", "push_laserscans")
+    __slots__ = {  # as Stream's: what help() shows for the backend's methods, set per instance
+        "push": "push(packets, host_time=None) -> list[Scan]: decoded packets (PACKET_DTYPE) in, the complete "
+        "revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "push_laserscans": "push_laserscans(packets, host_time=None) -> LaserScans: as push, binned into fixed bins.",
+    }
     _ENTRIES = ("push", "push_laserscans")
     _KEYWORDS = True
     push: Callable[..., list[Scan]]

@@ -302,13 +302,23 @@ static PyMemberDef NativeStream_members[] = {
 
 static PyMethodDef NativeStream_methods[] = {
     {"feed", (PyCFunction)(void (*)(void))NativeStream_feed, METH_FASTCALL | METH_KEYWORDS,
-     "feed(data, host_time=None)\n--\n\nDecode and assemble data; return the scans it closes."},
+     "feed(data, host_time=None)\n--\n\n"
+     "Add bytes read from the sensor (any bytes-like object, any chunking) and return the complete revolutions\n"
+     "they close, oldest first, as ld19.Scan (metres, radians in the robot frame, seconds). host_time: the host\n"
+     "clock (s) when the bytes arrived, or None."},
     {"feed_laserscans", (PyCFunction)(void (*)(void))NativeStream_feed_laserscans, METH_FASTCALL | METH_KEYWORDS,
-     "feed_laserscans(data, host_time=None)\n--\n\nLike feed, but return the scans binned as LaserScans."},
+     "feed_laserscans(data, host_time=None)\n--\n\n"
+     "As feed(data, host_time), but return the revolutions binned into the stream's fixed bins: one\n"
+     "ld19.LaserScans (ranges in metres, angles in radians, times in seconds)."},
     {"push", (PyCFunction)(void (*)(void))NativeStream_push, METH_FASTCALL | METH_KEYWORDS,
-     "push(packets, host_time=None)\n--\n\nAssemble a PACKET_DTYPE array; return the scans it closes."},
+     "push(packets, host_time=None)\n--\n\n"
+     "Add decoded packets (a 1-D ld19.PACKET_DTYPE array, any chunking) and return the complete revolutions they\n"
+     "close, as ld19.Scan (metres, radians, seconds); impossible packets are dropped and counted. host_time: the\n"
+     "host clock (s) when the packets arrived, or None."},
     {"push_laserscans", (PyCFunction)(void (*)(void))NativeStream_push_laserscans, METH_FASTCALL | METH_KEYWORDS,
-     "push_laserscans(packets, host_time=None)\n--\n\nLike push, but return LaserScans."},
+     "push_laserscans(packets, host_time=None)\n--\n\n"
+     "As push(packets, host_time), but return the revolutions binned: one ld19.LaserScans (metres, radians,\n"
+     "seconds)."},
     {"flush", (PyCFunction)NativeStream_flush, METH_NOARGS,
      "flush()\n--\n\nClose the open scan (returned if incomplete scans are wanted) and start afresh."},
     {NULL, NULL, 0, NULL},

@@ -80,9 +80,11 @@ class LogWriter:
         self.records += 1
 
     def flush(self) -> None:
+        """Hand what was written so far to the operating system."""
         self._file.flush()
 
     def close(self) -> None:
+        """Flush and close the file (safe to call twice)."""
         self._file.close()
 
     def __enter__(self) -> LogWriter:
