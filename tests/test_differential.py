@@ -295,7 +295,7 @@ def test_non_contiguous_memoryview() -> None:
     c, p = NativeCore(*LIMITS), PureCore(*LIMITS)
     errors = []
     for core in (c, p):
-        with pytest.raises(TypeError, match="C-contiguous bytes-like") as info:
+        with pytest.raises(TypeError, match="must be bytes-like") as info:
             core.feed(view)
         errors.append(str(info.value))
     assert errors[0] == errors[1]
@@ -306,14 +306,16 @@ def test_non_contiguous_memoryview() -> None:
 def test_other_buffer_types() -> None:
     raw = rng_stream(8, 100)
     c, p = NativeCore(*LIMITS), PureCore(*LIMITS)
-    as_array = np.frombuffer(raw[: len(raw) // 2 * 2], dtype=np.uint16)
+    as_array = np.frombuffer(raw[: len(raw) // 2 * 2], dtype=np.uint8).reshape(-1, 2)  # bytes, whatever the shape
     assert np.array_equal(c.feed(as_array), p.feed(as_array))
     assert_same_state(c, p)
     fortran = np.asfortranarray(np.frombuffer(raw[:200], np.uint8).reshape(20, 10))
-    for bad in ("not bytes", 5, [0x54, 0x2C], fortran, None):
+    wide = np.frombuffer(raw[:200], np.uint16)  # a buffer, but of 2-byte numbers: not a byte stream
+    pointers = np.array([raw[:47], raw[47:94]], dtype=object)  # its buffer holds pointers
+    for bad in ("not bytes", 5, [0x54, 0x2C], fortran, None, wide, pointers, np.zeros(47, np.float64)):
         messages = []
         for core in (c, p):
-            with pytest.raises(TypeError, match="C-contiguous bytes-like") as info:
+            with pytest.raises(TypeError, match="must be bytes-like") as info:
                 core.feed(bad)  # type: ignore[arg-type]
             messages.append(str(info.value))
         assert messages[0] == messages[1], messages

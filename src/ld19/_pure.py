@@ -40,18 +40,20 @@ _HEAD = struct.Struct("<H H").unpack_from  # speed, start_angle at offset 2; end
 
 
 def as_bytes(data: object) -> bytes:
-    """The bytes of a C-contiguous bytes-like object; anything else raises the ``TypeError`` both backends raise."""
+    """The bytes of a bytes-like object: a C-contiguous buffer whose items are bytes (format ``B``, ``b`` or ``c``).
+    Anything else raises the ``TypeError`` both backends raise: a numpy object or float array is a buffer too,
+    whose bytes are its pointers or numbers, not a byte stream."""
     if isinstance(data, bytes):
         return data
     try:
         view = memoryview(data)  # type: ignore[arg-type]
     except TypeError:
         view = None
+    expected = "data must be bytes-like (bytes, bytearray, memoryview, a C-contiguous uint8 or int8 array)"
     if view is None or not view.c_contiguous:
-        raise LD19TypeError(
-            "data must be a C-contiguous bytes-like object (bytes, bytearray, memoryview, a numpy array), "
-            f"got {type(data).__name__}"
-        )
+        raise LD19TypeError(f"{expected}, got {type(data).__name__}")
+    if view.itemsize != 1 or view.format.lstrip("@=<>!") not in ("B", "b", "c"):
+        raise LD19TypeError(f"{expected}, got {type(data).__name__} of items of format {view.format!r}")
     return view.tobytes()
 
 

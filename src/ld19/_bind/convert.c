@@ -4,26 +4,54 @@
 
 #include "bind.h"
 
-/* Get a C-contiguous byte view of data, or raise the TypeError both backends raise. */
+/* 1 when a buffer's items are single bytes (format B, b or c, with an optional byte-order prefix). */
+static int
+is_byte_format(const Py_buffer *view)
+{
+    const char *f = view->format == NULL ? "B" : view->format;
+    if (*f == '@' || *f == '=' || *f == '<' || *f == '>' || *f == '!') {
+        f++;
+    }
+    return view->itemsize == 1 && (f[0] == 'B' || f[0] == 'b' || f[0] == 'c') && f[1] == '\0';
+}
+
+/* Raise the TypeError both backends raise for data that is not bytes-like (ld19._pure.as_bytes). */
+static void
+not_bytes(PyObject *data, const char *format)
+{
+    PyObject *name = PyType_GetName(Py_TYPE(data));
+    if (name == NULL) {
+        return;
+    }
+    PyObject *msg = format == NULL
+                        ? PyUnicode_FromFormat("data must be bytes-like (bytes, bytearray, memoryview, a C-contiguous "
+                                               "uint8 or int8 array), got %U", name)
+                        : PyUnicode_FromFormat("data must be bytes-like (bytes, bytearray, memoryview, a C-contiguous "
+                                               "uint8 or int8 array), got %U of items of format '%s'", name, format);
+    if (msg != NULL) {
+        PyErr_SetObject(ldb_TypeError, msg);
+        Py_DECREF(msg);
+    }
+    Py_DECREF(name);
+}
+
+/* Get a C-contiguous view of data whose items are bytes, or raise the TypeError both backends raise: a buffer of
+ * other items (a numpy object or float array) would be decoded as the bytes of its pointers or numbers. */
 int
 ldb_get_bytes(PyObject *data, Py_buffer *view)
 {
-    if (PyObject_GetBuffer(data, view, PyBUF_SIMPLE) == 0) {
-        return 0;
+    if (PyObject_GetBuffer(data, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) == 0) {
+        if (is_byte_format(view)) {
+            return 0;
+        }
+        not_bytes(data, view->format == NULL ? "?" : view->format);
+        PyBuffer_Release(view);
+        return -1;
     }
     if (PyErr_ExceptionMatches(PyExc_BufferError) || PyErr_ExceptionMatches(PyExc_TypeError) ||
         PyErr_ExceptionMatches(PyExc_ValueError)) { /* numpy says ValueError for a non-contiguous array */
         PyErr_Clear();
-        PyObject *name = PyType_GetName(Py_TYPE(data));
-        if (name != NULL) {
-            PyObject *msg = PyUnicode_FromFormat("data must be a C-contiguous bytes-like object (bytes, bytearray, "
-                                                 "memoryview, a numpy array), got %U", name);
-            if (msg != NULL) {
-                PyErr_SetObject(ldb_TypeError, msg);
-                Py_DECREF(msg);
-            }
-            Py_DECREF(name);
-        }
+        not_bytes(data, NULL);
     }
     return -1;
 }
