@@ -268,7 +268,7 @@ def test_stalled_motor_gives_bounded_incomplete_scans() -> None:
     dist=st.lists(st.integers(min_value=0, max_value=12000), min_size=38 * 12, max_size=38 * 12),
     inten=st.integers(min_value=0, max_value=255),
     bins=st.sampled_from([1, 7, 90, 360, 720, 1000]),
-    angle_min=st.floats(min_value=-7.0, max_value=7.0),
+    angle_min=st.floats(min_value=-2 * math.pi, max_value=2 * math.pi),  # the allowed angles: one turn either way
 )
 def test_laserscan_bins_hold_the_minimum(dist: list[int], inten: int, bins: int, angle_min: float) -> None:
     d = iter(dist)

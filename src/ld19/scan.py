@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .decoder import BACKEND, NATIVE
-from .errors import LD19ValueError
+from .validation import choice, integer, real
 
 __all__ = ["DEFAULT_BINS", "DIRECTIONS", "Direction", "LaserScan", "LaserScans", "Scan", "bin_timing"]
 
@@ -51,15 +51,11 @@ def _bin_min(
 
 
 def check_bins(bins: int, angle_min: float, direction: str = "ccw") -> float:
-    """Raise ``ValueError`` unless ``bins`` is an integer 1..2**20, ``angle_min`` a finite angle (rad) and
-    ``direction`` one of :data:`DIRECTIONS`; return the direction's sign (+1.0 ccw, -1.0 cw)."""
-    if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or not 1 <= bins <= 1 << 20:
-        raise LD19ValueError(f"bins={bins!r} is out of range: expected an integer 1..{1 << 20}")
-    if not isinstance(angle_min, int | float | np.floating) or not math.isfinite(angle_min):
-        raise LD19ValueError(f"angle_min={angle_min!r} must be a finite angle in radians")
-    if direction not in DIRECTIONS:
-        raise LD19ValueError(f"direction={direction!r}: expected 'ccw' (REP-103 bins) or 'cw' (the sensor's own turn)")
-    return 1.0 if direction == "ccw" else -1.0
+    """Check ``bins`` (an integer 1..2**20), ``angle_min`` (rad, robot frame, within +-2*pi) and ``direction`` (one
+    of :data:`DIRECTIONS`) by :mod:`ld19.validation`'s rule; return the direction's sign (+1.0 ccw, -1.0 cw)."""
+    integer("bins", bins, 1, 1 << 20, "bins per turn")
+    real("angle_min", angle_min, -_TWO_PI, _TWO_PI, "radians, robot frame")
+    return 1.0 if choice("direction", direction, DIRECTIONS) == "ccw" else -1.0
 
 
 def bin_timing(

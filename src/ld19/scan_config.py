@@ -8,19 +8,18 @@ metres, all times seconds. A ``ScanConfig`` is checked when it is made (:mod:`ld
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
 from .errors import LD19TypeError, LD19ValueError
 from .protocol import Model
-from .validation import flag, integer, options_config, real
+from .validation import Checked, flag, integer, options_config, real, whole
 
 __all__ = ["ResolvedConfig", "ScanConfig"]
 
 
 @dataclass(frozen=True, slots=True)
-class ScanConfig:
+class ScanConfig(Checked):
     """How packets become scans. Every field is optional; see :class:`ld19.Stream` for how they are used. Every
     field is checked when the config is made (``TypeError`` for a wrong type, ``ValueError`` for a wrong value, both
     :class:`ld19.LD19Error`, naming the field); ``range_max > range_min`` is checked again against the model's
@@ -29,7 +28,8 @@ class ScanConfig:
     - ``mirrored``: the sensor is mounted upside down (its clockwise becomes counter-clockwise seen from above).
     - ``yaw_offset``: rad, rotation of the sensor's 0 deg direction from the robot's +x axis, counter-clockwise.
     - ``masked_sectors``: ``(start, end)`` pairs, rad, robot frame; each masks the counter-clockwise arc from
-      ``start`` to ``end`` (wrapping allowed: ``(3.0, -3.0)`` masks the 0.28 rad around the robot's back).
+      ``start`` to ``end`` (wrapping allowed: ``(3.0, -3.0)`` masks the 0.28 rad around the robot's back). Any
+      iterable of pairs (``zip(starts, ends)``, a generator) is taken once and stored as a tuple of pairs.
     - ``body_radius``: m; returns closer than this to the sensor hit the robot itself and are flagged.
     - ``range_min`` / ``range_max``: m; ``None`` means the model's datasheet range.
     - ``min_intensity``: 0..255; weaker returns are flagged.
@@ -56,6 +56,10 @@ class ScanConfig:
     host_window: float = 10.0
 
     def __post_init__(self) -> None:
+        # Materialised once, before anything reads it: checking an iterator must not leave an empty one stored.
+        sectors = whole("masked_sectors", self.masked_sectors, "(start, end) pairs in radians")
+        pairs = tuple(whole(f"masked_sectors[{k}]", p, "a (start, end) pair in radians") for k, p in enumerate(sectors))
+        object.__setattr__(self, "masked_sectors", pairs)
         self._checked(None)
 
     @classmethod
@@ -98,17 +102,13 @@ class ScanConfig:
         return self._checked(model)
 
 
-def _sectors(value: Iterable[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
-    try:
-        items = list(value)
-    except TypeError:
-        raise LD19TypeError("masked_sectors must be a sequence of (start, end) pairs in radians") from None
+def _sectors(value: tuple[tuple[float, ...], ...]) -> tuple[tuple[float, float], ...]:
+    """The (materialised) masked sectors as ``(start, width)`` pairs (rad), each checked."""
     out = []
-    for k, item in enumerate(items):
-        try:
-            start, end = item
-        except (TypeError, ValueError):
-            raise LD19TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}") from None
+    for k, item in enumerate(value):
+        if len(item) != 2:
+            raise LD19TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}")
+        start, end = item
         s = real(f"masked_sectors[{k}][0]", start, -2 * math.pi, 2 * math.pi, "radians, robot frame")
         e = real(f"masked_sectors[{k}][1]", end, -2 * math.pi, 2 * math.pi, "radians, robot frame")
         width = (e - s) % (2 * math.pi)

@@ -3,20 +3,23 @@
 The rule: a value of the wrong type raises :class:`~ld19.errors.LD19TypeError` (a ``TypeError``), a value of the
 right type but outside what is allowed raises :class:`~ld19.errors.LD19ValueError` (a ``ValueError``); both name
 the field, and say what is expected (the type, the range with its unit, the choices), which is what to pass
-instead. Numbers may be Python or numpy scalars; a bool is never a number.
+instead. Numbers may be Python or numpy scalars; a bool is never a number. An iterable (a list, ``zip(...)``, a
+generator) is taken whole: materialised once by :func:`whole`, then checked and stored, so that checking never
+consumes what is kept. A config's constructor refuses unknown or extra arguments by the same rule
+(:class:`Checked`).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import fields
 from typing import Any, TypeVar
 
 from .errors import LD19TypeError, LD19ValueError
 
-__all__ = ["choice", "flag", "integer", "options_config", "real"]
+__all__ = ["Checked", "choice", "flag", "integer", "options_config", "real", "whole"]
 
 T = TypeVar("T")
 
@@ -83,6 +86,44 @@ def choice(name: str, value: object, choices: Collection[str]) -> str:
     if value not in choices:
         raise LD19ValueError(f"{name}={value!r}: expected one of {', '.join(choices)}")
     return value
+
+
+def whole(name: str, value: object, what: str, length: int | None = None) -> tuple[Any, ...]:
+    """``value``, any iterable of ``what`` (a tuple, a list, ``zip(...)``, a generator, an array), as a tuple made
+    once, so that it can be checked and then stored; with ``length``, it must hold exactly that many items."""
+    if isinstance(value, str | bytes | bytearray) or not isinstance(value, Iterable):
+        raise LD19TypeError(f"{name} must be {what} (an iterable), got {type(value).__name__}")
+    items = tuple(value)
+    if length is not None and len(items) != length:
+        raise LD19ValueError(f"{name} must hold {length} items ({what}), got {len(items)}")
+    return items
+
+
+class Checked:
+    """Base of the frozen config dataclasses: their constructor's argument errors (an unknown field name, too many
+    positional arguments, a field given twice) are :class:`~ld19.errors.LD19TypeError` naming the fields, not the
+    plain ``TypeError`` of the generated ``__init__``."""
+
+    __slots__ = ()
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
+        """Check the arguments' names against the fields (their values are checked by ``__post_init__``)."""
+        known = [f for f in fields(cls) if f.init]  # type: ignore[arg-type]
+        positional = [f.name for f in known if not f.kw_only]
+        label = f"{cls.__name__}()"
+        if len(args) > len(positional):
+            raise LD19TypeError(
+                f"{label} takes at most {len(positional)} positional arguments ({', '.join(positional) or 'none'}), "
+                f"got {len(args)}: name the fields"
+            )
+        unknown = sorted(set(kwargs) - {f.name for f in known})
+        if unknown:
+            expected = ", ".join(sorted(f.name for f in known))
+            raise LD19TypeError(f"{label} got unknown field(s) {', '.join(unknown)}: expected some of {expected}")
+        twice = sorted(set(positional[: len(args)]) & set(kwargs))
+        if twice:
+            raise LD19TypeError(f"{label} got {', '.join(twice)} both by position and by name")
+        return super().__new__(cls)
 
 
 def options_config(kind: type[T], config: T | None, options: Mapping[str, Any], what: str = "config") -> T:

@@ -20,7 +20,7 @@ from typing import Final, Literal
 import numpy as np
 
 from ..errors import LD19TypeError, LD19ValueError
-from ..validation import choice, real
+from ..validation import Checked, choice, real, whole
 from .world import Pose, World
 
 __all__ = ["Collider", "Collision", "Robot", "RobotConfig"]
@@ -41,7 +41,7 @@ _BISECT = 10  # bisection steps when a move is cut at the contact: 2**-10 of one
 
 
 @dataclass(frozen=True, slots=True)
-class RobotConfig:
+class RobotConfig(Checked):
     """A base's kinematics and limits (defaults: a small 0.2 m wide robot like the seed's).
 
     Attributes:
@@ -68,10 +68,13 @@ class RobotConfig:
         choice("drive", self.drive, _DRIVES)
         for name, unit in _LIMITS.items():
             real(name, getattr(self, name), 0, math.inf, unit, lo_open=True)
-        if not isinstance(self.mount, tuple | list) or len(self.mount) != 3:
+        mount = whole("mount", self.mount, "an (x m, y m, yaw rad) triple")
+        if len(mount) != 3:
             raise LD19TypeError(f"mount must be an (x m, y m, yaw rad) triple, got {self.mount!r}")
-        for k, unit in enumerate(("m", "m", "rad")):
-            real(f"mount[{k}]", self.mount[k], what=unit)
+        pose = tuple(
+            real(f"mount[{k}]", v, what=u) for k, (v, u) in enumerate(zip(mount, ("m", "m", "rad"), strict=True))
+        )
+        object.__setattr__(self, "mount", pose)  # materialised once: any iterable of three numbers
 
 
 @dataclass(frozen=True, slots=True)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..errors import LD19TypeError, LD19ValueError
 from ..protocol import DeviceInfo, Model, get_model
-from ..validation import choice, flag, integer, real
+from ..validation import Checked, choice, flag, integer, real
 from .raycast import CASTERS, Caster
 
 __all__ = ["SensorConfig", "check_scan_hz"]
@@ -22,7 +22,7 @@ def check_scan_hz(model: Model, hz: object) -> float:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class SensorConfig:
+class SensorConfig(Checked):
     """How the virtual sensor behaves (see :mod:`ld19.sim.sensor` for what each does). Keyword construction;
     every field is checked when the config is made (``TypeError``/``ValueError`` naming it).
 
