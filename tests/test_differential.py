@@ -75,6 +75,11 @@ garbage = st.lists(special_byte, max_size=60).map(bytes)
 good_packet = st.one_of(
     ld19.testing.packets(min_size=1, max_size=1, realistic=False, as_bytes=True),  # plausible: taken
     st.binary(min_size=44, max_size=44).map(packet),
+    ld19.testing.edge_frames().map(lambda frame: frame[0]),  # at or one unit beyond a plausibility limit
+)
+#: Header fields at and one unit either side of each plausibility limit (speed, start, end, timestamp).
+EDGES = tuple(
+    (f["speed"], f["start_angle"], f["end_angle"], f["timestamp"]) for f, _ in ld19.testing.edge_packets("LD19")
 )
 good_health = st.integers(0, 255).map(health)
 good_info = st.binary(min_size=20, max_size=20).map(info)
@@ -109,9 +114,15 @@ def chunked(draw: st.DrawFn, data: bytes) -> list[bytes]:
 
 
 def rng_packet(rng: np.random.Generator) -> bytes:
-    """A CRC-valid packet: three times in four with plausible header fields (taken), else arbitrary (rejected)."""
+    """A CRC-valid packet: three times in four with plausible header fields (taken), one in ten at or one unit
+    beyond a plausibility limit (taken or rejected), else arbitrary (rejected)."""
     body = bytearray(rng.bytes(44))
-    if rng.random() < 0.75:
+    draw = rng.random()
+    if draw > 0.9:
+        speed, start, end, ts = EDGES[int(rng.integers(0, len(EDGES)))]
+        body[0:4] = speed.to_bytes(2, "little") + start.to_bytes(2, "little")
+        body[40:44] = end.to_bytes(2, "little") + ts.to_bytes(2, "little")
+    elif draw < 0.75:
         speed = int(rng.integers(0, RULE.max_speed + 1))
         start = int(rng.integers(0, 36000))
         widest = (3 * 1100 * speed + 200 * RULE.samples_per_second) // RULE.samples_per_second

@@ -8,6 +8,8 @@ Wire level (:mod:`ld19.testing.strategies`, damaged streams in :mod:`ld19.testin
 
 - :func:`packets` -- consecutive valid packets as ``PACKET_DTYPE`` arrays, or wire bytes (``as_bytes=True``);
   :func:`packet_fields` -- keyword arguments of ``ld19.encode_packet``; :func:`to_bytes` -- array to wire bytes;
+- :func:`edge_frames` -- CRC-valid packets at and one unit beyond each plausibility limit, with whether a decoder
+  takes each (:func:`edge_packets` lists them); :func:`raw_packet` -- wire bytes of any header fields;
 - :func:`streams` -- byte streams with parameterised damage and their exact ground truth (:class:`RecordedStream`,
   :class:`Damage`, :data:`DAMAGE_KINDS`); :func:`build_stream` builds one from your own frames and damage plan;
 - :func:`chunkings` -- the ways a serial port may cut a stream into reads;
@@ -49,16 +51,30 @@ if TYPE_CHECKING:
     from .scan_strategies import to_convention as to_convention
     from .strategies import SYNC_BYTES as SYNC_BYTES
     from .strategies import chunkings as chunkings
+    from .strategies import edge_frames as edge_frames
+    from .strategies import edge_packets as edge_packets
     from .strategies import garbage as garbage
     from .strategies import other_frames as other_frames
     from .strategies import packet_fields as packet_fields
     from .strategies import packets as packets
+    from .strategies import raw_packet as raw_packet
     from .strategies import to_bytes as to_bytes
 
 # The one list of exports (``__all__`` derives from it; tests/test_package.py holds the imports above to it).
 _LAZY = exports(
     {
-        "strategies": ("SYNC_BYTES", "chunkings", "garbage", "other_frames", "packet_fields", "packets", "to_bytes"),
+        "strategies": (
+            "SYNC_BYTES",
+            "chunkings",
+            "edge_frames",
+            "edge_packets",
+            "garbage",
+            "other_frames",
+            "packet_fields",
+            "packets",
+            "raw_packet",
+            "to_bytes",
+        ),
         "damaged": ("DAMAGE_KINDS", "Damage", "RecordedStream", "build_stream", "streams"),
         "scan_strategies": ("CONVENTIONS", "SOURCES", "laserscans", "scans", "to_convention"),
         "profiles": ("PROFILES", "register_profiles"),

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import itertools
 import math
+import struct
 from collections.abc import Sequence
 from typing import Any, Final, Literal, overload
 
 import numpy as np
 
+from ..crc import crc8
 from ..errors import LD19ValueError
 from ..protocol import (
     ANGLE_MODULO,
@@ -29,7 +31,18 @@ from ..protocol import (
 )
 from ._hypothesis import strategies as st
 
-__all__ = ["SYNC_BYTES", "chunkings", "garbage", "other_frames", "packet_fields", "packets", "to_bytes"]
+__all__ = [
+    "SYNC_BYTES",
+    "chunkings",
+    "edge_frames",
+    "edge_packets",
+    "garbage",
+    "other_frames",
+    "packet_fields",
+    "packets",
+    "raw_packet",
+    "to_bytes",
+]
 
 #: Bytes that make a decoder look twice: the header and the three frame-type bytes.
 SYNC_BYTES: Final = (0x54, 0x2C, 0xE0, 0x0F)
@@ -67,6 +80,11 @@ def other_frames() -> st.SearchStrategy[bytes]:
     )
 
 
+def _edge_biased(lo: int, hi: int) -> st.SearchStrategy[int]:
+    """Integers ``lo..hi``, drawn at either end one time in three: a rule's limits are where bugs hide."""
+    return st.one_of(st.integers(lo, hi), st.sampled_from((lo, hi)))
+
+
 def _twelve(elements: st.SearchStrategy[int]) -> st.SearchStrategy[list[int]]:
     return st.lists(elements, min_size=POINTS_PER_PACKET, max_size=POINTS_PER_PACKET)
 
@@ -88,15 +106,15 @@ def _fields(
 ) -> dict[str, Any]:
     if not realistic:
         rule = m.plausibility
-        sp = draw(st.integers(0, rule.max_speed))
-        start = draw(st.integers(0, ANGLE_MODULO - 1))
+        sp = draw(_edge_biased(0, rule.max_speed))
+        start = draw(_edge_biased(0, ANGLE_MODULO - 1))
         sps = rule.samples_per_second
         widest = min((3 * 1100 * sp + 200 * sps) // sps, ANGLE_MODULO - 1)  # the widest span the rule allows
         return {
             "speed": sp,
             "start_angle": start,
-            "end_angle": (start + draw(st.integers(0, widest))) % ANGLE_MODULO,
-            "timestamp": draw(st.integers(0, TIMESTAMP_MODULO - 1)),
+            "end_angle": (start + draw(_edge_biased(0, widest))) % ANGLE_MODULO,
+            "timestamp": draw(_edge_biased(0, TIMESTAMP_MODULO - 1)),
             "distances": draw(_twelve(_U16)),
             "intensities": draw(_twelve(st.integers(0, 255))),
         }
@@ -129,6 +147,61 @@ def packet_fields(
     range (then no return) and intensity 0.
     """
     return _fields(get_model(model), realistic, no_return, None, None)
+
+
+_WIRE = struct.Struct("<BBHH" + "HB" * POINTS_PER_PACKET + "HH")
+
+
+def raw_packet(
+    speed: int,
+    start_angle: int,
+    end_angle: int,
+    timestamp: int,
+    distances: Sequence[int] = (0,) * POINTS_PER_PACKET,
+    intensities: Sequence[int] = (0,) * POINTS_PER_PACKET,
+) -> bytes:
+    """The 47 wire bytes of a measurement packet with any u16 header fields and a correct CRC-8, possible or not
+    (``ld19.encode_packet`` refuses impossible fields): raw units, deg/s, 0.01 degree, ms, mm, 0..255."""
+    points = [v for pair in zip(distances, intensities, strict=True) for v in pair]
+    body = _WIRE.pack(0x54, 0x2C, speed, start_angle, *points, end_angle, timestamp)
+    return body + bytes((crc8(body),))
+
+
+def edge_packets(model: str | Model = "LD19") -> tuple[tuple[dict[str, int], bool], ...]:
+    """Header fields at each limit of the plausibility rule (:class:`ld19.Plausibility`) and one unit either side,
+    each with whether a decoder must take it: timestamp 29999/30000/30001 ms, start and end angle 35999/36000/36001
+    (0.01 degree), speed ``max_speed`` -1/0/+1 (deg/s), the span ``(end - start) mod 36000`` at its widest -1/0/+1
+    (0.01 degree; unwrapped and across 0 degrees), and the widest span at speed 0. Other fields sit well inside.
+    The verdicts are restated here from the rule's documented arithmetic, not computed by ld19."""
+    rule = get_model(model).plausibility
+    sps, top = rule.samples_per_second, rule.max_speed
+    speed = min(3600, top)  # a 10 Hz turn (or the fastest allowed)
+
+    def widest(sp: int) -> int:
+        return (3 * 1100 * sp + 200 * sps) // sps  # the largest span * sps <= 3 * 1100 * sp + 200 * sps
+
+    out: list[tuple[dict[str, int], bool]] = []
+    for d in (-1, 0, 1):
+        # spans of 1 degree: within the rule at any speed and rate (it allows 2 degrees even at speed 0)
+        out.append(({"speed": speed, "start_angle": 100, "end_angle": 200, "timestamp": 30000 + d}, d < 0))
+        out.append(({"speed": speed, "start_angle": 36000 + d, "end_angle": 100 + d, "timestamp": 5}, d < 0))
+        out.append(({"speed": speed, "start_angle": 35900 + d, "end_angle": 36000 + d, "timestamp": 5}, d < 0))
+        out.append(({"speed": top + d, "start_angle": 100, "end_angle": 100, "timestamp": 5}, d <= 0))
+        for sp in (speed, 0):
+            span = widest(sp) + d
+            out.append(({"speed": sp, "start_angle": 1000, "end_angle": 1000 + span, "timestamp": 5}, d <= 0))
+            wrap = 35900  # the span crosses 0 degrees: end < start on the wire
+            out.append(({"speed": sp, "start_angle": wrap, "end_angle": (wrap + span) % 36000, "timestamp": 5}, d <= 0))
+    return tuple(out)
+
+
+def edge_frames(model: str | Model = "LD19") -> st.SearchStrategy[tuple[bytes, bool]]:
+    """``(wire bytes, taken)``: a CRC-valid packet from :func:`edge_packets` (fields at or one unit beyond a
+    plausibility limit), with random points, and whether a decoder must take it."""
+    points = st.tuples(_twelve(_U16), _twelve(st.integers(0, 255)))
+    return st.tuples(st.sampled_from(edge_packets(model)), points).map(
+        lambda case: (raw_packet(**case[0][0], distances=case[1][0], intensities=case[1][1]), case[0][1])
+    )
 
 
 def _to_array(fields: Sequence[dict[str, Any]]) -> np.ndarray:
