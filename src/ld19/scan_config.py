@@ -8,14 +8,34 @@ metres, all times seconds. A ``ScanConfig`` is checked when it is made (:mod:`ld
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar, Final
 
 from .errors import LD19TypeError, LD19ValueError
 from .protocol import Model
-from .validation import Checked, flag, integer, options_config, real, whole
+from .validation import Bound, Checked, bounded, flag, options_config, whole
 
-__all__ = ["ResolvedConfig", "ScanConfig"]
+__all__ = ["SCAN_BOUNDS", "SECTOR_BOUND", "ResolvedConfig", "ScanConfig"]
+
+_TURN: Final = 2 * math.pi
+#: The limits of :class:`ScanConfig`'s numeric fields (radians, metres, seconds; ``min_intensity`` a count): the
+#: one statement the check reads (``bounded``) and tests/test_bounds.py tests at, inside and outside each end.
+SCAN_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
+    {
+        "yaw_offset": Bound(-_TURN, _TURN, "radians"),
+        "body_radius": Bound(0, 1000.0, "metres from the sensor"),
+        "range_min": Bound(0, 1000.0, "m", hi_open=True),
+        "range_max": Bound(0, 1000.0, "m", lo_open=True),
+        "min_intensity": Bound(0, 255, integral=True),
+        "max_gap_time": Bound(0, 15.0, "seconds of device time", lo_open=True),
+        "max_gap_angle": Bound(0, _TURN, "radians", lo_open=True),
+        "host_window": Bound(0, 86400.0, "seconds", lo_open=True),
+    }
+)
+#: The limits of each angle of a masked sector (radians, robot frame).
+SECTOR_BOUND: Final = Bound(-_TURN, _TURN, "radians, robot frame")
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,24 +43,35 @@ class ScanConfig(Checked):
     """How packets become scans. Every field is optional; see :class:`ld19.Stream` for how they are used. Every
     field is checked when the config is made (``TypeError`` for a wrong type, ``ValueError`` for a wrong value, both
     :class:`ld19.LD19Error`, naming the field); ``range_max > range_min`` is checked again against the model's
-    own range when a stream is made with it.
+    own range when a stream is made with it. The limits below (``name`` in an interval) are those of
+    :data:`SCAN_BOUNDS`, which the check reads.
 
     - ``mirrored``: the sensor is mounted upside down (its clockwise becomes counter-clockwise seen from above).
-    - ``yaw_offset``: rad, rotation of the sensor's 0 deg direction from the robot's +x axis, counter-clockwise.
-    - ``masked_sectors``: ``(start, end)`` pairs, rad, robot frame; each masks the counter-clockwise arc from
-      ``start`` to ``end`` (wrapping allowed: ``(3.0, -3.0)`` masks the 0.28 rad around the robot's back). Any
-      iterable of pairs (``zip(starts, ends)``, a generator) is taken once and stored as a tuple of pairs.
-    - ``body_radius``: m; returns closer than this to the sensor hit the robot itself and are flagged.
-    - ``range_min`` / ``range_max``: m; ``None`` means the model's datasheet range.
-    - ``min_intensity``: 0..255; weaker returns are flagged.
+    - ``yaw_offset``: rad, rotation of the sensor's 0 deg direction from the robot's +x axis, counter-clockwise;
+      ``yaw_offset`` in [-2*pi, 2*pi].
+    - ``masked_sectors``: ``(start, end)`` pairs, rad, robot frame, each angle in [-2*pi, 2*pi]; each masks the
+      counter-clockwise arc from ``start`` to ``end`` (wrapping allowed: ``(3.0, -3.0)`` masks the 0.28 rad around
+      the robot's back). Any iterable of pairs (``zip(starts, ends)``, a generator) is taken once and stored as a
+      tuple of pairs.
+    - ``body_radius``: m, ``body_radius`` in [0, 1000]; returns closer than this to the sensor hit the robot itself
+      and are flagged.
+    - ``range_min`` / ``range_max``: m, ``range_min`` in [0, 1000) and ``range_max`` in (0, 1000]; ``None`` means
+      the model's datasheet range.
+    - ``min_intensity``: ``min_intensity`` in [0, 255] (an integer); weaker returns are flagged.
     - ``near_filter``: apply the vendor-equivalent LD06/LD19 noise filter (filtered points are flagged).
-    - ``max_gap_time``: s; a longer silence in device time ends the scan and starts a fresh, incomplete one.
-    - ``max_gap_angle``: rad; a larger jump between packets (or any step backwards) does the same.
+    - ``max_gap_time``: s, ``max_gap_time`` in (0, 15]; a longer silence in device time ends the scan and starts a
+      fresh, incomplete one.
+    - ``max_gap_angle``: rad, ``max_gap_angle`` in (0, 2*pi]; a larger jump between packets (or any step
+      backwards) does the same.
     - ``include_incomplete``: also return partial revolutions (the first turn after start, those cut by gaps and
       resets, a flushed one), marked incomplete; by default only complete revolutions are returned (and the
       others counted in ``StreamStats.partial_dropped``).
-    - ``host_window``: s of device time over which the host-clock offset is estimated (windowed minimum).
+    - ``host_window``: s of device time over which the host-clock offset is estimated (windowed minimum),
+      ``host_window`` in (0, 86400].
     """
+
+    #: The limits of the numeric fields (:data:`SCAN_BOUNDS`).
+    BOUNDS: ClassVar[Mapping[str, Bound]]
 
     mirrored: bool = False
     yaw_offset: float = 0.0
@@ -72,29 +103,25 @@ class ScanConfig(Checked):
         widest any model has, so that a config is checked once it is made)."""
         for name in ("mirrored", "near_filter", "include_incomplete"):
             flag(name, getattr(self, name))
-        yaw = real("yaw_offset", self.yaw_offset, -2 * math.pi, 2 * math.pi, "radians")
-        hi_range = 1000.0
-        default = (0.0, hi_range) if model is None else model.range_m
-        rmin = default[0] if self.range_min is None else real("range_min", self.range_min, 0, hi_range, "m")
-        rmax = default[1] if self.range_max is None else real("range_max", self.range_max, 0, hi_range, "m")
+        v = bounded(SCAN_BOUNDS, self)
+        default = (0.0, SCAN_BOUNDS["range_max"].hi) if model is None else model.range_m
+        rmin = default[0] if v["range_min"] is None else v["range_min"]
+        rmax = default[1] if v["range_max"] is None else v["range_max"]
         if rmax <= rmin:
             raise LD19ValueError(f"range_max={rmax} must be greater than range_min={rmin} (metres)")
         return ResolvedConfig(
             mirrored=self.mirrored,
-            yaw_offset=yaw,
+            yaw_offset=v["yaw_offset"],
             masked_sectors=_sectors(self.masked_sectors),
-            body_radius=real("body_radius", self.body_radius, 0, hi_range, "metres from the sensor"),
+            body_radius=v["body_radius"],
             range_min=rmin,
             range_max=rmax,
-            min_intensity=integer("min_intensity", self.min_intensity, 0, 255),
+            min_intensity=v["min_intensity"],
             near_filter=self.near_filter,
-            max_gap_ms=real("max_gap_time", self.max_gap_time, 0, 15.0, "seconds of device time", lo_open=True) * 1e3,
-            max_gap_units=math.degrees(
-                real("max_gap_angle", self.max_gap_angle, 0, 2 * math.pi, "radians", lo_open=True)
-            )
-            * 100.0,
+            max_gap_ms=v["max_gap_time"] * 1e3,
+            max_gap_units=math.degrees(v["max_gap_angle"]) * 100.0,
             include_incomplete=self.include_incomplete,
-            host_window=real("host_window", self.host_window, 0, 86400.0, "seconds", lo_open=True),
+            host_window=v["host_window"],
         )
 
     def resolve(self, model: Model) -> ResolvedConfig:
@@ -109,13 +136,16 @@ def _sectors(value: tuple[tuple[float, ...], ...]) -> tuple[tuple[float, float],
         if len(item) != 2:
             raise LD19TypeError(f"masked_sectors[{k}] must be a (start, end) pair in radians, got {item!r}")
         start, end = item
-        s = real(f"masked_sectors[{k}][0]", start, -2 * math.pi, 2 * math.pi, "radians, robot frame")
-        e = real(f"masked_sectors[{k}][1]", end, -2 * math.pi, 2 * math.pi, "radians, robot frame")
+        s = SECTOR_BOUND.check(f"masked_sectors[{k}][0]", start)
+        e = SECTOR_BOUND.check(f"masked_sectors[{k}][1]", end)
         width = (e - s) % (2 * math.pi)
         if width == 0.0:
             raise LD19ValueError(f"masked_sectors[{k}]=({start}, {end}) has zero width: start and end must differ")
         out.append((s, width))
     return tuple(out)
+
+
+ScanConfig.BOUNDS = SCAN_BOUNDS
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,12 +14,12 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Collection, Iterable, Mapping
-from dataclasses import fields
+from dataclasses import dataclass, fields
 from typing import Any, TypeVar
 
 from .errors import LD19TypeError, LD19ValueError
 
-__all__ = ["Checked", "choice", "flag", "integer", "options_config", "real", "whole"]
+__all__ = ["Bound", "Checked", "bounded", "choice", "flag", "integer", "options_config", "real", "whole"]
 
 T = TypeVar("T")
 
@@ -70,6 +70,39 @@ def integer(name: str, value: object, lo: int, hi: int, what: str = "") -> int:
     if not lo <= v <= hi:
         raise LD19ValueError(f"{name}={v} is out of range: expected {lo}..{hi}{_unit(what)}")
     return v
+
+
+@dataclass(frozen=True, slots=True)
+class Bound:
+    """The limits of one numeric field, the one statement both the check and the tests read.
+
+    ``lo``..``hi`` (an infinite end: no limit there, but the value must be finite), each end included unless
+    ``lo_open``/``hi_open``; ``what`` is the unit or meaning shown in the message; ``integral``: an ``int`` field
+    (checked by :func:`integer`), else a real one (:func:`real`).
+    """
+
+    lo: float = -math.inf
+    hi: float = math.inf
+    what: str = ""
+    lo_open: bool = False
+    hi_open: bool = False
+    integral: bool = False
+
+    def check(self, name: str, value: object) -> Any:
+        """``value`` checked against these limits by the one rule (an error names ``name``); the value as checked."""
+        if self.integral:
+            return integer(name, value, int(self.lo), int(self.hi), self.what)
+        return real(name, value, self.lo, self.hi, self.what, lo_open=self.lo_open, hi_open=self.hi_open)
+
+
+def bounded(bounds: Mapping[str, Bound], obj: object) -> dict[str, Any]:
+    """Each field of ``obj`` named in ``bounds`` checked against its :class:`Bound`: ``{name: checked value}``; a
+    field holding ``None`` (an optional field left unset) is passed through unchecked."""
+    out: dict[str, Any] = {}
+    for name, bound in bounds.items():
+        value = getattr(obj, name)
+        out[name] = None if value is None else bound.check(name, value)
+    return out
 
 
 def flag(name: str, value: object) -> bool:

@@ -14,28 +14,36 @@ position (:class:`Collision`), and the time spent blocked is summed.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Final, Literal
+from types import MappingProxyType
+from typing import ClassVar, Final, Literal
 
 import numpy as np
 
 from ..errors import LD19TypeError, LD19ValueError
-from ..validation import Checked, choice, real, whole
+from ..validation import Bound, Checked, bounded, choice, real, whole
 from .world import Pose, World
 
-__all__ = ["Collider", "Collision", "Robot", "RobotConfig"]
+__all__ = ["ROBOT_BOUNDS", "Collider", "Collision", "Robot", "RobotConfig"]
 
 Drive = Literal["diff", "mecanum"]
 _DRIVES: Final = ("diff", "mecanum")
-#: The limits of a :class:`RobotConfig`, each a finite number > 0, and their units.
-_LIMITS: Final = {
-    "max_linear": "m/s",
-    "max_angular": "rad/s",
-    "max_linear_accel": "m/s^2",
-    "max_angular_accel": "rad/s^2",
-    "footprint_radius": "m",
-    "dt": "s",
-}
+#: The limits of :class:`RobotConfig`'s numeric fields, each a finite number > 0 (m/s, rad/s, m/s^2, rad/s^2, m,
+#: s): the one statement the check reads and tests/test_bounds.py tests at each end.
+ROBOT_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
+    {
+        name: Bound(0, math.inf, unit, lo_open=True)
+        for name, unit in (
+            ("max_linear", "m/s"),
+            ("max_angular", "rad/s"),
+            ("max_linear_accel", "m/s^2"),
+            ("max_angular_accel", "rad/s^2"),
+            ("footprint_radius", "m"),
+            ("dt", "s"),
+        )
+    }
+)
 
 _BISECT = 10  # bisection steps when a move is cut at the contact: 2**-10 of one step's displacement
 
@@ -46,14 +54,20 @@ class RobotConfig(Checked):
 
     Attributes:
         drive: ``"diff"`` (unicycle: ``linear_y`` is ignored) or ``"mecanum"`` (holonomic).
-        max_linear: speed limit per axis (m/s).
-        max_angular: yaw-rate limit (rad/s).
-        max_linear_accel: acceleration limit per axis (m/s^2).
-        max_angular_accel: angular acceleration limit (rad/s^2).
-        footprint_radius: radius of the circular footprint (m), centred on the robot's origin.
-        mount: the lidar's pose in the robot frame (x m forward, y m left, yaw rad).
-        dt: integration step (s).
+        max_linear: speed limit per axis (m/s), ``max_linear`` in (0, inf).
+        max_angular: yaw-rate limit (rad/s), ``max_angular`` in (0, inf).
+        max_linear_accel: acceleration limit per axis (m/s^2), ``max_linear_accel`` in (0, inf).
+        max_angular_accel: angular acceleration limit (rad/s^2), ``max_angular_accel`` in (0, inf).
+        footprint_radius: radius of the circular footprint (m), centred on the robot's origin,
+            ``footprint_radius`` in (0, inf).
+        mount: the lidar's pose in the robot frame (x m forward, y m left, yaw rad), any iterable of three.
+        dt: integration step (s), ``dt`` in (0, inf).
+
+    Each limit is finite (:data:`ROBOT_BOUNDS`, which the check reads).
     """
+
+    #: The limits of the numeric fields (:data:`ROBOT_BOUNDS`).
+    BOUNDS: ClassVar[Mapping[str, Bound]]
 
     drive: Drive = "diff"
     max_linear: float = 0.35
@@ -66,8 +80,7 @@ class RobotConfig(Checked):
 
     def __post_init__(self) -> None:
         choice("drive", self.drive, _DRIVES)
-        for name, unit in _LIMITS.items():
-            real(name, getattr(self, name), 0, math.inf, unit, lo_open=True)
+        bounded(ROBOT_BOUNDS, self)
         mount = whole("mount", self.mount, "an (x m, y m, yaw rad) triple")
         if len(mount) != 3:
             raise LD19TypeError(f"mount must be an (x m, y m, yaw rad) triple, got {self.mount!r}")
@@ -75,6 +88,9 @@ class RobotConfig(Checked):
             real(f"mount[{k}]", v, what=u) for k, (v, u) in enumerate(zip(mount, ("m", "m", "rad"), strict=True))
         )
         object.__setattr__(self, "mount", pose)  # materialised once: any iterable of three numbers
+
+
+RobotConfig.BOUNDS = ROBOT_BOUNDS
 
 
 @dataclass(frozen=True, slots=True)
