@@ -2,14 +2,16 @@
 
 ``ld19`` and ``ld19.testing`` use it so that importing them costs a few milliseconds: numpy, numba and hypothesis
 load only when a name that needs them is first read. The table is the one list of exports; ``__all__`` and
-``dir()`` derive from it. A package may also name submodules that load on first access as attributes (``ld19.aio``
-after a plain ``import ld19``); they are in ``dir()`` but not in ``__all__``, so ``from ld19 import *`` loads none.
+``dir()`` derive from it. A package may also name submodules (``ld19.io``, ``ld19.aio``...) that are imported on
+first access as attributes, so ``import ld19; ld19.io.read_log(...)`` works without ``import ld19.io``; they are in
+``dir()`` but not in ``__all__``, so ``from ld19 import *`` loads none.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Collection, Mapping
 from importlib import import_module
+from types import ModuleType
 from typing import Any
 
 
@@ -37,14 +39,14 @@ def lazy_module(
 
     A name is imported from its module on first access and then stored in ``namespace``, so later reads are plain
     attribute reads as after an eager import. ``on_load(module)`` runs after each first load (``ld19.testing``
-    registers its hypothesis profiles there). Each name in ``submodules`` is the package's submodule of that name,
-    imported on first access.
+    registers its hypothesis profiles there). Each of ``submodules`` is imported on first access as an attribute.
+    ``dir()`` lists the exports, the subpackages and the dunder names: not what the ``__init__`` itself imports
+    (``TYPE_CHECKING``, this module's functions).
     """
 
     def __getattr__(name: str) -> Any:
         if name in submodules:
-            namespace[name] = import_module(f".{name}", package)
-            return namespace[name]
+            return import_module(f".{name}", package)  # the import binds it in namespace too
         module = table.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -55,6 +57,8 @@ def lazy_module(
         return value
 
     def __dir__() -> list[str]:
-        return sorted({*namespace, *table, *submodules})
+        loaded = {n for n, v in namespace.items() if isinstance(v, ModuleType) and not n.startswith("_")}
+        dunders = {n for n in namespace if n.startswith("__") and n.endswith("__")}
+        return sorted({*table, *submodules, *loaded, *dunders} - {"__builtins__"})
 
     return sorted(table), __getattr__, __dir__

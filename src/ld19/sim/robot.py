@@ -14,34 +14,42 @@ position (:class:`Collision`), and the time spent blocked is summed.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Final, Literal
+from types import MappingProxyType
+from typing import ClassVar, Final, Literal
 
 import numpy as np
 
 from ..errors import LD19TypeError, LD19ValueError
-from ..validation import choice, real
+from ..validation import Bound, Checked, bounded, choice, real, whole
 from .world import Pose, World
 
-__all__ = ["Collider", "Collision", "Robot", "RobotConfig"]
+__all__ = ["ROBOT_BOUNDS", "Collider", "Collision", "Robot", "RobotConfig"]
 
 Drive = Literal["diff", "mecanum"]
 _DRIVES: Final = ("diff", "mecanum")
-#: The limits of a :class:`RobotConfig`, each a finite number > 0, and their units.
-_LIMITS: Final = {
-    "max_linear": "m/s",
-    "max_angular": "rad/s",
-    "max_linear_accel": "m/s^2",
-    "max_angular_accel": "rad/s^2",
-    "footprint_radius": "m",
-    "dt": "s",
-}
+#: The limits of :class:`RobotConfig`'s numeric fields, each a finite number > 0 (m/s, rad/s, m/s^2, rad/s^2, m,
+#: s): the one statement the check reads and tests/test_bounds.py tests at each end.
+ROBOT_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
+    {
+        name: Bound(0, math.inf, unit, lo_open=True)
+        for name, unit in (
+            ("max_linear", "m/s"),
+            ("max_angular", "rad/s"),
+            ("max_linear_accel", "m/s^2"),
+            ("max_angular_accel", "rad/s^2"),
+            ("footprint_radius", "m"),
+            ("dt", "s"),
+        )
+    }
+)
 
 _BISECT = 10  # bisection steps when a move is cut at the contact: 2**-10 of one step's displacement
 
 
 @dataclass(frozen=True, slots=True)
-class RobotConfig:
+class RobotConfig(Checked):
     """A base's kinematics and limits (defaults: a small 0.2 m wide robot like the seed's).
 
     Attributes
@@ -49,20 +57,25 @@ class RobotConfig:
     drive
         ``"diff"`` (unicycle: ``linear_y`` is ignored) or ``"mecanum"`` (holonomic).
     max_linear
-        speed limit per axis (m/s).
+        speed limit per axis (m/s), ``max_linear`` in (0, inf).
     max_angular
-        yaw-rate limit (rad/s).
+        yaw-rate limit (rad/s), ``max_angular`` in (0, inf).
     max_linear_accel
-        acceleration limit per axis (m/s^2).
+        acceleration limit per axis (m/s^2), ``max_linear_accel`` in (0, inf).
     max_angular_accel
-        angular acceleration limit (rad/s^2).
+        angular acceleration limit (rad/s^2), ``max_angular_accel`` in (0, inf).
     footprint_radius
-        radius of the circular footprint (m), centred on the robot's origin.
+        radius of the circular footprint (m), centred on the robot's origin, ``footprint_radius`` in (0, inf).
     mount
-        the lidar's pose in the robot frame (x m forward, y m left, yaw rad).
+        the lidar's pose in the robot frame (x m forward, y m left, yaw rad), any iterable of three.
     dt
-        integration step (s).
+        integration step (s), ``dt`` in (0, inf).
+
+    Each limit is finite (:data:`ROBOT_BOUNDS`, which the check reads).
     """
+
+    #: The limits of the numeric fields (:data:`ROBOT_BOUNDS`).
+    BOUNDS: ClassVar[Mapping[str, Bound]]
 
     drive: Drive = "diff"
     max_linear: float = 0.35
@@ -75,12 +88,17 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         choice("drive", self.drive, _DRIVES)
-        for name, unit in _LIMITS.items():
-            real(name, getattr(self, name), 0, math.inf, unit, lo_open=True)
-        if not isinstance(self.mount, tuple | list) or len(self.mount) != 3:
+        bounded(ROBOT_BOUNDS, self)
+        mount = whole("mount", self.mount, "an (x m, y m, yaw rad) triple")
+        if len(mount) != 3:
             raise LD19TypeError(f"mount must be an (x m, y m, yaw rad) triple, got {self.mount!r}")
-        for k, unit in enumerate(("m", "m", "rad")):
-            real(f"mount[{k}]", self.mount[k], what=unit)
+        pose = tuple(
+            real(f"mount[{k}]", v, what=u) for k, (v, u) in enumerate(zip(mount, ("m", "m", "rad"), strict=True))
+        )
+        object.__setattr__(self, "mount", pose)  # materialised once: any iterable of three numbers
+
+
+RobotConfig.BOUNDS = ROBOT_BOUNDS
 
 
 @dataclass(frozen=True, slots=True)
