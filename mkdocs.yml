@@ -85,6 +85,7 @@ nav:
           - ld19.io.port: reference/ld19.io.port.md
           - ld19.io.publish: reference/ld19.io.publish.md
           - ld19.io.pty: reference/ld19.io.pty.md
+          - ld19.io.reader: reference/ld19.io.reader.md
           - ld19.io.ros: reference/ld19.io.ros.md
           - ld19.io.salvage: reference/ld19.io.salvage.md
           - ld19.io.serial: reference/ld19.io.serial.md
