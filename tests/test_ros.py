@@ -205,8 +205,10 @@ def test_cli_export(logs: dict[str, Path], tmp_path: Path, capsys: pytest.Captur
 
     assert main(["export", str(tmp_path / "missing.bin"), str(tmp_path / "x")]) == 2
     assert "missing.bin" in capsys.readouterr().err
-    assert main(["export", str(logs["raw"]), str(tmp_path / "y"), "--bins", "0"]) == 2
-    assert "bins=0 is out of range" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:  # the option's own rule, at parse time: one line, exit 2
+        main(["export", str(logs["raw"]), str(tmp_path / "y"), "--bins", "0"])
+    assert refused.value.code == 2
+    assert "--bins: '0': expected a whole number from 1" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # no half-made bag is left behind
 
 
