@@ -242,7 +242,7 @@ def test_stamps_are_made_strictly_increasing(logs: dict[str, Path], tmp_path: Pa
 def test_missing_extra_names_the_pip_command(
     logs: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    for name in ("rosbags", "rosbags.rosbag2", "rosbags.typesys", "foxglove", "foxglove.channels"):
+    for name in ("rosbags", "rosbags.rosbag2", "rosbags.typesys", "foxglove", "foxglove.channels", "foxglove.messages"):
         monkeypatch.setitem(sys.modules, name, None)  # import of these now raises ImportError
     for name in ("ros", "foxglove"):  # forget earlier imports of the adapters (module and package attribute)
         monkeypatch.delitem(sys.modules, f"ld19.io.{name}", raising=False)

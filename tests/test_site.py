@@ -79,7 +79,7 @@ def test_every_block_is_found_and_declares_a_known_language_and_context() -> Non
 
 def test_the_block_finder_reads_contexts() -> None:
     robot = [b for b in BLOCKS if b.page == "README.md" and "def main(port: str" in b.text]
-    assert len(robot) == 1 and robot[0].context[0] == "port"
+    assert len(robot) == 2 and all(b.context[0] == "port" for b in robot)  # the blocking program and its asyncio twin
 
 
 def _env() -> dict[str, str]:
