@@ -210,10 +210,12 @@ def test_the_block_runs(block: Block, workdir: Path) -> None:
         _shell(block, workdir)
 
 
-def test_the_docstring_examples_the_reference_shows_run() -> None:
-    """The ``>>>`` examples of the public modules' docstrings (those marked ``doctest: +SKIP`` need a port, a
-    cluster or a bucket, and are shown, not run)."""
+def test_the_docstring_examples_the_reference_shows_run(workdir: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The ``>>>`` examples of the public modules' docstrings, every one (none is skipped), in a working directory
+    holding the recording (``capture.bin``, ``run.ld19``, ``logs/``); a port is the virtual LD19's pty."""
     from test_docs import public_modules
+
+    monkeypatch.chdir(workdir)
 
     tests = {}
     for name in public_modules():
@@ -222,5 +224,7 @@ def test_the_docstring_examples_the_reference_shows_run() -> None:
         except ImportError:  # an optional extra that is not installed
             continue
         tests.update({t.name: t for t in doctest.DocTestFinder().find(module, name) if t.examples})
+    skipped = [t.name for t in tests.values() if any(e.options.get(doctest.SKIP) for e in t.examples)]
+    assert skipped == [], "every example the reference shows must run: give these the context they need"
     results = [doctest.DocTestRunner(optionflags=doctest.ELLIPSIS).run(t) for t in tests.values()]
     assert sum(r.attempted for r in results) >= 5 and sum(r.failed for r in results) == 0

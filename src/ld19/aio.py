@@ -1,8 +1,20 @@
 """asyncio robot programs: ``async for scan in lidar`` over an LD19-family lidar on a serial port.
 
->>> async with ld19.aio.open(port, "LD19") as lidar:    # doctest: +SKIP
-...     async for scan in lidar:                        # complete revolutions, robot frame, metres
-...         twist, state = avoid(scan, state, now=time.monotonic(), params=params)
+>>> import asyncio, time, ld19.aio
+>>> from behaviours import avoid
+>>> async def robot(port, seconds):
+...     state, until = None, time.monotonic() + seconds
+...     async with ld19.aio.open(port, "LD19") as lidar:
+...         async for scan in lidar:                    # complete revolutions, robot frame, metres
+...             twist, state = avoid(scan, state, now=time.monotonic())
+...             if time.monotonic() > until:
+...                 return twist
+>>> from ld19.io.pty import PtyLidar                     # a virtual LD19 on a pseudo-terminal, for the example
+>>> from ld19.sim import VirtualLD19, room
+>>> with PtyLidar(VirtualLD19(room("default"))) as dev:
+...     twist = asyncio.run(robot(dev.path, 0.5))
+>>> twist.linear_x >= 0.0
+True
 
 The port is opened, read, checked and reconnected by the blocking reader's own rules (:class:`ld19.io.serial.Lidar`
 is inside: exclusive open, the same :class:`~ld19.LidarError` subclasses, the same ``reconnect`` option, one

@@ -149,8 +149,9 @@ class Decoder(FrameState):
     """Sans-I/O decoder for one LD19-family byte stream.
 
     >>> dec = Decoder()
-    >>> packets = dec.feed(serial_bytes)          # doctest: +SKIP
-    >>> packets["distance"]                       # doctest: +SKIP
+    >>> packets = dec.feed(open("capture.bin", "rb").read())   # any bytes: a serial read, a file, in any chunks
+    >>> packets["distance"][:4]                                 # mm, 12 points a packet
+    array([...], dtype=uint16)
 
     ``model`` names the sensor (``ld19.MODELS``; its :class:`ld19.Plausibility` rule rejects impossible packets);
     ``backend`` forces ``"c"`` or ``"python"`` for this decoder (default ``ld19.BACKEND``). Each decoder owns its

@@ -1,8 +1,14 @@
 """The streaming pipeline: bytes -> complete revolutions in one sans-I/O object, :class:`Stream`.
 
->>> stream = ld19.Stream("LD19", ld19.ScanConfig(yaw_offset=math.pi, body_radius=0.12))     # doctest: +SKIP
->>> for scan in stream.feed(port.read(4096), host_time=time.monotonic()):                    # doctest: +SKIP
-...     twist, state = behaviours.avoid(scan, state, now=time.monotonic())
+>>> import math, time, behaviours, ld19
+>>> stream = ld19.Stream("LD19", ld19.ScanConfig(yaw_offset=math.pi, body_radius=0.12))
+>>> state = None
+>>> with open("capture.bin", "rb") as port:                  # a serial port's reads are fed the same way
+...     while chunk := port.read(4096):
+...         for scan in stream.feed(chunk, host_time=time.monotonic()):
+...             twist, state = behaviours.avoid(scan, state, now=time.monotonic())
+>>> stream.stats.scans > 0
+True
 
 One ``feed`` call decodes the bytes (CRC-8, plausibility), cuts revolutions, computes every point's angle, time,
 range and flags (and the near filter, and fixed bins with :meth:`Stream.feed_laserscans`) in one call into the C

@@ -1,8 +1,11 @@
 """Fleet scale: many robots' LD19 logs to Parquet, in this process or on a Dask cluster (the ``fleet`` extra).
 
->>> summary = ld19.fleet.convert(["logs/robot-7/0800.ld19", "s3://fleet/robot-8/0800.ld19"], "s3://fleet/parquet",
-...                              client=dask.distributed.Client("tcp://scheduler:8786"))       # doctest: +SKIP
->>> days = ld19.fleet.summarise("s3://fleet/parquet").to_pandas()                              # doctest: +SKIP
+>>> import ld19.fleet
+>>> summary = ld19.fleet.convert(["logs/robot-1/0800.ld19", "logs/robot-2/0800.ld19"], "fleet-parquet")
+>>> days = ld19.fleet.summarise("fleet-parquet").to_pandas()
+
+The same on a cluster and a bucket: ``convert(paths, "s3://fleet/parquet", client=dask.distributed.Client(...))``
+(any fsspec URL; one task per log).
 
 - :func:`convert`: each log (one Dask task per log with a ``client``) becomes ``out/scans/<robot>/<log>.parquet``,
   one row per complete scan (:data:`SCAN_SCHEMA`), written as it streams; one summary row per log

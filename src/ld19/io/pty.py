@@ -1,8 +1,13 @@
 """The virtual LD19 behind a Linux pseudo-terminal, streamed at the real baud rate, for testing serial adapters.
 
->>> with PtyLidar(VirtualLD19(room("default"))) as dev:        # doctest: +SKIP
-...     port = serial.Serial(dev.path, 230400, timeout=0.1)
+>>> import serial
+>>> from ld19.sim import VirtualLD19, room
+>>> with PtyLidar(VirtualLD19(room("default"))) as dev:
+...     port = serial.Serial(dev.path, 230400, timeout=1.0)
 ...     data = port.read(4096)
+...     port.close()
+>>> len(data) > 0
+True
 
 This is the I/O edge of the simulator: a background thread reads the monotonic clock, advances the sensor's device
 time to match the wall time elapsed and writes its bytes to the pty master no faster than the line allows

@@ -1,7 +1,10 @@
 """One call from a file to scans: :func:`read` takes an ld19 log or a raw capture and returns its complete scans.
 
->>> scans = ld19.read("run.ld19")          # doctest: +SKIP
->>> scans[0].stamp, scans[0].range          # host time (s) of the first point, ranges (m)  # doctest: +SKIP
+>>> import ld19
+>>> scans = ld19.read("run.ld19")
+>>> stamp, ranges = scans[0].stamp, scans[0].range     # host time (s) of the first point, ranges (m)
+>>> all(s.complete for s in scans)
+True
 
 An adapter (it opens the file): the bytes go through one :class:`ld19.Stream`, read by read exactly as they were
 logged, so the scans are those a live ``Stream`` gave, stamped with the host times the log holds.
