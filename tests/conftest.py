@@ -16,6 +16,8 @@ from ld19.testing import register_profiles
 register_profiles()
 settings.register_profile("ci", settings.get_profile("ld19-ci"))
 settings.register_profile("dev", settings.get_profile("ld19-dev"))
+# tests/mutate.py: the dev example count, derandomized and without a database, so a mutant's verdict is repeatable.
+settings.register_profile("mutation", settings.get_profile("ld19-dev"), derandomize=True, database=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 
