@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from ld19.apps.demo import run_demo
+from ld19.apps import evaluate
 from ld19.apps.evaluate import run_evaluation
 from ld19.sim import SensorConfig, room
 from ld19.sim.loop import RunResult, TargetMotion, run
@@ -98,12 +99,19 @@ def test_run_demo_writes_a_png_and_json(tmp_path: Path, capsys: pytest.CaptureFi
     assert "collisions 0" in out and "target: final distance" in out
 
 
-def test_run_evaluation_smoke_both_families(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_run_evaluation_smoke_both_families(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The report's shape, not the behaviours' long runs, is tested here: 2 simulated seconds per random-room run
+    # (60, 20 and 10 in the evaluation) exercise every run kind and every record field alike.
+    for name in ("AVOID_SECONDS", "FOLLOW_SECONDS", "GUARD_SECONDS"):
+        monkeypatch.setattr(evaluate, name, 2.0)
     out = tmp_path / "eval.json"
     names = ("guard-60deg", "follow-60deg")
     assert run_evaluation(1, 0, out, None, family="both", scenario_names=names) == 0
     report = json.loads(out.read_text())
     assert report["families"] == ["seed", "improved"] and report["pole_rooms"] == 1
+    assert report["seconds_per_room"] == {"avoid": 2.0, "follow": 2.0, "guard": 2.0}
     # per family: avoid with 3 footprints, follow and guard in the random room; avoid x 3 in the pole room
     assert len(report["random"]) == 2 * (3 + 2 + 3)
     assert {r["room"] for r in report["random"]} == {"random0", "poles0"}
