@@ -34,49 +34,37 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: Each group: the modules mutated, and the test files run against each of their mutants (quick ones first, so that
-#: ``-x`` stops early on most mutants).
-GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "pure": (
-        ("src/ld19/_pure.py", "src/ld19/_reference.py", "src/ld19/_points.py", "src/ld19/_clock.py"),
-        (
-            "tests/test_decoder.py",
-            "tests/test_differential.py",
-            "tests/test_scan_batch.py",
-            "tests/test_laserscan_times.py",
-            "tests/test_scan_timing.py",
-            "tests/test_stream.py",
-            "tests/test_scan.py",
-        ),
-    ),
-    "validation": (
-        ("src/ld19/validation.py", "src/ld19/scan_config.py"),
-        (
-            "tests/test_validation.py",
+_SEED = ("tests/test_behaviours_params.py", "tests/test_pid.py", "tests/test_behaviours.py")
+_SEED_MORE = ("tests/test_behaviours_edges.py", "tests/test_behaviours_window.py", "tests/test_behaviours_exactness.py")
+_IMPROVED = ("tests/test_behaviours_params.py", "tests/test_improved.py", "tests/test_improved_properties.py")
+
+#: Each group: its modules, and for each module the test files run against its mutants (the most direct first, so
+#: that ``-x`` stops early on most mutants). A module of ``src/behaviours/`` not named here runs every file named.
+GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
+    "pure": {
+        "src/ld19/_pure.py": ("tests/test_decoder.py", "tests/test_differential.py"),
+        "src/ld19/_reference.py": ("tests/test_stream.py", "tests/test_scan.py"),
+        "src/ld19/_points.py": ("tests/test_scan_batch.py", "tests/test_laserscan_times.py", "tests/test_scan.py"),
+        "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_scan_batch.py", "tests/test_stream.py"),
+    },
+    "validation": {
+        "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py", "tests/test_sim_robot.py"),
+        "src/ld19/scan_config.py": (
             "tests/test_scan_config.py",
-            "tests/test_errors.py",
-            "tests/test_sim_sensor.py",
-            "tests/test_sim_robot.py",
+            "tests/test_validation.py",
             "tests/test_scan_batch.py",
         ),
-    ),
-    "behaviours": (
-        tuple(sorted(str(p.relative_to(ROOT)) for p in (ROOT / "src/behaviours").rglob("*.py"))),
-        (
-            "tests/test_behaviours_params.py",
-            "tests/test_pid.py",
-            "tests/test_behaviours.py",
-            "tests/test_behaviours_edges.py",
-            "tests/test_behaviours_window.py",
-            "tests/test_improved.py",
-            "tests/test_behaviours_exactness.py",
-            "tests/test_behaviours_scans.py",
-            "tests/test_behaviours_properties.py",
-            "tests/test_improved_properties.py",
-            "tests/test_improved_escape.py",
-        ),
-    ),
+    },
+    "behaviours": {
+        str(path.relative_to(ROOT)): (
+            _IMPROVED if "improved" in path.parts else (*_SEED, *_SEED_MORE, "tests/test_behaviours_properties.py")
+        )
+        for path in sorted((ROOT / "src/behaviours").rglob("*.py"))
+    },
 }
+for _path in ("src/behaviours/checks.py", "src/behaviours/inputs.py", "src/behaviours/registry.py"):
+    GROUPS["behaviours"][_path] = _SEED + _IMPROVED[1:] + _SEED_MORE  # shared by both families
+
 
 _FLIP: dict[type, tuple[type, ...]] = {
     ast.Lt: (ast.LtE, ast.GtE),
@@ -228,25 +216,29 @@ def _copy(work: Path) -> None:
 
 
 def run_group(name: str, work: Path, chosen: list[Mutant], log: bool) -> list[dict[str, object]]:
-    """Run every mutant of ``chosen`` (all of group ``name``) against the group's tests; one record per mutant."""
-    tests = GROUPS[name][1]
-    verdict, baseline = _pytest(work, tests, 3600)
-    if verdict != "passed":
-        raise SystemExit(f"{name}: the unmutated tests do not pass ({verdict}); fix that first")
-    limit = 3 * baseline + 30
-    print(f"{name}: {len(chosen)} mutants, tests pass unmutated in {baseline:.0f} s, limit {limit:.0f} s", flush=True)
+    """Run each mutant of ``chosen`` (of group ``name``) against its module's tests; one record per mutant."""
+    limits: dict[str, float] = {}
+    print(f"{name}: {len(chosen)} mutants", flush=True)
     results = []
     for number, mutant in enumerate(chosen, 1):
+        tests = GROUPS[name][mutant.path]
+        if tests not in limits:
+            verdict, baseline = _pytest(work, tests, 3600)
+            if verdict != "passed":
+                raise SystemExit(f"{' '.join(tests)}: the tests do not pass unmutated ({verdict}); fix that first")
+            limits[tests] = 3 * baseline + 30
+            print(f"  unmutated {baseline:.0f} s, limit {limits[tests]:.0f} s: {' '.join(tests)}", flush=True)
         target = work / mutant.path
         original = target.read_text()
         target.write_text(mutated_source(mutant))
         try:
-            verdict, seconds = _pytest(work, tests, limit)
+            verdict, seconds = _pytest(work, tests, limits[tests])
         finally:
             target.write_text(original)
         results.append(dict(asdict(mutant), group=name, verdict=verdict, seconds=round(seconds, 1)))
         if log:
-            print(f"  [{number}/{len(chosen)}] {verdict:8} {seconds:6.1f}s {mutant.path}:{mutant.line} {mutant.what}")
+            line = f"{verdict:8} {seconds:6.1f}s {mutant.path}:{mutant.line} {mutant.what}"
+            print(f"  [{number}/{len(chosen)}] {line}", flush=True)
     return results
 
 
@@ -283,7 +275,7 @@ def main() -> None:
         work = Path(tmp)
         _copy(work)
         for name in options.group or list(GROUPS):
-            chosen = [m for path in GROUPS[name][0] if not options.file or path in options.file for m in mutants(path)]
+            chosen = [m for path in GROUPS[name] if not options.file or path in options.file for m in mutants(path)]
             if options.sample is not None and options.sample < len(chosen):
                 chosen = sorted(random.Random(options.seed).sample(chosen, options.sample), key=astuple)
             if options.list:
