@@ -44,16 +44,12 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     "pure": {
         "src/ld19/_pure.py": ("tests/test_decoder.py", "tests/test_differential.py"),
         "src/ld19/_reference.py": ("tests/test_stream.py", "tests/test_scan.py"),
-        "src/ld19/_points.py": ("tests/test_scan_batch.py", "tests/test_laserscan_times.py", "tests/test_scan.py"),
-        "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_scan_batch.py", "tests/test_stream.py"),
+        "src/ld19/_points.py": ("tests/test_laserscan_times.py", "tests/test_scan.py"),
+        "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
     },
     "validation": {
-        "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py", "tests/test_sim_robot.py"),
-        "src/ld19/scan_config.py": (
-            "tests/test_scan_config.py",
-            "tests/test_validation.py",
-            "tests/test_scan_batch.py",
-        ),
+        "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py"),
+        "src/ld19/scan_config.py": ("tests/test_scan_config.py", "tests/test_validation.py"),
     },
     "behaviours": {
         str(path.relative_to(ROOT)): (
