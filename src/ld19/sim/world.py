@@ -180,15 +180,15 @@ class World:
         """:meth:`clearance` of each row of ``points`` ((K, 2) m): (K,) m, ``inf`` in a world with nothing in it."""
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         best = np.full(len(pts), np.inf)
-        if len(self.segments):
-            p0, p1 = self.segments[:, :2], self.segments[:, 2:]
-            e = p1 - p0
-            ee = np.einsum("ij,ij->i", e, e)
-            for k in range(0, len(pts), 4096):  # (chunk, segments) at a time: bounded memory
-                rel = pts[k : k + 4096, None, :] - p0[None]
-                t = np.clip(np.einsum("kij,ij->ki", rel, e) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
-                d = rel - t[:, :, None] * e[None]
-                best[k : k + 4096] = np.hypot(d[..., 0], d[..., 1]).min(axis=1)
+        x, y = pts[:, 0], pts[:, 1]
+        # one segment at a time over all points: arrays of K that stay in cache (a (K, segments, 2) block does not,
+        # and cost reach() three times as long); the same operations in the same order, so the same bits
+        for x0, y0, x1, y1 in self.segments.tolist():
+            ex, ey = x1 - x0, y1 - y0
+            ee = ex * ex + ey * ey
+            rx, ry = x - x0, y - y0
+            t = np.clip((rx * ex + ry * ey) / (ee if ee > 0 else 1.0), 0.0, 1.0)
+            np.minimum(best, np.hypot(rx - t * ex, ry - t * ey), out=best)
         circles, _ = self.all_circles()
         if len(circles):
             d = np.abs(
