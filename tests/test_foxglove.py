@@ -160,9 +160,27 @@ def test_serve_virtual_streams_scans_to_a_loopback_client() -> None:
         proc.wait(timeout=10)
 
 
-def test_serve_log_in_process(tmp_path: Path) -> None:
+class _CountedSleeps:
+    """The ``time`` module as the replay sees it, adding up the sleeps it asks for (s)."""
+
+    def __init__(self) -> None:
+        self.slept = 0.0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(time, name)
+
+    def sleep(self, seconds: float) -> None:
+        self.slept += seconds
+        time.sleep(seconds)
+
+
+def test_serve_log_in_process(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """FoxgloveStream with log_scans (replayed at 10x): scans arrive paced by their own times."""
+    from ld19.io import sources
     from ld19.io.foxglove import FoxgloveStream, log_scans
+
+    clock = _CountedSleeps()
+    monkeypatch.setattr(sources, "time", clock)
 
     capture = tmp_path / "capture.bin"
     capture.write_bytes(VirtualLD19(room("default"), keep_truth=False).advance(3.0))
@@ -185,7 +203,9 @@ def test_serve_log_in_process(tmp_path: Path) -> None:
         elapsed = time.monotonic() - started
         client.join(timeout=30)
     assert len(sent) == stream.published >= 27
-    assert 0.2 < elapsed < 2.0  # ~2.9 s of scans at 10x
+    # ~2.9 s of scans at 10x: never sooner than their times allow, and the replay waits no longer than they say
+    # (the sleeps it asks for, which a busy machine only shortens; the wall time it takes is the machine's)
+    assert elapsed > 0.2 and clock.slept < 0.35
     assert np.allclose(np.diff(sent), 0.01, atol=0.002)  # 10 Hz scans, 10x faster
     assert len(result["got"]) == 5
     for _, payload in result["got"]:

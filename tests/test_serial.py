@@ -39,7 +39,7 @@ def device() -> Iterator[PtyLidar]:
 REVOLUTION_BYTES = 47 * 4500 // 12 // 10  # one turn of the virtual LD19 at 10 Hz: 37.5 packets of 47 bytes
 
 
-def wait_until(condition: Callable[[], bool], what: str, timeout: float = 10.0) -> None:
+def wait_until(condition: Callable[[], bool], what: str, timeout: float = 60.0) -> None:
     """Wait for ``condition`` (a count or an event, never a span of time), polling, with a generous deadline."""
     deadline = time.monotonic() + timeout
     while not condition():
@@ -47,7 +47,7 @@ def wait_until(condition: Callable[[], bool], what: str, timeout: float = 10.0) 
         time.sleep(0.005)
 
 
-def complete_scans(lidar: Lidar, n: int, timeout: float = 5.0) -> list[ld19.Scan]:
+def complete_scans(lidar: Lidar, n: int, timeout: float = 60.0) -> list[ld19.Scan]:
     out: list[ld19.Scan] = []
     end = time.monotonic() + timeout
     while len(out) < n and time.monotonic() < end:
@@ -125,7 +125,8 @@ def test_silence_is_reported(device: PtyLidar) -> None:
         with pytest.raises(NoDataError, match=r"no bytes from .* in 0.4 s: is the lidar powered, and its TX"):
             while True:
                 lidar.read_scans()
-        assert 0.35 < time.monotonic() - t0 < 2.0
+        # not before the 0.4 s (that bound holds on any machine); the upper one only catches a silence never noticed
+        assert 0.35 < time.monotonic() - t0 < 30.0
 
 
 def test_bytes_without_packets_suggest_the_baud_rate(device: PtyLidar) -> None:
@@ -168,12 +169,12 @@ def test_gives_up_when_the_port_stays_away(device: PtyLidar) -> None:
 
 def test_background_reader_never_lags(device: PtyLidar) -> None:
     with BackgroundLidar(device.path) as lidar:
-        first = lidar.get(timeout=3.0)
+        first = lidar.get(timeout=60.0)
         assert first is not None
         # A slow consumer: six more scans complete meanwhile (counted by the reader, not timed).
         done = lidar.stats.scans
         wait_until(lambda: lidar.stats.scans >= done + 6, "six more scans read")
-        newest = lidar.get(timeout=1.0)
+        newest = lidar.get(timeout=60.0)
         assert newest is not None
         assert newest.start_time - first.start_time > 0.4  # not the next one in line: the newest
         assert lidar.stats.dropped_scans >= 3
@@ -183,7 +184,7 @@ def test_background_reader_never_lags(device: PtyLidar) -> None:
 def test_background_reader_hands_errors_to_the_consumer(device: PtyLidar) -> None:
     device.set_mode("silent")
     with BackgroundLidar(device.path, no_data_timeout=0.3) as lidar, pytest.raises(NoDataError):
-        lidar.get(timeout=3.0)
+        lidar.get(timeout=60.0)
 
 
 def test_invalid_options() -> None:

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ld19.apps.demo import run_demo
 from ld19.apps import evaluate
+from ld19.apps.demo import run_demo
 from ld19.apps.evaluate import run_evaluation
 from ld19.sim import SensorConfig, room
 from ld19.sim.loop import RunResult, TargetMotion, run

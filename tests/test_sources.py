@@ -27,7 +27,7 @@ def _first(source: object, streams: list[ld19.Stream]) -> ld19.Scan:
 def test_each_source_decodes_with_the_config_it_was_given(tmp_path: Path) -> None:
     capture = tmp_path / "capture.bin"
     capture.write_bytes(VirtualLD19(room("default"), keep_truth=False).advance(1.0))
-    until = time.monotonic() + 20
+    until = time.monotonic() + 120  # a bound for a hang only: each source stops at its first scans
     seen: list[ld19.Stream] = []
     _first(log_scans(capture, speed=100, until=until, watch=seen.append, config=CONFIG), seen)
     seen = []

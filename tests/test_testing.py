@@ -7,6 +7,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -264,10 +265,10 @@ def test_virtual_lidar_fixture(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "corridor"
     with serial.Serial(virtual_lidar.path, 230400, timeout=0.05) as port:
         data = bytearray()
-        for _ in range(100):
+        deadline = time.monotonic() + 60  # a count to wait for, not a span: generous for a busy machine
+        while len(data) <= 47 * 40:
+            assert time.monotonic() < deadline, f"{len(data)} bytes within 60 s"
             data += port.read(4096)
-            if len(data) > 47 * 40:
-                break
     assert len(ld19.decode(bytes(data))) >= 30
 
 

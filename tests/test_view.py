@@ -317,9 +317,9 @@ def test_open_hands_the_url_to_the_browser(tmp_path: Path) -> None:
     browser.write_text(f"import sys\nopen({str(opened)!r}, 'w').write(sys.argv[1])\n")
     env = {**os.environ, "BROWSER": f"{sys.executable} {browser} %s"}
     with view_process("--virtual", "--open", env=env) as url:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 120  # the event is waited for; the bound only ends a hang, even under load
         while not (opened.exists() and opened.read_text()):
-            assert time.monotonic() < deadline, "the browser was not started within 30 s"
+            assert time.monotonic() < deadline, "the browser was not started within 120 s"
             time.sleep(0.05)
     assert opened.read_text() == url
 
