@@ -6,11 +6,14 @@ Run from the repository root (with the C extension built in place)::
     python tests/mutate.py --group behaviours  # one group
     python tests/mutate.py --list              # count the mutants, run nothing
 
-Each mutant is written into a private copy of ``src/`` and ``tests/`` (the checkout is never modified), the group's
-test files run with ``pytest -x`` under the ``mutation`` hypothesis profile (the ``dev`` example count, derandomized,
-no database: the same mutant gets the same verdict on every run), within a time limit per mutant. A mutant is killed
-when the tests fail (or time out, or cannot import it); it survives when they pass. The score and every survivor are
-printed, and ``--json`` writes them all. The operators: comparisons flipped and moved by one (``<`` -> ``<=``, ``>=``,
+Each mutant is written into a private copy of ``src/`` and ``tests/`` (the checkout is never modified), its module's
+test files (:data:`GROUPS`) run with ``pytest -x`` under the ``mutation`` hypothesis profile (the ``dev`` example
+count, derandomized, no database: the same mutant gets the same verdict on every run), within a time limit per mutant
+(five times the unmutated run, plus a minute). A mutant is killed when the tests fail (or cannot import it); it
+survives when they pass; one that runs past the limit is counted apart (``--retry`` runs those and the survivors
+again). The score and every survivor are printed, and ``--json`` writes every verdict.
+
+The operators: comparisons flipped and moved by one (``<`` -> ``<=``, ``>=``,
 ``==`` -> ``!=``, ``is`` / ``in`` negated), arithmetic swapped (``+`` <-> ``-``, ``*`` <-> ``/``, ``//`` -> ``/``,
 ``%`` -> ``//``, ``<<`` <-> ``>>``, ``&`` <-> ``|``, ``^`` -> ``|``), integer and float constants +1 and -1,
 ``True`` <-> ``False``, ``not`` removed, ``and`` <-> ``or``. Docstrings, annotations and ``__all__`` are left alone.
@@ -222,7 +225,7 @@ def run_group(name: str, work: Path, chosen: list[Mutant], log: bool) -> list[di
             verdict, baseline = _pytest(work, tests, 3600)
             if verdict != "passed":
                 raise SystemExit(f"{' '.join(tests)}: the tests do not pass unmutated ({verdict}); fix that first")
-            limits[tests] = 3 * baseline + 30
+            limits[tests] = 5 * baseline + 60  # generous: a busy machine must not pass for a killing test
             print(f"  unmutated {baseline:.0f} s, limit {limits[tests]:.0f} s: {' '.join(tests)}", flush=True)
         target = work / mutant.path
         original = target.read_text()
@@ -243,16 +246,18 @@ def _source_line(path: str, line: int) -> str:
 
 
 def report(results: list[dict[str, object]]) -> None:
-    """Print the score per group and in all, then each survivor with its line of source."""
+    """Print the score per group and in all (timeouts counted apart), then each survivor and each timeout."""
     for group in [*GROUPS, "all"]:
         mine = [r for r in results if group in ("all", r["group"])]
         if mine:
-            killed = sum(r["verdict"] != "passed" for r in mine)
-            print(f"{group:11} {killed}/{len(mine)} killed ({100 * killed / len(mine):.1f} %)")
+            killed = sum(r["verdict"] in ("failed", "error") for r in mine)
+            timeouts = sum(r["verdict"] == "timeout" for r in mine)
+            print(f"{group:11} {killed}/{len(mine)} killed ({100 * killed / len(mine):.1f} %), {timeouts} timed out")
     for r in results:
-        if r["verdict"] == "passed":
+        if r["verdict"] in ("passed", "timeout"):
             path, line = str(r["path"]), int(str(r["line"]))
-            print(f"SURVIVED {path}:{line} {r['what']}: {_source_line(path, line)}")
+            label = "SURVIVED" if r["verdict"] == "passed" else "TIMEOUT "
+            print(f"{label} {path}:{line} {r['what']}: {_source_line(path, line)}")
 
 
 def main() -> None:
@@ -264,6 +269,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     parser.add_argument("--list", action="store_true", help="count the mutants and run none")
     parser.add_argument("--json", type=Path, help="write every mutant's verdict to this file")
+    parser.add_argument("--retry", type=Path, help="run again the mutants that timed out or survived in this --json")
     parser.add_argument("--quiet", action="store_true", help="no line per mutant")
     options = parser.parse_args()
     results: list[dict[str, object]] = []
@@ -272,7 +278,11 @@ def main() -> None:
         _copy(work)
         for name in options.group or list(GROUPS):
             chosen = [m for path in GROUPS[name] if not options.file or path in options.file for m in mutants(path)]
-            if options.sample is not None and options.sample < len(chosen):
+            if options.retry:
+                again = json.loads(options.retry.read_text())
+                keys = {(r["path"], r["node"], r["variant"]) for r in again if r["verdict"] in ("passed", "timeout")}
+                chosen = [m for m in chosen if astuple(m) in keys]
+            elif options.sample is not None and options.sample < len(chosen):
                 chosen = sorted(random.Random(options.seed).sample(chosen, options.sample), key=astuple)
             if options.list:
                 print(f"{name}: {len(chosen)} mutants")
