@@ -47,7 +47,7 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     "pure": {
         "src/ld19/_pure.py": ("tests/test_decoder.py", "tests/test_differential.py"),
         "src/ld19/_reference.py": ("tests/test_stream.py", "tests/test_scan.py"),
-        "src/ld19/_points.py": ("tests/test_laserscan_times.py", "tests/test_scan.py"),
+        "src/ld19/_points.py": ("tests/test_scan_config.py", "tests/test_laserscan_times.py", "tests/test_scan.py"),
         "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
     },
     "validation": {
@@ -61,6 +61,9 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
         for path in sorted((ROOT / "src/behaviours").rglob("*.py"))
     },
 }
+#: The environment of each group's test runs: the pure backend's mutants are run with it as the default backend (as
+#: ``.ci/run`` reruns the suite), so that every test of the list exercises them, not only the differential ones.
+ENVIRONMENT: dict[str, dict[str, str]] = {"pure": {"LD19_PURE_PYTHON": "1"}}
 for _path in ("src/behaviours/checks.py", "src/behaviours/inputs.py", "src/behaviours/registry.py"):
     GROUPS["behaviours"][_path] = _SEED + _IMPROVED[1:] + _SEED_MORE  # shared by both families
 
@@ -193,9 +196,10 @@ def mutated_source(mutant: Mutant) -> str:
     return ast.unparse(tree)
 
 
-def _pytest(work: Path, tests: tuple[str, ...], limit: float) -> tuple[str, float]:
+def _pytest(work: Path, tests: tuple[str, ...], limit: float, group: str) -> tuple[str, float]:
     """Run ``tests`` in the copy ``work``: ``"passed"``, ``"failed"``, ``"error"`` or ``"timeout"``, and seconds."""
     env = dict(os.environ, PYTHONPATH=str(work / "src"), HYPOTHESIS_PROFILE="mutation", PYTHONDONTWRITEBYTECODE="1")
+    env.update(ENVIRONMENT.get(group, {}))
     command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
     start = time.monotonic()
     try:
@@ -222,7 +226,7 @@ def run_group(name: str, work: Path, chosen: list[Mutant], log: bool) -> list[di
     for number, mutant in enumerate(chosen, 1):
         tests = GROUPS[name][mutant.path]
         if tests not in limits:
-            verdict, baseline = _pytest(work, tests, 3600)
+            verdict, baseline = _pytest(work, tests, 3600, name)
             if verdict != "passed":
                 raise SystemExit(f"{' '.join(tests)}: the tests do not pass unmutated ({verdict}); fix that first")
             limits[tests] = 5 * baseline + 60  # generous: a busy machine must not pass for a killing test
@@ -231,7 +235,7 @@ def run_group(name: str, work: Path, chosen: list[Mutant], log: bool) -> list[di
         original = target.read_text()
         target.write_text(mutated_source(mutant))
         try:
-            verdict, seconds = _pytest(work, tests, limits[tests])
+            verdict, seconds = _pytest(work, tests, limits[tests], name)
         finally:
             target.write_text(original)
         results.append(dict(asdict(mutant), group=name, verdict=verdict, seconds=round(seconds, 1)))
