@@ -50,3 +50,29 @@ def test_a_resolved_config_cannot_be_changed() -> None:
     resolved = ld19.ScanConfig().resolve(ld19.get_model("LD19"))
     with pytest.raises(dataclasses.FrozenInstanceError):
         resolved.max_gap_ms = 1.0  # type: ignore[misc]
+
+
+def test_every_value_of_the_behaviours_is_frozen() -> None:
+    # behaviours (follow.FollowState and the like) ``frozen=True`` -> ``False``: a pure policy's state and parameters
+    # are values; a caller keeping an old state must find it unchanged. Walks the package, so a new class is held too.
+    import importlib
+    import pkgutil
+
+    import behaviours
+
+    found = []
+    for info in pkgutil.walk_packages(behaviours.__path__, "behaviours."):
+        for value in vars(importlib.import_module(info.name)).values():
+            if isinstance(value, type) and dataclasses.is_dataclass(value) and value.__module__ == info.name:
+                found.append(value)
+                instance = value() if all(_has_default(f) for f in dataclasses.fields(value)) else None
+                if instance is not None:
+                    name = dataclasses.fields(value)[0].name
+                    with pytest.raises(dataclasses.FrozenInstanceError):
+                        setattr(instance, name, getattr(instance, name))
+                assert value.__dataclass_params__.frozen, value  # type: ignore[attr-defined]
+    assert len(found) >= 8  # the states and parameters of both families
+
+
+def _has_default(field: dataclasses.Field[object]) -> bool:
+    return field.default is not dataclasses.MISSING or field.default_factory is not dataclasses.MISSING
