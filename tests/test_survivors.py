@@ -76,3 +76,28 @@ def test_every_value_of_the_behaviours_is_frozen() -> None:
 
 def _has_default(field: dataclasses.Field[object]) -> bool:
     return field.default is not dataclasses.MISSING or field.default_factory is not dataclasses.MISSING
+
+
+def test_the_scan_options_upper_bounds_and_open_ends() -> None:
+    # scan_config: max_gap_time's bound 15.0 -> 16.0, max_gap_angle's 2 * pi -> 1 * pi, host_window's lower end
+    # made closed (lo_open True -> False): each at, just inside and just outside the limit
+    edges = {"max_gap_time": (15.0, 15.0 + 1e-9), "max_gap_angle": (2 * math.pi, 2 * math.pi + 1e-9)}
+    for name, (at, outside) in edges.items():
+        assert getattr(ld19.ScanConfig(**{name: at}), name) == at
+        assert getattr(ld19.ScanConfig(**{name: at * 0.75}), name) == at * 0.75
+        with pytest.raises(ld19.LD19ValueError, match=rf"{name}=.* is out of range: expected \(0, {at:g}\]"):
+            ld19.ScanConfig(**{name: outside})
+    assert ld19.ScanConfig(host_window=1e-9).host_window == 1e-9
+    with pytest.raises(ld19.LD19ValueError, match=r"host_window=0 is out of range: expected \(0, 86400\]"):
+        ld19.ScanConfig(host_window=0)
+
+
+def test_improved_ego_motion_follows_the_arc() -> None:
+    # improved.geometry.ego: ``turn / 2`` -> ``turn * 2`` took the chord along the whole turn and more
+    from behaviours.improved.geometry import ego
+    from behaviours.twist import Twist
+
+    for turn in (0.2, math.pi / 2):  # 1 m/s on a circle of radius 1 m, for turn seconds: the arc's end is (0, 0)
+        end = (math.sin(turn), 1 - math.cos(turn))
+        x, y = ego(*end, Twist(1.0, 1.0), turn)
+        assert math.hypot(x, y) < 0.08 * turn**2  # the chord taken as long as the arc: off by about turn**3 / 24 m
