@@ -101,3 +101,47 @@ def test_improved_ego_motion_follows_the_arc() -> None:
         end = (math.sin(turn), 1 - math.cos(turn))
         x, y = ego(*end, Twist(1.0, 1.0), turn)
         assert math.hypot(x, y) < 0.08 * turn**2  # the chord taken as long as the arc: off by about turn**3 / 24 m
+
+
+#: improved.Params' limits as its documentation gives them, written here (not read from the code under test):
+#: field -> (lowest, highest, lowest included); the highest is always included
+IMPROVED_LIMITS = {
+    "threshold": (0.1, 5.0, True),
+    "footprint_radius": (0.0, 2.0, False),
+    "margin": (0.0, 1.0, True),
+    "speed": (0.0, 5.0, False),
+    "max_speed": (0.0, 5.0, False),
+    "max_turn_rate": (0.0, 20.0, False),
+    "linear_accel": (0.0, 50.0, False),
+    "angular_accel": (0.0, 200.0, False),
+    "lookahead": (0.0, 20.0, False),
+    "brake_distance": (0.0, 5.0, False),
+    "turn_cost": (0.0, 10.0, True),
+    "hold_cost": (0.0, 10.0, True),
+    "escape_cost": (0.0, 10.0, True),
+    "follow_distance": (0.0, 5.0, False),
+    "target_max_width": (0.0, 5.0, False),
+    "cluster_gap": (0.0, 1.0, False),
+    "track_gate": (0.0, 5.0, False),
+    "track_timeout": (0.0, 10.0, True),
+    "heading_gain": (0.0, 50.0, False),
+    "distance_gain": (0.0, 50.0, False),
+    "latency": (0.0, 1.0, True),
+    "period": (0.0, 1.0, False),
+}
+
+
+def test_improved_params_at_and_beyond_each_limit() -> None:
+    # improved.params: bounds moved by one (max_turn_rate's 0.0 -> -1.0, target_max_width's 5.0 -> 4.0, ...):
+    # every field at each end it includes, and just beyond each end; a new field must be added to the table
+    from behaviours.improved import Params
+
+    assert set(IMPROVED_LIMITS) == {f.name for f in dataclasses.fields(Params)}
+    for name, (lo, hi, closed) in IMPROVED_LIMITS.items():
+        extra = {"max_speed": hi} if name == "speed" else {}
+        assert getattr(Params(**{name: hi}, **extra), name) == hi
+        if closed:
+            assert getattr(Params(**{name: lo}), name) == lo
+        for value in (math.nextafter(hi, math.inf), math.nextafter(lo, -math.inf) if closed else lo):
+            with pytest.raises(ValueError, match=rf"^{name} must be a finite number in"):
+                Params(**{name: value}, **extra)
