@@ -145,3 +145,15 @@ def test_improved_params_at_and_beyond_each_limit() -> None:
         for value in (math.nextafter(hi, math.inf), math.nextafter(lo, -math.inf) if closed else lo):
             with pytest.raises(ValueError, match=rf"^{name} must be a finite number in"):
                 Params(**{name: value}, **extra)
+
+
+def test_improved_face_predicts_the_bearing_after_the_latency() -> None:
+    # improved.track.face: ``orbit_rate - command.angular_z`` -> ``+``: the turn already commanded must be taken off
+    from behaviours.improved import Params
+    from behaviours.improved.track import Track, face
+    from behaviours.twist import Twist
+
+    ahead = Track(x=1.0, y=0.0, vx=0.0, vy=0.0, nearest=1.0, seen=0.0)  # a still target straight ahead
+    assert face(ahead, Twist(0.0, 0.0), Params()) == 0.0
+    # turning left at 1 rad/s, it will be 0.12 rad to the right after the latency: turn back right, and vice versa
+    assert face(ahead, Twist(0.0, 1.0), Params()) < 0.0 < face(ahead, Twist(0.0, -1.0), Params())
