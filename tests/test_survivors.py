@@ -157,3 +157,34 @@ def test_improved_face_predicts_the_bearing_after_the_latency() -> None:
     assert face(ahead, Twist(0.0, 0.0), Params()) == 0.0
     # turning left at 1 rad/s, it will be 0.12 rad to the right after the latency: turn back right, and vice versa
     assert face(ahead, Twist(0.0, 1.0), Params()) < 0.0 < face(ahead, Twist(0.0, -1.0), Params())
+
+
+def _slow_turn(speed: int) -> bytes:
+    """Two turns of packets at ``speed`` deg/s (0 or 1: a stopped or barely turning motor), each spanning the 2 deg
+    the plausibility rule allows at such speeds, 3 ms apart."""
+    return b"".join(
+        ld19.encode_packet(
+            speed=speed,
+            start_angle=(200 * k) % 36000,
+            end_angle=(200 * k + 200) % 36000,
+            timestamp=3 * k,
+            distances=[1000] * 12,
+            intensities=[200] * 12,
+        )
+        for k in range(360)
+    )
+
+
+def test_points_of_a_stopped_or_barely_turning_motor() -> None:
+    # _points.packet_points: ``sp > 0.0`` -> ``sp > 1.0`` and the zero-speed coefficient 0.0 -> 1.0 changed the point
+    # times of packets with speed 0 or 1 deg/s; the C backend is the independent restatement
+    for speed in (0, 1):
+        data = _slow_turn(speed)
+        c, pure = (list(ld19.scans(data, backend=b, include_incomplete=True)) for b in ("c", "python"))  # type: ignore[arg-type]
+        assert len(c) == len(pure) >= 1
+        for one, other in zip(c, pure, strict=True):
+            np.testing.assert_array_equal(one.time, other.time)
+            np.testing.assert_array_equal(one.angle, other.angle)
+    still = next(iter(ld19.scans(_slow_turn(0), backend="python", include_incomplete=True)))
+    steps = np.diff(still.time.reshape(-1, 12), axis=1)  # speed 0: the points of a packet 1/4500 s apart
+    np.testing.assert_allclose(steps, 1 / 4500, rtol=1e-9)
