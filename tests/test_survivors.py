@@ -188,3 +188,26 @@ def test_points_of_a_stopped_or_barely_turning_motor() -> None:
     still = next(iter(ld19.scans(_slow_turn(0), backend="python", include_incomplete=True)))
     steps = np.diff(still.time.reshape(-1, 12), axis=1)  # speed 0: the points of a packet 1/4500 s apart
     np.testing.assert_allclose(steps, 1 / 4500, rtol=1e-9)
+
+
+def test_lost_packets_after_a_packet_of_zero_span() -> None:
+    # _reference: ``p_diff > 0`` -> ``p_diff > -1`` took a zero-span packet's step as 0 and counted no lost packet
+    # after it; the angular step then comes from the speed. The C backend is the independent restatement.
+    frames = [
+        ld19.encode_packet(
+            speed=3600,  # 80 units (0.8 deg) per point at 4500 samples/s: 960 per packet
+            start_angle=(960 * k) % 36000,
+            end_angle=(960 * k) % 36000,  # a span of zero
+            timestamp=3 * k,
+            distances=[1000] * 12,
+            intensities=[200] * 12,
+        )
+        for k in range(120)
+        if k not in (30, 31, 70)
+    ]
+    counts = []
+    for backend in ("c", "python"):
+        stream = ld19.Stream(backend=backend, config=ld19.ScanConfig(include_incomplete=True))  # type: ignore[arg-type]
+        scans = stream.feed(b"".join(frames))
+        counts.append((stream.stats.lost_packets, [s.lost_packets for s in scans]))
+    assert counts[0] == counts[1] and counts[0][0] > 0
