@@ -211,3 +211,20 @@ def test_lost_packets_after_a_packet_of_zero_span() -> None:
         scans = stream.feed(b"".join(frames))
         counts.append((stream.stats.lost_packets, [s.lost_packets for s in scans]))
     assert counts[0] == counts[1] and counts[0][0] > 0
+
+
+def test_seed_view_turns_a_scan_that_starts_behind() -> None:
+    # behaviours.window.seed_view, line 141: ``offset % m == 0`` -> ``!=`` left a scan starting at -pi unturned
+    from types import SimpleNamespace
+
+    from behaviours.window import seed_view
+
+    behind = SimpleNamespace(angle_min=-math.pi, angle_increment=2 * math.pi / 360, ranges=np.arange(360.0))
+    view = seed_view(behind)
+    assert view.ranges[0] == 180.0 and view.ranges[90] == 270.0 and view.ranges[270] == 90.0  # ahead, left, right
+    ahead = SimpleNamespace(angle_min=0.0, angle_increment=2 * math.pi / 360, ranges=np.arange(360.0))
+    np.testing.assert_array_equal(seed_view(ahead).ranges, np.arange(360.0))
+    # ``m == n`` -> ``!=``: half a turn of rays is padded to the whole circle, the missing half no return
+    half = SimpleNamespace(angle_min=0.0, angle_increment=2 * math.pi / 360, ranges=np.arange(180.0))
+    padded = seed_view(half).ranges
+    assert len(padded) == 360 and np.array_equal(padded[:180], np.arange(180.0)) and np.isnan(padded[180:]).all()
