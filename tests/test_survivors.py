@@ -228,3 +228,16 @@ def test_seed_view_turns_a_scan_that_starts_behind() -> None:
     half = SimpleNamespace(angle_min=0.0, angle_increment=2 * math.pi / 360, ranges=np.arange(180.0))
     padded = seed_view(half).ranges
     assert len(padded) == 360 and np.array_equal(padded[:180], np.arange(180.0)) and np.isnan(padded[180:]).all()
+
+
+def test_a_batch_of_laserscans_ends_one_increment_before_the_turn() -> None:
+    # _reference: the batch's ``angle_max = angle_min + (bins - 1) * inc`` with ``bins - 2``
+    from scan_synth import synth_packets
+
+    data = b"".join(synth_packets(400))
+    for backend in ("c", "python"):
+        for bins, direction in ((360, "ccw"), (720, "cw")):
+            batch = ld19.laserscans(data, bins=bins, direction=direction, backend=backend)  # type: ignore[arg-type]
+            turn = 2 * math.pi if direction == "ccw" else -2 * math.pi
+            assert batch.angle_increment == pytest.approx(turn / bins, rel=1e-12)
+            assert batch.angle_max == pytest.approx(-math.pi + turn * (bins - 1) / bins, rel=1e-12)
