@@ -27,11 +27,14 @@ def test_an_open_end_rejects_only_the_end() -> None:
 
 
 def test_range_max_alone_must_exceed_the_widest_range_min() -> None:
-    # scan_config: range_max's lower bound 0 -> -1 let a negative range_max reach the comparison instead
-    with pytest.raises(ld19.LD19ValueError, match=r"range_max=-0.5 is out of range: expected \[0, 1000\] \(m\)"):
+    # scan_config: range_max's lower bound 0 -> -1 let a negative range_max reach the comparison instead; the bound
+    # is open (range_max > 0), so 0 itself is refused by it too
+    with pytest.raises(ld19.LD19ValueError, match=r"range_max=-0.5 is out of range: expected \(0, 1000\] \(m\)"):
         ld19.ScanConfig(range_max=-0.5)
-    with pytest.raises(ld19.LD19ValueError, match=r"range_max=0.0 must be greater than range_min=0.0"):
+    with pytest.raises(ld19.LD19ValueError, match=r"range_max=0.0 is out of range: expected \(0, 1000\] \(m\)"):
         ld19.ScanConfig(range_max=0.0)
+    with pytest.raises(ld19.LD19ValueError, match=r"range_max=0.5 must be greater than range_min=1.0"):
+        ld19.ScanConfig(range_min=1.0, range_max=0.5)
     assert ld19.ScanConfig(range_max=0.01).range_max == 0.01
 
 
