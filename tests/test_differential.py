@@ -75,6 +75,11 @@ garbage = st.lists(special_byte, max_size=60).map(bytes)
 good_packet = st.one_of(
     ld19.testing.packets(min_size=1, max_size=1, realistic=False, as_bytes=True),  # plausible: taken
     st.binary(min_size=44, max_size=44).map(packet),
+    ld19.testing.edge_frames().map(lambda frame: frame[0]),  # at or one unit beyond a plausibility limit
+)
+#: Header fields at and one unit either side of each plausibility limit (speed, start, end, timestamp).
+EDGES = tuple(
+    (f["speed"], f["start_angle"], f["end_angle"], f["timestamp"]) for f, _ in ld19.testing.edge_packets("LD19")
 )
 good_health = st.integers(0, 255).map(health)
 good_info = st.binary(min_size=20, max_size=20).map(info)
@@ -109,9 +114,15 @@ def chunked(draw: st.DrawFn, data: bytes) -> list[bytes]:
 
 
 def rng_packet(rng: np.random.Generator) -> bytes:
-    """A CRC-valid packet: three times in four with plausible header fields (taken), else arbitrary (rejected)."""
+    """A CRC-valid packet: three times in four with plausible header fields (taken), one in ten at or one unit
+    beyond a plausibility limit (taken or rejected), else arbitrary (rejected)."""
     body = bytearray(rng.bytes(44))
-    if rng.random() < 0.75:
+    draw = rng.random()
+    if draw > 0.9:
+        speed, start, end, ts = EDGES[int(rng.integers(0, len(EDGES)))]
+        body[0:4] = speed.to_bytes(2, "little") + start.to_bytes(2, "little")
+        body[40:44] = end.to_bytes(2, "little") + ts.to_bytes(2, "little")
+    elif draw < 0.75:
         speed = int(rng.integers(0, RULE.max_speed + 1))
         start = int(rng.integers(0, 36000))
         widest = (3 * 1100 * speed + 200 * RULE.samples_per_second) // RULE.samples_per_second
@@ -295,7 +306,7 @@ def test_non_contiguous_memoryview() -> None:
     c, p = NativeCore(*LIMITS), PureCore(*LIMITS)
     errors = []
     for core in (c, p):
-        with pytest.raises(TypeError, match="C-contiguous bytes-like") as info:
+        with pytest.raises(TypeError, match="must be bytes-like") as info:
             core.feed(view)
         errors.append(str(info.value))
     assert errors[0] == errors[1]
@@ -306,14 +317,16 @@ def test_non_contiguous_memoryview() -> None:
 def test_other_buffer_types() -> None:
     raw = rng_stream(8, 100)
     c, p = NativeCore(*LIMITS), PureCore(*LIMITS)
-    as_array = np.frombuffer(raw[: len(raw) // 2 * 2], dtype=np.uint16)
+    as_array = np.frombuffer(raw[: len(raw) // 2 * 2], dtype=np.uint8).reshape(-1, 2)  # bytes, whatever the shape
     assert np.array_equal(c.feed(as_array), p.feed(as_array))
     assert_same_state(c, p)
     fortran = np.asfortranarray(np.frombuffer(raw[:200], np.uint8).reshape(20, 10))
-    for bad in ("not bytes", 5, [0x54, 0x2C], fortran, None):
+    wide = np.frombuffer(raw[:200], np.uint16)  # a buffer, but of 2-byte numbers: not a byte stream
+    pointers = np.array([raw[:47], raw[47:94]], dtype=object)  # its buffer holds pointers
+    for bad in ("not bytes", 5, [0x54, 0x2C], fortran, None, wide, pointers, np.zeros(47, np.float64)):
         messages = []
         for core in (c, p):
-            with pytest.raises(TypeError, match="C-contiguous bytes-like") as info:
+            with pytest.raises(TypeError, match="must be bytes-like") as info:
                 core.feed(bad)  # type: ignore[arg-type]
             messages.append(str(info.value))
         assert messages[0] == messages[1], messages

@@ -140,7 +140,7 @@ def test_summary_counts_every_log(logs: list[FleetLog], local: tuple[Path, pa.Ta
         if log.kind == "cut":
             assert "cut short" in row["error"] and row["scans"] > 0
         elif log.kind == "text":
-            assert "no LD19 packets" in row["error"] and row["scans"] == 0
+            assert "holds no LD19-family packets" in row["error"] and row["scans"] == 0
         else:
             assert row["error"] is None
             assert 1.0 < row["duration"] <= 2.5  # complete scans only: damage costs some
@@ -150,7 +150,7 @@ def test_summary_counts_every_log(logs: list[FleetLog], local: tuple[Path, pa.Ta
 def test_schema_is_documented_and_read_back_by_pyarrow_and_dask(local: tuple[Path, pa.Table]) -> None:
     out, _ = local
     files = sorted((out / "scans").rglob("*.parquet"))
-    assert len(files) == 20 and not list((out / "scans").rglob(".*"))
+    assert len(files) == 19 and not list((out / "scans").rglob(".*"))  # 20 logs: the text one has no packets, no file
     for path in files:
         file = pq.ParquetFile(path)
         assert file.schema_arrow.remove_metadata().equals(fleet.SCAN_SCHEMA.remove_metadata())

@@ -205,8 +205,10 @@ def test_cli_export(logs: dict[str, Path], tmp_path: Path, capsys: pytest.Captur
 
     assert main(["export", str(tmp_path / "missing.bin"), str(tmp_path / "x")]) == 2
     assert "missing.bin" in capsys.readouterr().err
-    assert main(["export", str(logs["raw"]), str(tmp_path / "y"), "--bins", "0"]) == 2
-    assert "bins=0 is out of range" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:  # the option's own rule, at parse time: one line, exit 2
+        main(["export", str(logs["raw"]), str(tmp_path / "y"), "--bins", "0"])
+    assert refused.value.code == 2
+    assert "--bins: '0': expected a whole number from 1" in capsys.readouterr().err
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # no half-made bag is left behind
 
 
@@ -240,7 +242,7 @@ def test_stamps_are_made_strictly_increasing(logs: dict[str, Path], tmp_path: Pa
 def test_missing_extra_names_the_pip_command(
     logs: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    for name in ("rosbags", "rosbags.rosbag2", "rosbags.typesys", "foxglove", "foxglove.channels"):
+    for name in ("rosbags", "rosbags.rosbag2", "rosbags.typesys", "foxglove", "foxglove.channels", "foxglove.messages"):
         monkeypatch.setitem(sys.modules, name, None)  # import of these now raises ImportError
     for name in ("ros", "foxglove"):  # forget earlier imports of the adapters (module and package attribute)
         monkeypatch.delitem(sys.modules, f"ld19.io.{name}", raising=False)

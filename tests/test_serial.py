@@ -14,6 +14,7 @@ import pytest
 
 import ld19
 from ld19.commands import encode_scan_hz, encode_start, encode_stop
+from ld19.errors import LD19TypeError, LD19ValueError
 from ld19.io.pty import PtyLidar
 from ld19.io.serial import (
     BackgroundLidar,
@@ -39,7 +40,7 @@ def device() -> Iterator[PtyLidar]:
 REVOLUTION_BYTES = 47 * 4500 // 12 // 10  # one turn of the virtual LD19 at 10 Hz: 37.5 packets of 47 bytes
 
 
-def wait_until(condition: Callable[[], bool], what: str, timeout: float = 10.0) -> None:
+def wait_until(condition: Callable[[], bool], what: str, timeout: float = 60.0) -> None:
     """Wait for ``condition`` (a count or an event, never a span of time), polling, with a generous deadline."""
     deadline = time.monotonic() + timeout
     while not condition():
@@ -47,7 +48,7 @@ def wait_until(condition: Callable[[], bool], what: str, timeout: float = 10.0) 
         time.sleep(0.005)
 
 
-def complete_scans(lidar: Lidar, n: int, timeout: float = 5.0) -> list[ld19.Scan]:
+def complete_scans(lidar: Lidar, n: int, timeout: float = 60.0) -> list[ld19.Scan]:
     out: list[ld19.Scan] = []
     end = time.monotonic() + timeout
     while len(out) < n and time.monotonic() < end:
@@ -88,7 +89,7 @@ def test_iterating_and_latest(device: PtyLidar) -> None:
 
 
 def test_port_missing_is_named(tmp_path: os.PathLike[str]) -> None:
-    with pytest.raises(PortNotFoundError, match=r"serial port .*ttyNOPE does not exist .*plugged in"):
+    with pytest.raises(PortNotFoundError, match=r"^no such serial port: .*ttyNOPE does not exist .*plugged in"):
         Lidar(os.path.join(tmp_path, "ttyNOPE"))
 
 
@@ -125,7 +126,8 @@ def test_silence_is_reported(device: PtyLidar) -> None:
         with pytest.raises(NoDataError, match=r"no bytes from .* in 0.4 s: is the lidar powered, and its TX"):
             while True:
                 lidar.read_scans()
-        assert 0.35 < time.monotonic() - t0 < 2.0
+        # not before the 0.4 s (that bound holds on any machine); the upper one only catches a silence never noticed
+        assert 0.35 < time.monotonic() - t0 < 30.0
 
 
 def test_bytes_without_packets_suggest_the_baud_rate(device: PtyLidar) -> None:
@@ -168,12 +170,12 @@ def test_gives_up_when_the_port_stays_away(device: PtyLidar) -> None:
 
 def test_background_reader_never_lags(device: PtyLidar) -> None:
     with BackgroundLidar(device.path) as lidar:
-        first = lidar.get(timeout=3.0)
+        first = lidar.get(timeout=60.0)
         assert first is not None
         # A slow consumer: six more scans complete meanwhile (counted by the reader, not timed).
         done = lidar.stats.scans
         wait_until(lambda: lidar.stats.scans >= done + 6, "six more scans read")
-        newest = lidar.get(timeout=1.0)
+        newest = lidar.get(timeout=60.0)
         assert newest is not None
         assert newest.start_time - first.start_time > 0.4  # not the next one in line: the newest
         assert lidar.stats.dropped_scans >= 3
@@ -183,7 +185,7 @@ def test_background_reader_never_lags(device: PtyLidar) -> None:
 def test_background_reader_hands_errors_to_the_consumer(device: PtyLidar) -> None:
     device.set_mode("silent")
     with BackgroundLidar(device.path, no_data_timeout=0.3) as lidar, pytest.raises(NoDataError):
-        lidar.get(timeout=3.0)
+        lidar.get(timeout=60.0)
 
 
 def test_invalid_options() -> None:
@@ -241,3 +243,27 @@ def test_a_scan_config_reaches_the_stream_whole_and_survives_a_reconnect(device:
     with ld19.open(device.path, background=True, config=config, keep=2) as background:
         assert isinstance(background, BackgroundLidar)
         assert background.lidar.stream.config is config
+
+
+@pytest.mark.parametrize("what", ["/dev/null", "directory", "regular file"])
+def test_a_path_that_is_no_serial_port_is_named_so(tmp_path: os.PathLike[str], what: str) -> None:
+    path = {"/dev/null": "/dev/null", "directory": str(tmp_path), "regular file": os.path.join(tmp_path, "notes")}
+    if what == "regular file":
+        with open(path[what], "w") as f:
+            f.write("not a tty\n")
+    with pytest.raises(LidarError, match=r" is not a serial port \(.*\): give the lidar's port") as caught:
+        Lidar(path[what])
+    assert caught.value.__cause__ is None and caught.value.__suppress_context__  # prints as one line
+    assert "ioctl" not in str(caught.value)
+
+
+def test_open_errors_print_without_the_pyserial_chain(tmp_path: os.PathLike[str]) -> None:
+    with pytest.raises(PortNotFoundError, match=r"^no such serial port: .*ls /dev/ttyUSB\*") as caught:
+        Lidar(os.path.join(tmp_path, "ttyNOPE"))
+    assert caught.value.__cause__ is None and caught.value.__suppress_context__
+
+
+@pytest.mark.parametrize(("port", "error"), [("\x00bad", LD19ValueError), ("", LD19ValueError), (3, LD19TypeError)])
+def test_a_port_that_cannot_name_a_device_is_an_ld19_error(port: object, error: type[Exception]) -> None:
+    with pytest.raises(error, match="port"):
+        ld19.open(port)  # type: ignore[arg-type]

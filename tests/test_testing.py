@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import asyncio
 import itertools
 import math
 import os
 import subprocess
 import sys
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,6 +20,7 @@ from hypothesis import strategies as st
 import ld19
 from ld19.filters import NO_RETURN
 from ld19.testing import (
+    AsyncVirtualLidar,
     RecordedStream,
     build_stream,
     chunkings,
@@ -34,6 +37,7 @@ from oracle import oracle_decode
 from strategies import as_tuples
 
 if TYPE_CHECKING:
+    from ld19.aio import AsyncLidar
     from ld19.io.pty import PtyLidar
 
 LD19 = ld19.get_model("LD19")
@@ -264,16 +268,33 @@ def test_virtual_lidar_fixture(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "corridor"
     with serial.Serial(virtual_lidar.path, 230400, timeout=0.05) as port:
         data = bytearray()
-        for _ in range(100):
+        deadline = time.monotonic() + 60  # a count to wait for, not a span: generous for a busy machine
+        while len(data) <= 47 * 40:
+            assert time.monotonic() < deadline, f"{len(data)} bytes within 60 s"
             data += port.read(4096)
-            if len(data) > 47 * 40:
-                break
     assert len(ld19.decode(bytes(data))) >= 30
 
 
 @pytest.mark.parametrize("virtual_lidar", ["table_legs"], indirect=True)
 def test_virtual_lidar_indirect(virtual_lidar: PtyLidar) -> None:
     assert virtual_lidar.sensor.world.name == "table_legs" and os.path.exists(virtual_lidar.path)
+
+
+@pytest.mark.ld19_world("corridor")
+def test_async_virtual_lidar_fixture(async_virtual_lidar: AsyncVirtualLidar) -> None:
+    assert async_virtual_lidar.device.sensor.world.name == "corridor"
+
+    async def first(lidar: AsyncLidar) -> tuple[bool, bool]:
+        scan = await lidar.next_scan(timeout=10.0)
+        return scan.complete, lidar.closed
+
+    assert async_virtual_lidar.run(first) == (True, False)  # the lidar open while main runs...
+
+    async def mine() -> bool:
+        async with async_virtual_lidar.open(keep=2) as lidar:
+            return (await lidar.next_scan(timeout=10.0)).complete
+
+    assert asyncio.run(mine())  # ... and closed afterwards: a test's own loop can open it again
 
 
 def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
@@ -309,7 +330,7 @@ def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
         text=True,
         cwd=str(tmp_path),
     )
-    assert "virtual_lidar" in out.stdout and "lidar_stream" in out.stdout
+    assert "virtual_lidar" in out.stdout and "lidar_stream" in out.stdout and "async_virtual_lidar" in out.stdout
 
 
 def test_plugin_registers_the_profiles_for_the_command_line(tmp_path: object) -> None:

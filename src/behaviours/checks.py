@@ -104,10 +104,10 @@ def state(value: object, cls: type[_T]) -> _T:
     if value is None:
         return cls()
     if not isinstance(value, cls):
-        raise TypeError(
-            f"state must be a {cls.__module__}.{cls.__qualname__} (the state this behaviour returned) or None, "
-            f"got {type(value).__module__}.{type(value).__qualname__}"
-        )
+        got = type(value).__qualname__
+        if got == cls.__qualname__:  # the other family's class of the same name
+            got = f"{type(value).__module__}.{got}, not {cls.__module__}.{got}"
+        raise TypeError(f"state must be a {cls.__qualname__} (the state this behaviour returned) or None, got {got}")
     return value
 
 

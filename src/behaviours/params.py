@@ -63,33 +63,50 @@ class Params:
     has none (``speed=1e308`` made its turn rate infinite). Use
     :func:`dataclasses.replace` to derive a changed set (it validates again).
 
-    Attributes:
-        threshold: obstacle / target distance (m), in [0.3, 1.5]. Readings ``<=`` (avoid) or ``<`` (follow, guard)
-            this distance count.
-        scan_angle: full width of the window looked at (rad), in [0, pi/2]; the window is +-scan_angle/2 around
-            straight ahead. The seed's constructor says 360 deg, but entering a mode sets 90 deg, the default here.
-        speed: cruise speed (m/s), in (0, 5]. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
-            follow's linear command is clamped to +-speed.
-        yaw_gains: PID gains of the yaw (turn) loop; feedback is minus the target bearing (rad), output in rad/s.
-        dist_gains: PID gains of the distance loop; feedback is ``threshold/2 - dist`` (m), output in m/s.
-        half_angle: half of the usable field of view (rad), in (0, pi]: the left and right halves hold
-            ``int(half_angle / angle_increment)`` samples each (the seed's 240 deg field of view).
-        turn_rate_factor: angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), in
-            (0, 50] rad/m.
-        turn_speed_divisor: forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), in [1, 100].
-        side_turn_angle: the nominal angle of avoid's one-side turn (rad), in [0, 2 pi]. The turn lasts
-            ``side_turn_angle / w / turn_duration_divisor`` s, so the default "90 deg" really turns 45 deg.
-        both_turn_angle: the nominal angle of avoid's turn when both sides are blocked (rad), in [0, 2 pi]; the default
-            "180 deg" really turns 90 deg.
-        turn_duration_divisor: the divisor of the turn durations above, in [0.1, 100] (the seed's ``/ 2``).
-        yaw_deadband: follow and guard turn only when the target bearing's magnitude exceeds this (rad), in [0, pi].
-        dist_setpoint: centre of follow's distance deadband (m), >= 0; a separate constant from the distance the
-            PID steers to (``threshold / 2``), as in the seed; in [0, 5] m.
-        dist_band: half-width of follow's distance deadband (m), in [0, 5]: no linear command while
-            ``|dist_setpoint - dist| <= dist_band``.
-        z_zero: an angular command with magnitude below this is sent as 0 (rad/s), in [0, 10].
-        x_zero: a linear command (follow) with magnitude below this is sent as 0 (m/s), in [0, 5].
-        integral_limit: PID integral clamp (+-, error units * s), in [0, 1000].
+    Attributes
+    ----------
+    threshold
+        obstacle / target distance (m), in [0.3, 1.5]. Readings ``<=`` (avoid) or ``<`` (follow, guard)
+        this distance count.
+    scan_angle
+        full width of the window looked at (rad), in [0, pi/2]; the window is +-scan_angle/2 around
+        straight ahead. The seed's constructor says 360 deg, but entering a mode sets 90 deg, the default here.
+    speed
+        cruise speed (m/s), in (0, 5]. Avoid drives at ``speed`` (``speed/turn_speed_divisor`` while turning);
+        follow's linear command is clamped to +-speed.
+    yaw_gains
+        PID gains of the yaw (turn) loop; feedback is minus the target bearing (rad), output in rad/s.
+    dist_gains
+        PID gains of the distance loop; feedback is ``threshold/2 - dist`` (m), output in m/s.
+    half_angle
+        half of the usable field of view (rad), in (0, pi]: the left and right halves hold
+        ``int(half_angle / angle_increment)`` samples each (the seed's 240 deg field of view).
+    turn_rate_factor
+        angular speeds are limited to / turned at ``turn_rate_factor * speed`` (rad/s), in (0, 50] rad/m.
+    turn_speed_divisor
+        forward speed while avoid turns is ``speed / turn_speed_divisor`` (m/s), in [1, 100].
+    side_turn_angle
+        the nominal angle of avoid's one-side turn (rad), in [0, 2 pi]. The turn lasts
+        ``side_turn_angle / w / turn_duration_divisor`` s, so the default "90 deg" really turns 45 deg.
+    both_turn_angle
+        the nominal angle of avoid's turn when both sides are blocked (rad), in [0, 2 pi]; the default
+        "180 deg" really turns 90 deg.
+    turn_duration_divisor
+        the divisor of the turn durations above, in [0.1, 100] (the seed's ``/ 2``).
+    yaw_deadband
+        follow and guard turn only when the target bearing's magnitude exceeds this (rad), in [0, pi].
+    dist_setpoint
+        centre of follow's distance deadband (m), in [0, 5]; a separate constant from the distance the
+        PID steers to (``threshold / 2``), as in the seed.
+    dist_band
+        half-width of follow's distance deadband (m), in [0, 5]: no linear command while
+        ``|dist_setpoint - dist| <= dist_band``.
+    z_zero
+        an angular command with magnitude below this is sent as 0 (rad/s), in [0, 10].
+    x_zero
+        a linear command (follow) with magnitude below this is sent as 0 (m/s), in [0, 5].
+    integral_limit
+        PID integral clamp (+-, error units * s), in [0, 1000].
     """
 
     threshold: float = 0.6

@@ -2,6 +2,9 @@
 
 Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:`Stream`, :class:`ScanAssembler`)
 -> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
+The subpackages ``ld19.io``, ``ld19.sim``, ``ld19.fleet`` and ``ld19.testing``, and ``ld19.aio`` (a lidar read in an
+asyncio event loop), load on first use as attributes (``import ld19; ld19.io.read_log(path)``): ``import ld19``
+imports neither numpy nor asyncio.
 """
 
 from typing import TYPE_CHECKING
@@ -11,12 +14,18 @@ from ._lazy import exports, lazy_module
 from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: loaded at once, its __all__ is the list)
 
 if TYPE_CHECKING:
+    from . import aio as aio
+    from . import fleet as fleet
+    from . import io as io
+    from . import sim as sim
+    from . import testing as testing
     from .crc import crc8 as crc8
     from .decoder import BACKEND as BACKEND
     from .decoder import BACKENDS as BACKENDS
     from .decoder import Decoder as Decoder
     from .decoder import DecoderStats as DecoderStats
     from .decoder import decode as decode
+    from .io.reader import read as read
     from .io.serial import Lidar as Lidar
     from .io.serial import open as open
     from .protocol import MODELS as MODELS
@@ -50,6 +59,7 @@ _LAZY = exports(
         "crc": ("crc8",),
         "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
         "errors": tuple(_errors.__all__),
+        "io.reader": ("read",),
         "io.serial": ("Lidar", "open"),
         "protocol": (
             "MODELS",
@@ -70,6 +80,9 @@ _LAZY = exports(
         "stream": ("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"),
     }
 )
-__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY)
+#: The submodules read as attributes (``ld19.io``, ``ld19.aio``...), each imported on first access (not in
+#: ``__all__``: a star import loads none; see ``_lazy.lazy_module``).
+_SUBMODULES = ("aio", "fleet", "io", "sim", "testing")
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, submodules=_SUBMODULES)
 
 __version__ = "0.1.0"

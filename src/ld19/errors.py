@@ -27,6 +27,7 @@ __all__ = [
     "NoPacketsError",
     "OutputExistsError",
     "OutputIsDirectoryError",
+    "OutputWriteError",
     "PortBusyError",
     "PortNotFoundError",
     "PortPermissionError",
@@ -35,6 +36,10 @@ __all__ = [
 
 class LD19Error(Exception):
     """The root of every error ld19 raises on purpose."""
+
+    def __init__(self, *args: object) -> None:
+        """``LD19Error(message)``: the message says what is wrong and what to do (``args`` as for any exception)."""
+        super().__init__(*args)
 
 
 class LD19ValueError(LD19Error, ValueError):
@@ -75,6 +80,10 @@ class OutputExistsError(LD19Error, FileExistsError):
 
 class OutputIsDirectoryError(OutputExistsError, IsADirectoryError):
     """A file to be written is named by the path of an existing directory (give a file name instead)."""
+
+
+class OutputWriteError(LD19Error, OSError):
+    """Writing an output failed part-way (a full disk, an I/O error): the message says what the output keeps."""
 
 
 class LidarError(LD19Error, RuntimeError):

@@ -1,8 +1,14 @@
 """The streaming pipeline: bytes -> complete revolutions in one sans-I/O object, :class:`Stream`.
 
->>> stream = ld19.Stream("LD19", ld19.ScanConfig(yaw_offset=math.pi, body_radius=0.12))     # doctest: +SKIP
->>> for scan in stream.feed(port.read(4096), host_time=time.monotonic()):                    # doctest: +SKIP
-...     twist, state = behaviours.avoid(scan, state, now=time.monotonic())
+>>> import math, time, behaviours, ld19
+>>> stream = ld19.Stream("LD19", ld19.ScanConfig(yaw_offset=math.pi, body_radius=0.12))
+>>> state = None
+>>> with open("capture.bin", "rb") as port:                  # a serial port's reads are fed the same way
+...     while chunk := port.read(4096):
+...         for scan in stream.feed(chunk, host_time=time.monotonic()):
+...             twist, state = behaviours.avoid(scan, state, now=time.monotonic())
+>>> stream.stats.scans > 0
+True
 
 One ``feed`` call decodes the bytes (CRC-8, plausibility), cuts revolutions, computes every point's angle, time,
 range and flags (and the near filter, and fixed bins with :meth:`Stream.feed_laserscans`) in one call into the C
@@ -129,6 +135,7 @@ class StreamStats(DecoderStats):
 
     @classmethod
     def of(cls, core: _Core) -> StreamStats:  # type: ignore[override]  # a stream core, not a decoder's
+        """The counters of a stream's backend core (the decoder's, then the assembler's), as one snapshot."""
         decoder = dataclasses.asdict(DecoderStats.of(core))
         decoder["rejected"] += core.packets_rejected  # packets pushed whole are checked by the assembler
         own = {f.name: getattr(core, f.name) for f in dataclasses.fields(cls) if f.name not in decoder}
@@ -196,6 +203,12 @@ class _Pipeline:
         """Packets detected missing inside the scans returned so far."""
         return self._core.lost_packets
 
+    @property
+    def packets(self) -> int:
+        """Valid packets decoded so far: ``stats.packets`` without building the snapshot (a reader asks per read)."""
+        packets: int = getattr(self._core, "packets")  # noqa: B009  (a counter read by name, as StreamStats.of does)
+        return packets
+
     def __repr__(self) -> str:
         s = self.stats
         return (
@@ -223,7 +236,13 @@ class Stream(_Pipeline, FrameState):
     costs well under a microsecond. One stream is for one byte stream, fed from one thread at a time.
     """
 
-    __slots__ = ("feed", "feed_laserscans")
+    # The entries are the backend's bound methods, set per instance; the slots' docstrings are what help() shows
+    # for them on the class (an instance's own methods carry their signature and docstring).
+    __slots__ = {
+        "feed": "feed(data, host_time=None) -> list[Scan]: bytes read from the sensor (any chunking) in, the "
+        "complete revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "feed_laserscans": "feed_laserscans(data, host_time=None) -> LaserScans: as feed, binned into fixed bins.",
+    }
     _ENTRIES = ("feed", "feed_laserscans")
     feed: Callable[..., list[Scan]]
     feed_laserscans: Callable[..., LaserScans]
@@ -242,7 +261,11 @@ class ScanAssembler(_Pipeline):
     are safe: a packet with impossible fields (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
     """
 
-    __slots__ = ("push", "push_laserscans")
+    __slots__ = {  # as Stream's: what help() shows for the backend's methods, set per instance
+        "push": "push(packets, host_time=None) -> list[Scan]: decoded packets (PACKET_DTYPE) in, the complete "
+        "revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "push_laserscans": "push_laserscans(packets, host_time=None) -> LaserScans: as push, binned into fixed bins.",
+    }
     _ENTRIES = ("push", "push_laserscans")
     _KEYWORDS = True
     push: Callable[..., list[Scan]]
@@ -269,7 +292,7 @@ def scans(
 
     ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the
     trailing partial revolution (returned only with ``include_incomplete=True``). Each scan in metres, radians (robot
-    frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with ``ld19.io.read_log``.
+    frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with :func:`ld19.read`.
     """
     is_packets, source = _source(data)
     asm = ScanAssembler(model, config, backend=backend, **options)

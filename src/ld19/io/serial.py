@@ -21,6 +21,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
 from ..errors import (
+    LD19TypeError,
     LD19ValueError,
     LidarDisconnectedError,
     LidarError,
@@ -32,7 +33,7 @@ from ..errors import (
 )
 from ..protocol import MODELS, Model, get_model
 from ..validation import integer, real
-from .port import open_serial, send_frame, write_frame
+from .port import open_serial, port_errors, send_frame, write_frame
 
 if TYPE_CHECKING:
     from ..scan import Scan
@@ -63,6 +64,15 @@ class LinkStats:
     reconnects: int
     scans: int
     dropped_scans: int
+
+
+def _port_path(port: object) -> str:
+    """``port`` if it can name a device: a non-empty ``str`` without NUL bytes (``LD19TypeError``/``ValueError``)."""
+    if not isinstance(port, str):
+        raise LD19TypeError(f"port must be a str, the device path (e.g. /dev/ttyUSB0), got {type(port).__name__}")
+    if not port or "\x00" in port:
+        raise LD19ValueError(f"port={port!r} is not a device path: expected e.g. /dev/ttyUSB0 (no NUL byte, not empty)")
+    return port
 
 
 class Lidar:
@@ -98,7 +108,7 @@ class Lidar:
         from ..scan_config import ScanConfig
         from ..validation import options_config
 
-        self.port = port
+        self.port = _port_path(port)
         self.model = get_model(model)
         baud = baudrate if baudrate is not None else self.model.baud
         if baud is None:
@@ -153,9 +163,16 @@ class Lidar:
         self.close()
 
     def _reopen(self, cause: BaseException) -> None:
+        for pause in self._reconnect_pauses(cause):
+            time.sleep(pause)
+
+    def _reconnect_pauses(self, cause: BaseException) -> Iterator[float]:
+        """Close the port lost to ``cause`` and reopen it: yields the pause (s) to wait before each retry, ends
+        once it is open again, raises :class:`LidarDisconnectedError` when reconnect is off or time is up. (A
+        generator, so the blocking reader sleeps and ``ld19.aio`` awaits the same retries.)"""
         self.close()
         if not self.reconnect:
-            raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from cause
+            raise LidarDisconnectedError(f"{self.port} went away ({cause}) and reconnect is off") from None
         deadline = self._clock() + self.reconnect_timeout
         while True:
             try:
@@ -165,8 +182,8 @@ class Lidar:
                 if self._clock() >= deadline:
                     raise LidarDisconnectedError(
                         f"{self.port} went away ({cause}) and did not come back within {self.reconnect_timeout} s"
-                    ) from cause
-                time.sleep(0.05)
+                    ) from None
+                yield 0.05
         self._reconnects += 1
         # Bytes from before the break do not continue the same revolution: start clean.
         self.stream = self._new_stream()
@@ -174,32 +191,36 @@ class Lidar:
     # -- reading ---------------------------------------------------------------------------------------------
     def read_scans(self) -> list[Scan]:
         """Read what the port has (waiting at most ``read_timeout``) and return the scans it completes."""
-        import serial
-
         if self._serial is None:
             raise LidarError(f"{self.port} is closed: call open() first")
         try:
-            waiting = self._serial.in_waiting
-            data = self._serial.read(waiting if waiting > 0 else 1)
-            if data and self._serial.in_waiting:
-                data += self._serial.read(self._serial.in_waiting)
-        except (serial.SerialException, OSError) as exc:
+            data = self._read_waiting()
+        except port_errors() as exc:
             self._reopen(exc)
             return []
+        return self._take(data)
+
+    def _read_waiting(self) -> bytes:
+        """The bytes waiting in the port (or the next one, within the port's timeout); pyserial's errors pass."""
+        waiting = self._serial.in_waiting
+        data: bytes = self._serial.read(waiting if waiting > 0 else 1)
+        if data and self._serial.in_waiting:
+            data += self._serial.read(self._serial.in_waiting)
+        return data
+
+    def _take(self, data: bytes) -> list[Scan]:
+        """Count one read of ``data``, stamp it with the host clock and return the scans it completes; raise
+        :class:`NoDataError` after ``no_data_timeout`` of silence, :class:`NoPacketsError` after ``sync_bytes``
+        of bytes that form no packet."""
         now = self._clock()
         self._reads += 1
         if not data:
-            if now - self._last_byte_time > self.no_data_timeout:
-                self._last_byte_time = now  # once per no_data_timeout of silence, not on every read after it
-                raise NoDataError(
-                    f"no bytes from {self.port} in {self.no_data_timeout:g} s: is the lidar powered, and its TX "
-                    "wired to the adapter's RX (and grounds joined)?"
-                )
+            self._check_silence(now)
             return []
         self._last_byte_time = now
-        packets_before = self.stream.stats.packets
+        packets_before = self.stream.packets
         scans = self.stream.feed(data, host_time=now)
-        if self.stream.stats.packets > packets_before:
+        if self.stream.packets > packets_before:
             self._bytes_since_packet = 0
         else:
             self._bytes_since_packet += len(data)
@@ -213,6 +234,18 @@ class Lidar:
                 )
         self._scans += len(scans)
         return scans
+
+    def _check_silence(self, now: float) -> float:
+        """Raise :class:`NoDataError` if no byte came for ``no_data_timeout`` by ``now`` (host time, s); else
+        return how long (s) until that would be so."""
+        left = self._last_byte_time + self.no_data_timeout - now
+        if left < 0:
+            self._last_byte_time = now  # once per no_data_timeout of silence, not on every read after it
+            raise NoDataError(
+                f"no bytes from {self.port} in {self.no_data_timeout:g} s: is the lidar powered, and its TX "
+                "wired to the adapter's RX (and grounds joined)?"
+            )
+        return left
 
     def __iter__(self) -> Iterator[Scan]:
         """Scans as they complete, forever (until an error or :meth:`close`)."""

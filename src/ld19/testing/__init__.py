@@ -8,6 +8,8 @@ Wire level (:mod:`ld19.testing.strategies`, damaged streams in :mod:`ld19.testin
 
 - :func:`packets` -- consecutive valid packets as ``PACKET_DTYPE`` arrays, or wire bytes (``as_bytes=True``);
   :func:`packet_fields` -- keyword arguments of ``ld19.encode_packet``; :func:`to_bytes` -- array to wire bytes;
+- :func:`edge_frames` -- CRC-valid packets at and one unit beyond each plausibility limit, with whether a decoder
+  takes each (:func:`edge_packets` lists them); :func:`raw_packet` -- wire bytes of any header fields;
 - :func:`streams` -- byte streams with parameterised damage and their exact ground truth (:class:`RecordedStream`,
   :class:`Damage`, :data:`DAMAGE_KINDS`); :func:`build_stream` builds one from your own frames and damage plan;
 - :func:`chunkings` -- the ways a serial port may cut a stream into reads;
@@ -21,7 +23,8 @@ Scan level (:mod:`ld19.testing.scan_strategies`):
   (index 0 ahead, ``angle_min = 0``, ``2*pi/N``) or the vendor driver's (``2*pi/(N-1)``), with NaN, 0 and inf.
 
 pytest (:mod:`ld19.testing.plugin`, loaded automatically): fixtures ``virtual_lidar`` (a pty streaming the
-virtual LD19) and ``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
+virtual LD19), ``async_virtual_lidar`` (the same for :mod:`ld19.aio`: :class:`AsyncVirtualLidar`) and
+``lidar_stream`` (a seeded damaged stream with truth); hypothesis profiles ``"ld19-ci"`` and
 ``"ld19-dev"`` (:func:`register_profiles`, :data:`PROFILES`); :func:`recorded_stream` makes the fixture's stream.
 See docs/testing.md for examples and how each strategy shrinks.
 """
@@ -34,6 +37,7 @@ from typing import TYPE_CHECKING
 from .._lazy import exports, lazy_module
 
 if TYPE_CHECKING:
+    from .aio import AsyncVirtualLidar as AsyncVirtualLidar
     from .damaged import DAMAGE_KINDS as DAMAGE_KINDS
     from .damaged import Damage as Damage
     from .damaged import RecordedStream as RecordedStream
@@ -49,27 +53,46 @@ if TYPE_CHECKING:
     from .scan_strategies import to_convention as to_convention
     from .strategies import SYNC_BYTES as SYNC_BYTES
     from .strategies import chunkings as chunkings
+    from .strategies import edge_frames as edge_frames
+    from .strategies import edge_packets as edge_packets
     from .strategies import garbage as garbage
     from .strategies import other_frames as other_frames
     from .strategies import packet_fields as packet_fields
     from .strategies import packets as packets
+    from .strategies import raw_packet as raw_packet
     from .strategies import to_bytes as to_bytes
 
 # The one list of exports (``__all__`` derives from it; tests/test_package.py holds the imports above to it).
 _LAZY = exports(
     {
-        "strategies": ("SYNC_BYTES", "chunkings", "garbage", "other_frames", "packet_fields", "packets", "to_bytes"),
+        "strategies": (
+            "SYNC_BYTES",
+            "chunkings",
+            "edge_frames",
+            "edge_packets",
+            "garbage",
+            "other_frames",
+            "packet_fields",
+            "packets",
+            "raw_packet",
+            "to_bytes",
+        ),
         "damaged": ("DAMAGE_KINDS", "Damage", "RecordedStream", "build_stream", "streams"),
         "scan_strategies": ("CONVENTIONS", "SOURCES", "laserscans", "scans", "to_convention"),
         "profiles": ("PROFILES", "register_profiles"),
         "fixtures": ("recorded_stream",),
+        "aio": ("AsyncVirtualLidar",),
     }
 )
 
 
+#: The modules that import no hypothesis (loading them registers no profiles).
+_NO_HYPOTHESIS = ("profiles", "aio")
+
+
 def _register_profiles(module: str) -> None:
     """Register the ld19 hypothesis profiles once a strategy module is loaded (hypothesis is then importable)."""
-    if module != "profiles":
+    if module not in _NO_HYPOTHESIS:
         import_module(".profiles", __name__).register_profiles()
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,6 +26,7 @@ from .options import (
     add_strict,
     epoch,
     layout,
+    number,
     requested_model,
     scan_config,
     warn_empty_bins,
@@ -76,6 +76,7 @@ def _replay(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from ...io.logs import no_lidar_data
     from ...io.salvage import GoodChunks
 
     chunks = GoodChunks(args.file)
@@ -93,6 +94,8 @@ def _replay(args: argparse.Namespace) -> int:
                 f"lost {s.lost_packets}  {'complete' if s.complete else 'partial'}"
             )
     stats = stream.stats
+    if stats.packets == 0:
+        raise no_lidar_data(args.file, stats.bytes_fed, chunks.damage)
     freq = float(np.median(freqs)) if freqs else math.nan
     print(
         f"{args.file}: {stats.bytes_fed} bytes, {stats.packets} packets, {stats.crc_errors} CRC errors, "
@@ -109,9 +112,10 @@ REPLAY = Command(
 )
 
 
-def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
+def pick_scan(scans: Iterator[Scan], index: int | None, path: str, stream: Stream | None = None) -> Scan:
     """The complete scan number ``index`` (negative: from the end; ``None``: the last), keeping at most
-    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer."""
+    ``-index`` scans in memory; a clear ``ValueError`` when the log holds fewer (when ``stream``, the one decoding
+    ``scans``, found no packet at all, the error says so)."""
     from collections import deque
 
     keep: deque[Scan] = deque(maxlen=1 if index is None or index >= 0 else -index)
@@ -120,6 +124,10 @@ def pick_scan(scans: Iterator[Scan], index: int | None, path: str) -> Scan:
         if index is None or index < 0 or count == index:
             keep.append(scan)
         count += 1
+    if count == 0 and stream is not None and stream.stats.packets == 0:
+        from ...io.logs import no_lidar_data
+
+        raise no_lidar_data(path, stream.stats.bytes_fed)
     if count == 0:
         raise LD19ValueError(f"{path} holds no complete scan (is it a capture of an LD19-family lidar?)")
     if len(keep) < (keep.maxlen or 1):
@@ -132,7 +140,10 @@ def _plot_options(p: argparse.ArgumentParser) -> None:
     add_model(p)
     p.add_argument("--out", default="scan.png", help="PNG to write (default: scan.png)")
     p.add_argument(
-        "--scan", type=int, default=None, help="index of the complete scan to draw, negative from the end (default: -1)"
+        "--scan",
+        type=number("--scan"),
+        default=None,
+        help="index of the complete scan to draw, negative from the end (default: -1)",
     )
     add_force(p)
     add_strict(p)
@@ -145,8 +156,13 @@ def _plot(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     chunks = GoodChunks(args.file)
-    scans, _ = log_scans(chunks, requested_model(args))
-    chosen = pick_scan(scans, args.scan, args.file)
+    scans, stream = log_scans(chunks, requested_model(args))
+    try:
+        chosen = pick_scan(scans, args.scan, args.file, stream)
+    except LD19ValueError:
+        if chunks.damage is not None and stream.stats.packets == 0:
+            raise chunks.damage from None  # a damaged header: say so, not "no packets"
+        raise
     with safe_output(out, force=args.force) as tmp:
         plot_scans([chosen], tmp, title=f"{Path(args.file).name}: scan at t = {chosen.start_time:.2f} s")
     print(f"wrote {out}")
@@ -161,7 +177,7 @@ _EXPORT_STORAGE = {"rosbag2": "sqlite3", "mcap": "mcap"}
 
 def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("log", help="log file (ld19 log or raw .bin capture)")
-    p.add_argument("out", help="bag directory to create (it must not exist)")
+    p.add_argument("out", help="bag directory to create (refused if it exists, unless --force)")
     p.add_argument(
         "--format",
         default="rosbag2",
@@ -189,22 +205,20 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     add_config_options(p)
     add_behaviour(p, "also write the behaviour's command for each scan to /cmd_vel (geometry_msgs/Twist)")
     add_model(p)
+    add_force(p)
     add_strict(p)
 
 
 def _export(args: argparse.Namespace) -> int:
-    import shutil
-
     from ...io.ros import export_log
 
     bar = ProgressBar()
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, args.model)
-    existed = os.path.lexists(args.out)
-    try:
+    with safe_output(args.out, force=args.force, directory=True) as tmp:
         stats = export_log(
             args.log,
-            args.out,
+            tmp,
             storage=_EXPORT_STORAGE[args.format],  # type: ignore[arg-type]
             frame_id=args.frame_id,
             bins=bins,
@@ -219,14 +233,10 @@ def _export(args: argparse.Namespace) -> int:
             config=scan_config(args),
             strict=False,
         )
-    except BaseException:
-        if not existed:  # never leave a partial bag behind: the re-run would find it "exists already"
-            shutil.rmtree(args.out, ignore_errors=True)
-        raise
     topics = f"{stats.scans} LaserScan on {args.topic_name}" + (
         f", {stats.twists} Twist on /cmd_vel" if args.behaviour else ""
     )
-    print(f"wrote {topics} to {stats.storage_file} in {stats.seconds:.1f} s")
+    print(f"wrote {topics} to {Path(args.out) / stats.storage_file.name} in {stats.seconds:.1f} s")
     return damage_status(stats.log, args.strict) if stats.log is not None else 0
 
 
@@ -244,7 +254,9 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="output directory or URL (scans/<robot>/<log>.parquet, summary)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786")
-    where.add_argument("--workers", type=int, default=None, metavar="N", help="N local worker processes")
+    where.add_argument(
+        "--workers", type=number("--workers"), default=None, metavar="N", help="N local worker processes"
+    )
     add_bins(p)
     p.add_argument(
         "--clock",
@@ -253,6 +265,7 @@ def _convert_options(p: argparse.ArgumentParser) -> None:
         help="stamps: auto (host times of ld19 logs, sensor clock of raw captures), host, sensor (default: auto)",
     )
     add_model(p)
+    add_force(p)
 
 
 def _convert(args: argparse.Namespace) -> int:
@@ -275,13 +288,15 @@ def _convert(args: argparse.Namespace) -> int:
         clock=args.clock,
         model=args.model,
         progress=lambda label, done, total: bar(done, total, label),
+        force=args.force,
     )
 
 
 #: ``ld19 convert``: logs to Parquet, one row per scan, in this process or on a Dask cluster.
 CONVERT = Command(
     "convert",
-    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed",
+    "convert logs to Parquet, one row per scan, here or on Dask (fleet extra); status 1 if a log failed, 2 if none "
+    "holds lidar data",
     _convert_options,
     _convert,
 )

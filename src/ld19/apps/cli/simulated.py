@@ -13,12 +13,13 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import add_behaviour, add_hz, add_model, add_noise_seed, add_room, add_seconds
+from .options import add_behaviour, add_force, add_hz, add_model, add_noise_seed, add_room, add_seconds, number
 from .parser import Command
 from .progress import ProgressBar
 
 if TYPE_CHECKING:
     from ...io.pty import PtyLidar
+    from ...sim import VirtualLD19
 
 __all__ = ["DEMO", "EMULATE", "EVALUATE"]
 
@@ -31,23 +32,27 @@ def _demo_options(p: argparse.ArgumentParser) -> None:
         default="avoid",
     )
     add_room(p)
-    p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds (default: 60)")
+    p.add_argument("--seconds", type=number("--seconds"), default=60.0, help="simulated seconds (default: 60)")
     add_noise_seed(p)
     p.add_argument("--out", default="ld19-demo.png", help="PNG picture to write (default: ld19-demo.png)")
     p.add_argument("--json", default=None, help="also write the summary as JSON to this file")
+    add_force(p)
 
 
 def _demo(args: argparse.Namespace) -> int:
     from ..demo import run_demo
 
+    out = Path(args.out)
+    out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     return run_demo(
         behaviour=args.behaviour,
         room_name=args.room,
         seconds=args.seconds,
         seed=args.seed,
-        out_png=Path(args.out),
+        out_png=out,
         out_json=Path(args.json) if args.json else None,
         progress=ProgressBar(),
+        force=args.force,
     )
 
 
@@ -58,10 +63,26 @@ DEMO = Command("demo", "closed-loop demo on the virtual LD19 (no hardware needed
 def _evaluate_options(p: argparse.ArgumentParser) -> None:
     from ..evaluate import FAMILY_CHOICES
 
-    p.add_argument("--rooms", type=int, default=100, help="random rooms per behaviour (default: 100, ~8 min)")
+    p.add_argument(
+        "--rooms", type=number("--rooms"), default=None, help="random rooms per behaviour (default: 100, ~8 min)"
+    )
+    p.add_argument(
+        "--scenarios",
+        type=_scenario_names,
+        default=None,
+        metavar="all|none|NAME[,NAME...]",
+        help="the named scenarios to run: all (the default: 28 runs, about a minute per family), none, or names "
+        "separated by commas (a wrong name lists them all)",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a quick look (well under a minute): 1 random room and one named scenario per behaviour, each run a "
+        "quarter as long (--rooms and --scenarios still apply)",
+    )
     p.add_argument(
         "--seed",
-        type=int,
+        type=number("--seed"),
         default=0,
         help="random seed of the first room; room i has seed + i, which also seeds its sensor noise (default: 0)",
     )
@@ -77,13 +98,38 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         help="behaviour family: seed (the seed robot's exact behaviours), improved (behaviours.improved), or both "
         "side by side (default: seed)",
     )
+    add_force(p)
+
+
+def _scenario_names(text: str) -> tuple[str, ...] | None:
+    """``--scenarios``: ``all`` (``None``), ``none`` (``()``) or names of :data:`ld19.sim.scenarios.SCENARIOS`."""
+    from ...sim.scenarios import SCENARIOS
+
+    if text in ("all", "none"):
+        return None if text == "all" else ()
+    names = tuple(n.strip() for n in text.split(","))
+    unknown = [n for n in names if n not in {s.name for s in SCENARIOS}]
+    if unknown:
+        raise argparse.ArgumentTypeError(
+            f"{', '.join(map(repr, unknown))}: expected all, none or names among {', '.join(s.name for s in SCENARIOS)}"
+        )
+    return names
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from ..evaluate import run_evaluation
+    from ..evaluate import QUICK_ROOMS, QUICK_SCALE, QUICK_SCENARIOS, run_evaluation
 
+    rooms = args.rooms if args.rooms is not None else QUICK_ROOMS if args.quick else 100
+    scenarios = args.scenarios if args.scenarios is not None or not args.quick else QUICK_SCENARIOS
     return run_evaluation(
-        rooms=args.rooms, seed=args.seed, out_json=Path(args.json), progress=ProgressBar(), family=args.family
+        rooms=rooms,
+        seed=args.seed,
+        out_json=Path(args.json),
+        progress=ProgressBar(),
+        family=args.family,
+        force=args.force,
+        scenario_names=scenarios,
+        seconds_scale=QUICK_SCALE if args.quick else 1.0,
     )
 
 
@@ -120,26 +166,37 @@ def _emulate_options(p: argparse.ArgumentParser) -> None:
 
 def _emulate(args: argparse.Namespace) -> int:
     from ...io.pty import PtyLidar
+    from ...protocol import get_model
+
+    # The port first, its path printed at once; the simulator is built and warmed up after (a reader that opens
+    # the port meanwhile waits for its first bytes), so a program started right after this line finds the port.
+    pty = PtyLidar(lambda: _emulated_sensor(args), link=args.link, baud=get_model(args.model).baud)
+    try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
+        print(pty.open(), flush=True)
+        pty.start()
+        moving = "" if args.drive is None else f", robot driven by {args.drive}"
+        print(
+            f"virtual {args.model} in room {args.room!r} at {pty.sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
+            f"{pty.slave_path} (Ctrl-C to stop)",
+            file=sys.stderr,
+        )
+        _emulate_until(pty, args.seconds, args.drive is not None)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        pty.stop()
+    return 0
+
+
+def _emulated_sensor(args: argparse.Namespace) -> VirtualLD19:
+    """The virtual sensor the options describe: standing still, or driven (``--drive``)."""
     from ...sim import VirtualLD19, room
     from ...sim.drive import DrivenLD19, parse_drive
 
     world = room(args.room)
     options = {"model": args.model, "scan_hz": args.hz, "seed": args.seed, "keep_truth": False}
     drive = None if args.drive is None else parse_drive(args.drive)
-    sensor = VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
-    with PtyLidar(sensor, link=args.link) as pty:
-        try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
-            print(pty.path, flush=True)
-            moving = "" if args.drive is None else f", robot driven by {args.drive}"
-            print(
-                f"virtual {args.model} in room {args.room!r} at {sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
-                f"{pty.slave_path} (Ctrl-C to stop)",
-                file=sys.stderr,
-            )
-            _emulate_until(pty, args.seconds, args.drive is not None)
-        except KeyboardInterrupt:
-            pass
-    return 0
+    return VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
 
 
 def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
