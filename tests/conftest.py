@@ -59,6 +59,17 @@ class NoSkips:
                 terminalreporter.line(line)
 
 
+def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
+    """``-n auto`` (the README's test command): two workers per core, unless PYTEST_XDIST_AUTO_NUM_WORKERS says.
+
+    Much of the suite waits in real time (the virtual LD19 streams its pty at the real baud rate; servers and their
+    clients), so one worker per core leaves the cores idle half the time: on 2 cores the suite took about 300 s
+    with 2 workers and 173 s with 4."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None  # xdist's own reading of the variable
+    return 2 * (os.cpu_count() or 1)
+
+
 def pytest_configure(config: pytest.Config) -> None:
     if os.environ.get("LD19_NO_SKIPS", "") not in ("", "0"):
         config.pluginmanager.register(NoSkips(), "ld19-no-skips")

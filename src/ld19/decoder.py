@@ -150,8 +150,9 @@ class Decoder(FrameState):
 
     >>> dec = Decoder()
     >>> packets = dec.feed(open("capture.bin", "rb").read())   # any bytes: a serial read, a file, in any chunks
-    >>> packets["distance"][:4]                                 # mm, 12 points a packet
-    array([...], dtype=uint16)
+    >>> distance = packets["distance"]                          # mm, 12 points a packet
+    >>> distance.shape[1], distance.dtype
+    (12, dtype('uint16'))
 
     ``model`` names the sensor (``ld19.MODELS``; its :class:`ld19.Plausibility` rule rejects impossible packets);
     ``backend`` forces ``"c"`` or ``"python"`` for this decoder (default ``ld19.BACKEND``). Each decoder owns its
