@@ -264,8 +264,8 @@ def report(results: list[dict[str, object]]) -> None:
             print(f"{label} {path}:{line} {r['what']}: {_source_line(path, line)}")
 
 
-def main() -> None:
-    """Parse the options, run the chosen mutants, print the score and the survivors."""
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of this script (the documentation's test parses the lines it shows with it)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--group", choices=sorted(GROUPS), action="append", help="a group to run (default: all)")
     parser.add_argument("--file", action="append", help="only the mutants of this file (path from the root)")
@@ -275,7 +275,12 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="write every mutant's verdict to this file")
     parser.add_argument("--retry", type=Path, help="run again the mutants that timed out or survived in this --json")
     parser.add_argument("--quiet", action="store_true", help="no line per mutant")
-    options = parser.parse_args()
+    return parser
+
+
+def main() -> None:
+    """Parse the options, run the chosen mutants, print the score and the survivors."""
+    options = build_parser().parse_args()
     results: list[dict[str, object]] = []
     with tempfile.TemporaryDirectory(prefix="ld19-mutants-") as tmp:
         work = Path(tmp)

@@ -13,6 +13,7 @@ not run.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import doctest
 import importlib
@@ -175,6 +176,14 @@ def _well_formed(command: list[str]) -> None:
         build_parser().parse_args(command[1:])
 
 
+def _script_parser(path: str) -> argparse.ArgumentParser:
+    """The ``build_parser()`` of the project's script at ``path`` (``tests/mutate.py``): a line the site shows for
+    a run that takes minutes to hours is parsed, not run."""
+    module = importlib.import_module(Path(path).stem)
+    parser: argparse.ArgumentParser = module.build_parser()
+    return parser
+
+
 def _shell(block: Block, cwd: Path) -> None:
     context = block.context[0] if block.context else "files"
     device = PtyLidar(VirtualLD19(room("default"))).start() if context == "port" else None
@@ -188,6 +197,9 @@ def _shell(block: Block, cwd: Path) -> None:
                     continue
                 if SETUP.match(part):
                     _well_formed(command)
+                    continue
+                if context == "parse" and re.fullmatch(r"python3?", command[0]) and command[1].startswith("tests/"):
+                    _script_parser(command[1]).parse_args(command[2:])  # a project script's line: its options
                     continue
                 assert Path(command[0]).name == "ld19", f"{block.name}: {part!r} is neither an ld19 command nor setup"
                 if context == "parse" or command[0] != "ld19":  # .venv/bin/ld19: the one a setup line installed
