@@ -4,11 +4,7 @@ a line or a count, with generous limits."""
 
 from __future__ import annotations
 
-import queue
 import re
-import subprocess
-import sys
-import threading
 import time
 from collections.abc import Iterator
 
@@ -18,6 +14,7 @@ import serial
 import ld19
 from ld19.apps.cli import main
 from ld19.commands import decode_commands, encode_command, encode_scan_hz, encode_start, encode_stop
+from ld19_process import start_ld19
 
 DEADLINE = 60.0
 
@@ -25,16 +22,9 @@ DEADLINE = 60.0
 @pytest.fixture
 def emulated() -> Iterator[str]:
     """``ld19 emulate --model LD14P`` in a process; yields the path it printed first."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "ld19", "emulate", "--model", "LD14P", "--seconds", "300"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    lines: queue.Queue[str] = queue.Queue()
-    threading.Thread(target=lambda: lines.put(proc.stdout.readline() if proc.stdout else ""), daemon=True).start()
+    proc, path = start_ld19(["emulate", "--model", "LD14P", "--seconds", "300"], DEADLINE)
     try:
-        yield lines.get(timeout=DEADLINE).strip()
+        yield path
     finally:
         proc.terminate()
         _, err = proc.communicate(timeout=DEADLINE)

@@ -8,16 +8,15 @@ import base64
 import contextlib
 import json
 import os
-import queue
 import socket
 import struct
 import subprocess
-import sys
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+
+from ld19_process import start_ld19
 
 SUBPROTOCOLS = "foxglove.sdk.v1, foxglove.websocket.v1"
 KEY = base64.b64encode(b"0123456789abcdef").decode()
@@ -31,19 +30,7 @@ COMMANDS = {
 def start(command: str, seconds: float) -> tuple[subprocess.Popen[str], str]:
     """Start ``ld19 COMMAND --virtual`` for ``seconds``; return it and the first line it prints (its address)."""
     args, _ = COMMANDS[command]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "ld19", *args, "--seconds", str(seconds)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    lines: queue.Queue[str] = queue.Queue()
-    threading.Thread(target=lambda: lines.put(proc.stdout.readline() if proc.stdout else ""), daemon=True).start()
-    try:
-        return proc, lines.get(timeout=DEADLINE).strip()
-    except queue.Empty:
-        proc.kill()
-        raise AssertionError(f"ld19 {command} printed no address within {DEADLINE} s") from None
+    return start_ld19([*args, "--seconds", str(seconds)], DEADLINE)
 
 
 def listening_sockets(pid: int) -> set[tuple[str, int]]:
