@@ -18,6 +18,9 @@ settings.register_profile("ci", settings.get_profile("ld19-ci"))
 settings.register_profile("dev", settings.get_profile("ld19-dev"))
 # tests/mutate.py: the dev example count, derandomized and without a database, so a mutant's verdict is repeatable.
 settings.register_profile("mutation", settings.get_profile("ld19-dev"), derandomize=True, database=None)
+# The ci profile's examples with the seed chosen on the command line (`--hypothesis-seed=N`): derandomize would
+# ignore it. docs/testing.md runs the property tests so under ten seeds.
+settings.register_profile("ci-seeded", settings.get_profile("ld19-ci"), derandomize=False, database=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 
@@ -68,6 +71,14 @@ def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return None  # xdist's own reading of the variable
     return 2 * (os.cpu_count() or 1)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Tests marked ``slow`` start first, so that the parallel workers end together.
+
+    xdist hands out tests in collection order; a long test collected late keeps one worker busy alone at the end
+    (the suite's wall time is then that test's). The order of the others is unchanged."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -90,6 +90,7 @@ def test_next_scan_waits_and_times_out_with_an_ld19_error(async_virtual_lidar: A
     async_virtual_lidar.run(main, reader=reader, no_data_timeout=60.0)
 
 
+@pytest.mark.slow
 def test_latest_under_a_slow_consumer_skips_counted_scans_and_memory_stays_flat() -> None:
     """60 s of device time at 20 times real time: 600 revolutions, the consumer taking one now and then."""
     taken: list[float] = []  # the start times of the scans taken (the scans themselves are let go, as a robot does)

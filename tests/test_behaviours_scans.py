@@ -54,6 +54,7 @@ reading = st.one_of(st.floats(0.05, 3.0), st.sampled_from([math.nan, 0.0, -0.2, 
     st.floats(0.0, math.pi / 2),
     st.lists(st.floats(0.0, 0.3), min_size=1, max_size=4),
 )
+@pytest.mark.slow
 def test_points_on_the_bins_give_the_laserscans_commands(
     ranges: list[float], order_kind: str, scan_angle: float, steps: list[float]
 ) -> None:

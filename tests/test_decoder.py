@@ -210,6 +210,7 @@ def test_unknown_model_is_a_clear_error() -> None:
         ld19.Decoder("LD20")
 
 
+@pytest.mark.slow
 @given(st.lists(st.one_of(packet_bytes, garbage, other_frame), min_size=10, max_size=40), st.integers(1, 300))
 def test_vector_and_byte_loop_paths_agree(backend: str, pieces: list[bytes], chunk: int) -> None:
     """A whole log goes through the pure core's numpy path, small reads through its byte loop: same result."""

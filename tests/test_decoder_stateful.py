@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, rule
 
@@ -66,4 +67,5 @@ class DecoderMachine(RuleBasedStateMachine):
 
 for _name in ld19.BACKENDS:
     _machine = type(f"DecoderMachine_{_name}", (DecoderMachine,), {"backend": _name})
+    _machine.TestCase.pytestmark = [pytest.mark.slow]
     globals()[f"TestDecoderMachine_{_name}"] = _machine.TestCase

@@ -25,6 +25,7 @@ from ld19.sim.drive import Path as DrivePath
 POSE = re.compile(r"t=(\S+) s pose x=(\S+) m y=(\S+) m yaw=(\S+) deg")
 
 
+@pytest.mark.slow
 def test_emulate_drive_avoid_moves_the_robot_and_the_scans() -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "ld19", "emulate", "--drive", "avoid", "--seconds", "60"],

@@ -58,6 +58,7 @@ def until(path: str, capsys: pytest.CaptureFixture[str], done: object) -> tuple[
         assert time.monotonic() < end, f"still {status}, {rates[-3:]} after {DEADLINE} s"
 
 
+@pytest.mark.slow
 def test_the_virtual_ld14p_obeys_ld19_motor(emulated: str, capsys: pytest.CaptureFixture[str]) -> None:
     _, rates = until(emulated, capsys, lambda s, r: s == 0 and r)
     assert rates[-1] == pytest.approx(6.0, abs=0.05)  # the LD14P's own rate

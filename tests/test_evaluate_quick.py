@@ -11,6 +11,7 @@ import pytest
 from ld19.apps.cli import main
 
 
+@pytest.mark.slow
 def test_quick_runs_a_small_representative_set_of_short_runs(tmp_path: Path) -> None:
     out = tmp_path / "quick.json"
     assert main(["evaluate", "--quick", "--json", str(out)]) == 0

@@ -3,6 +3,8 @@ footprint, where it kept trying a gap and giving it up for 17.75 s inside one 0.
 
 from __future__ import annotations
 
+import pytest
+
 from behaviours.improved import Params
 from ld19.sim import pole_room
 from ld19.sim.loop import run
@@ -10,6 +12,7 @@ from ld19.sim.metrics import trapped_seconds
 from ld19.sim.robot import RobotConfig
 
 
+@pytest.mark.slow
 def test_improved_avoid_leaves_the_pocket_of_pole_room_12() -> None:
     robot = RobotConfig(footprint_radius=0.45)
     res = run(pole_room(12), "avoid", family="improved", params=Params(footprint_radius=0.45), robot=robot, seconds=60)

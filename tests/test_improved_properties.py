@@ -9,6 +9,7 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -73,6 +74,7 @@ def blocked_ahead(s: Any, p: Params) -> bool:
     return bool(np.any((x > 0) & (r[ok] < p.clearance)))
 
 
+@pytest.mark.slow
 @given(runs(), params)
 def test_commands_are_finite_floats_within_the_limits(run: tuple[list[Any], list[float]], p: Params) -> None:
     for b in BEHAVIOURS:
@@ -108,6 +110,7 @@ def test_no_forward_command_into_something_within_the_clearance(
         assert twist.linear_x <= 0.0
 
 
+@pytest.mark.slow
 @given(runs(), params, st.floats(-10, 10))
 def test_pure_same_inputs_same_outputs_and_inputs_untouched(
     run: tuple[list[Any], list[float]], p: Params, t: float
@@ -141,6 +144,7 @@ def test_float32_input_gives_the_float64_result(run: tuple[list[Any], list[float
         assert drive(b, as64, times, p) == drive(b, as32, times, p)
 
 
+@pytest.mark.slow
 @given(runs(), params, st.data())
 def test_invalid_readings_of_every_kind_are_the_same_no_return(
     run: tuple[list[Any], list[float]], p: Params, data: Any

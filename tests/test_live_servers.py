@@ -140,6 +140,7 @@ def test_every_listening_socket_refuses_every_attack(command: str) -> None:
     assert "Traceback" not in err, err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", sorted(COMMANDS))
 def test_the_end_is_clean_whatever_the_clients_do(command: str) -> None:
     """Clients connected when ``--seconds`` runs out: one reading, one stalled, one gone mid-message."""

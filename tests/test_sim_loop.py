@@ -99,6 +99,7 @@ def test_run_demo_writes_a_png_and_json(tmp_path: Path, capsys: pytest.CaptureFi
     assert "collisions 0" in out and "target: final distance" in out
 
 
+@pytest.mark.slow
 def test_run_evaluation_smoke_both_families(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -91,6 +91,7 @@ def test_table_legs_are_thin() -> None:
     assert world.circles[:, 2].max() <= 0.03
 
 
+@pytest.mark.slow
 def test_random_rooms_deterministic_varied_and_free() -> None:
     assert np.array_equal(random_room(7).segments, random_room(7).segments)
     assert random_room(7).start_pose == random_room(7).start_pose
@@ -133,6 +134,7 @@ def test_reach_of_a_disc_by_hand() -> None:
         reach(w, 1.0, 1.0, 0.1, 0.0)
 
 
+@pytest.mark.slow
 def test_random_room_starts_are_never_in_a_pocket() -> None:
     # every start of the evaluation's rooms lets a 0.5 m disc (the widest footprint, 0.45 m, with 5 cm to spare)
     # get 2 m away; drawn with a tiny escape distance, room 93's first start is one the rule redraws

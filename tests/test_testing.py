@@ -191,6 +191,7 @@ def test_synthetic_scans_and_invalid_points(scan: ld19.Scan) -> None:
     assert np.all(scan.flags[scan.distance_mm == 0] & NO_RETURN)
 
 
+@pytest.mark.slow
 def test_scans_from_worlds_see_their_geometry() -> None:
     s = find(scans(worlds="circles", scan_hz=10.0, max_invalid=0), lambda s: np.isfinite(s.range).sum() > 400)
     assert np.nanmax(s.range) <= 12.0
@@ -214,6 +215,7 @@ def test_laserscans_follow_their_convention(ls: ld19.LaserScan) -> None:
     assert np.all(np.isnan(r) | (r == 0) | np.isinf(r) | ((r >= 0.02) & (r <= 12.5)))
 
 
+@pytest.mark.slow
 def test_laserscans_mix_in_nan_zero_and_inf() -> None:
     found = find(
         laserscans(convention="seed", samples=90, worlds="synthetic"),
@@ -230,6 +232,7 @@ def test_laserscans_mix_in_nan_zero_and_inf() -> None:
 QUIET = settings(database=None, suppress_health_check=list(HealthCheck), max_examples=500)
 
 
+@pytest.mark.slow
 def test_a_failing_stream_property_shrinks_to_one_packet_and_one_damage() -> None:
     # a buggy user property: "a stream never loses a packet"
     minimal = find(streams(), lambda s: len(s.lost) > 0, settings=QUIET)
@@ -238,11 +241,13 @@ def test_a_failing_stream_property_shrinks_to_one_packet_and_one_damage() -> Non
     assert len(minimal.data) <= 48
 
 
+@pytest.mark.slow
 def test_a_failing_packet_property_shrinks_to_one_packet() -> None:
     minimal = find(packets(), lambda a: bool(np.any(a["distance"] > 5000)), settings=QUIET)
     assert len(minimal) == 1 and np.count_nonzero(minimal["distance"] > 5000) == 1
 
 
+@pytest.mark.slow
 def test_garbage_shrinks_short() -> None:
     minimal = find(streams(damage=["garbage"]), lambda s: len(s.data) > len(s.clean) + 3, settings=QUIET)
     assert len(minimal.frames) == 0 and len(minimal.data) == 4
@@ -297,6 +302,7 @@ def test_async_virtual_lidar_fixture(async_virtual_lidar: AsyncVirtualLidar) -> 
     assert asyncio.run(mine())  # ... and closed afterwards: a test's own loop can open it again
 
 
+@pytest.mark.slow
 def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
     # A run that uses none of it loads only the plugin's own small modules (no numpy, simulator or strategies).
     code = (
@@ -333,6 +339,7 @@ def test_plugin_is_registered_and_lazy(tmp_path: object) -> None:
     assert "virtual_lidar" in out.stdout and "lidar_stream" in out.stdout and "async_virtual_lidar" in out.stdout
 
 
+@pytest.mark.slow
 def test_plugin_registers_the_profiles_for_the_command_line(tmp_path: object) -> None:
     test = os.path.join(str(tmp_path), "test_profile.py")
     with open(test, "w") as f:

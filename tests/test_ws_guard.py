@@ -123,6 +123,7 @@ def publish_until_dropped(stream: FoxgloveStream, healthy: ClientConnection, sca
         reader.join(DEADLINE)
 
 
+@pytest.mark.slow
 def test_a_stalled_client_is_dropped_and_the_others_keep_their_rate() -> None:
     scans = ld19.scans(VirtualLD19(room("default"), keep_truth=False).advance(1.0))
     with FoxgloveStream(0, bins=20000, max_backlog=1 << 20) as stream:  # ~160 kB per message
