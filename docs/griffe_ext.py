@@ -2,7 +2,7 @@
 
 - Sphinx roles (``:class:`Scan```, ``:func:`~ld19.stream.scans```) become inline code (the last part for ``~``);
 - a constant documented by a ``#:`` comment above its assignment (or after it on its line), as Sphinx and
-  ``tests/test_docs.py`` read them, gets that comment as its docstring.
+  ``tests/project/test_docs.py`` read them, gets that comment as its docstring.
 """
 
 from __future__ import annotations

@@ -37,26 +37,44 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-_SEED = ("tests/test_behaviours_params.py", "tests/test_pid.py", "tests/test_behaviours.py")
-_SEED_MORE = ("tests/test_behaviours_edges.py", "tests/test_behaviours_window.py", "tests/test_behaviours_exactness.py")
-_IMPROVED = ("tests/test_behaviours_params.py", "tests/test_improved.py", "tests/test_improved_properties.py")
+_SEED = (
+    "tests/behaviour/test_behaviours_params.py",
+    "tests/behaviour/test_pid.py",
+    "tests/behaviour/test_behaviours.py",
+)
+_SEED_MORE = (
+    "tests/behaviour/test_behaviours_edges.py",
+    "tests/behaviour/test_behaviours_window.py",
+    "tests/behaviour/test_behaviours_exactness.py",
+)
+_IMPROVED = (
+    "tests/behaviour/test_behaviours_params.py",
+    "tests/behaviour/test_improved.py",
+    "tests/behaviour/test_improved_properties.py",
+)
 
 #: Each group: its modules, and for each module the test files run against its mutants (the most direct first, so
 #: that ``-x`` stops early on most mutants). A module of ``src/behaviours/`` not named here runs every file named.
 GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     "pure": {
-        "src/ld19/_pure.py": ("tests/test_decoder.py", "tests/test_differential.py"),
-        "src/ld19/_reference.py": ("tests/test_stream.py", "tests/test_scan.py"),
-        "src/ld19/_points.py": ("tests/test_scan_config.py", "tests/test_laserscan_times.py", "tests/test_scan.py"),
-        "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
+        "src/ld19/_pure.py": ("tests/core/test_decoder.py", "tests/core/test_differential.py"),
+        "src/ld19/_reference.py": ("tests/core/test_stream.py", "tests/core/test_scan.py"),
+        "src/ld19/_points.py": (
+            "tests/core/test_scan_config.py",
+            "tests/core/test_laserscan_times.py",
+            "tests/core/test_scan.py",
+        ),
+        "src/ld19/_clock.py": ("tests/core/test_scan_timing.py", "tests/core/test_stream.py"),
     },
     "validation": {
-        "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py"),
-        "src/ld19/scan_config.py": ("tests/test_scan_config.py", "tests/test_validation.py"),
+        "src/ld19/validation.py": ("tests/core/test_validation.py", "tests/core/test_scan_config.py"),
+        "src/ld19/scan_config.py": ("tests/core/test_scan_config.py", "tests/core/test_validation.py"),
     },
     "behaviours": {
         str(path.relative_to(ROOT)): (
-            _IMPROVED if "improved" in path.parts else (*_SEED, *_SEED_MORE, "tests/test_behaviours_properties.py")
+            _IMPROVED
+            if "improved" in path.parts
+            else (*_SEED, *_SEED_MORE, "tests/behaviour/test_behaviours_properties.py")
         )
         for path in sorted((ROOT / "src/behaviours").rglob("*.py"))
     },

@@ -7,8 +7,8 @@ duck typing (see :mod:`behaviours.inputs`; a point scan is windowed by angle, se
 ``state`` is ``None`` on entering the behaviour, else the immutable state the previous call returned; ``now`` is in
 seconds on any monotonic clock (nothing reads a clock). The returned :class:`Twist` is the command to execute now.
 They reproduce the seed robot's ``lidar_controller`` modes 1-3 exactly (both sides of each threshold are pinned
-in ld19's ``tests/test_behaviours_edges.py``), except for the deliberate deviations below. :mod:`behaviours.improved`
-holds a second family of the same shape, designed without the seed's limits; :data:`FAMILIES`
+in ld19's ``tests/behaviour/test_behaviours_edges.py``), except for the deliberate deviations below.
+:mod:`behaviours.improved` holds a second family of the same shape, designed without the seed's limits; :data:`FAMILIES`
 (:mod:`behaviours.registry`) names both.
 
 Deliberate deviations from the original node (all of them):

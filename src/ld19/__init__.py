@@ -52,8 +52,8 @@ if TYPE_CHECKING:
 
 # Every export is loaded on first access (PEP 562), so ``import ld19`` costs a few milliseconds and pulls in
 # neither numpy nor numba: a robot process pays for what it uses, when it first uses it. The table is the one list
-# of exports (``__all__`` derives from it); the imports above are for type checkers, and tests/test_package.py holds
-# the two to each other.
+# of exports (``__all__`` derives from it); the imports above are for type checkers, and
+# tests/project/test_package.py holds the two to each other.
 _LAZY = exports(
     {
         "crc": ("crc8",),

@@ -21,7 +21,7 @@ __all__ = ["SCAN_BOUNDS", "SECTOR_BOUND", "ResolvedConfig", "ScanConfig"]
 
 _TURN: Final = 2 * math.pi
 #: The limits of :class:`ScanConfig`'s numeric fields (radians, metres, seconds; ``min_intensity`` a count): the
-#: one statement the check reads (``bounded``) and tests/test_bounds.py tests at, inside and outside each end.
+#: one statement the check reads (``bounded``) and tests/project/test_bounds.py tests at, inside and outside each end.
 SCAN_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
     {
         "yaw_offset": Bound(-_TURN, _TURN, "radians"),

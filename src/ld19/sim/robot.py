@@ -30,7 +30,7 @@ __all__ = ["ROBOT_BOUNDS", "Collider", "Collision", "Robot", "RobotConfig"]
 Drive = Literal["diff", "mecanum"]
 _DRIVES: Final = ("diff", "mecanum")
 #: The limits of :class:`RobotConfig`'s numeric fields, each a finite number > 0 (m/s, rad/s, m/s^2, rad/s^2, m,
-#: s): the one statement the check reads and tests/test_bounds.py tests at each end.
+#: s): the one statement the check reads and tests/project/test_bounds.py tests at each end.
 ROBOT_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
     {
         name: Bound(0, math.inf, unit, lo_open=True)

@@ -16,7 +16,7 @@ __all__ = ["SENSOR_BOUNDS", "SensorConfig", "check_scan_hz"]
 
 _PROBABILITY: Final = Bound(0, 1, "a probability")
 #: The limits of :class:`SensorConfig`'s numeric fields (but ``scan_hz``, whose range is the model's
-#: ``Model.scan_hz``): the one statement the check reads and tests/test_bounds.py tests at each end.
+#: ``Model.scan_hz``): the one statement the check reads and tests/project/test_bounds.py tests at each end.
 SENSOR_BOUNDS: Final[Mapping[str, Bound]] = MappingProxyType(
     {
         "seed": Bound(0, 2**63 - 1, "a random seed", integral=True),

@@ -62,7 +62,7 @@ if TYPE_CHECKING:
     from .strategies import raw_packet as raw_packet
     from .strategies import to_bytes as to_bytes
 
-# The one list of exports (``__all__`` derives from it; tests/test_package.py holds the imports above to it).
+# The one list of exports (``__all__`` derives from it; tests/project/test_package.py holds the imports above to it).
 _LAZY = exports(
     {
         "strategies": (

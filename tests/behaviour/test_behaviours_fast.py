@@ -1,0 +1,127 @@
+"""The fast behaviour code against the slow references it replaced (``tests/support/behaviour_oracle.py``): the same
+values to the bit, on random clouds and scans, and a cost linear in the number of ranges (counted, not timed)."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from behaviours import Params
+from behaviours.inputs import points, wrap
+from behaviours.window import nominal_increment, window
+from support import behaviour_oracle as oracle
+
+geometry = importlib.import_module("behaviours.improved.geometry")
+avoid_module = importlib.import_module("behaviours.improved.avoid")
+HEADINGS = avoid_module.HEADINGS
+
+
+@st.composite
+def clouds(draw: st.DrawFn) -> object:
+    """A cloud of 0-300 returns at any bearing, from 1 mm to 12 m, some in tight groups, some repeated."""
+    n = draw(st.integers(0, 300))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(-math.pi, math.pi, n)
+    scale = draw(st.sampled_from([0.05, 0.3, 1.0, 12.0]))
+    r = rng.uniform(0.001, scale, n)
+    if n and draw(st.booleans()):
+        r[: n // 3] = draw(st.floats(0.001, 0.6))  # a ring of equal ranges, some inside any disc
+    scan = SimpleNamespace(angle=angle, range=r)
+    return geometry.cloud(scan)
+
+
+widths = st.floats(0.01, 1.5)
+
+
+@given(clouds(), widths, widths)
+def test_free_travel_around_is_the_dense_computation(c: object, w1: float, w2: float) -> None:
+    wide, tight = geometry.free_travel_around(c, HEADINGS, w1, w2)
+    assert np.array_equal(wide, oracle.free_travel(c.x, c.y, HEADINGS, w1))
+    assert np.array_equal(tight, oracle.free_travel(c.x, c.y, HEADINGS, w2))
+
+
+@given(clouds(), widths, st.integers(0, 2**32 - 1))
+def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: float, seed: int) -> None:
+    assert geometry.free_travel_ahead(c, w) == oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
+    rng = np.random.default_rng(seed)
+    grown = w * rng.uniform(0.5, 2.0, c.x.size)
+    assert geometry.free_travel_ahead(c, grown) == oracle.free_travel(c.x, c.y, np.zeros(1), grown)[0]
+    keep = rng.random(c.x.size) < 0.7
+    want = oracle.free_travel(c.x[keep], c.y[keep], np.zeros(1), w)[0]
+    assert geometry.free_travel_ahead(c, w, keep) == want
+    ahead_behind = np.array([0.0, math.pi])
+    cs, sn = np.cos(ahead_behind)[1], np.sin(ahead_behind)[1]
+    behind = geometry.free_travel_along(c, float(cs), float(sn), w)
+    assert behind == oracle.free_travel(c.x, c.y, ahead_behind, w)[1]
+
+
+@given(clouds(), st.sampled_from([0.001, 0.01, 0.05, 0.1, 0.5, 20.0]))
+def test_clusters_are_the_run_by_run_computation(c: object, gap: float) -> None:
+    got = [(k.x, k.y, k.nearest, k.width, k.members.tolist()) for k in geometry.clusters(c, gap)]
+    assert got == oracle.clusters(c.x, c.y, c.range, gap)
+
+
+@st.composite
+def point_scans(draw: st.DrawFn) -> SimpleNamespace:
+    """Points on the bins of a turn of 90-2000 bins, jittered, some bins missing (holes), some repeated."""
+    m = draw(st.integers(90, 2000))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    keep = rng.random(m) >= draw(st.sampled_from([0.0, 0.05, 0.5]))
+    angle = (np.arange(m)[keep] + rng.normal(0.0, draw(st.sampled_from([0.0, 0.01, 0.2])), keep.sum())) * 2 * math.pi
+    angle = angle / m + draw(st.floats(-math.pi, math.pi))
+    if draw(st.booleans()):
+        angle = np.concatenate([angle, angle[: angle.size // 4]])  # repeated angles
+    if draw(st.booleans()):
+        angle = angle[::-1]  # a clockwise turn, as an LD19 gives it
+    r = rng.uniform(0.05, 3.0, angle.size)
+    r[rng.random(angle.size) < 0.1] = np.nan
+    return SimpleNamespace(angle=angle, range=r)
+
+
+@given(point_scans(), st.floats(0.0, math.pi / 2), st.floats(0.1, math.pi))
+def test_the_point_window_is_the_masked_computation(scan: SimpleNamespace, scan_angle: float, half: float) -> None:
+    p = Params(scan_angle=scan_angle, half_angle=half)
+    got = window(scan, p)
+    want = oracle.point_window(wrap(np.asarray(scan.angle, dtype=float)), scan.range, half, scan_angle)
+    for a, b in zip(got[:4], want[:4], strict=True):
+        assert np.array_equal(a, b, equal_nan=True)
+    assert got.angle_increment == want[4]
+    angle = np.sort(points(scan).angle)
+    assert nominal_increment(angle) == oracle.nominal_increment(angle)
+
+
+def test_wrap_is_the_modulo_whatever_the_angles() -> None:
+    rng = np.random.default_rng(1)
+    for a in (rng.uniform(-math.pi, math.pi, 500), rng.uniform(-20, 20, 500), np.array([-math.pi, math.pi, 0.0])):
+        assert np.array_equal(wrap(a), (a + math.pi) % (2.0 * math.pi) - math.pi)
+
+
+def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The pairs computed per point are bounded by the headings a disc can reach, not by the whole circle: ten
+    times the points in the same room costs ten times the pairs, and far fewer than points x headings."""
+    sizes: list[int] = []
+    repeat = np.repeat
+
+    def counting_repeat(a: object, repeats: object) -> object:
+        out = repeat(a, repeats)
+        sizes.append(out.size)
+        return out
+
+    monkeypatch.setattr(geometry.np, "repeat", counting_repeat)
+    pairs = []
+    for n in (1_000, 10_000):
+        angle = np.linspace(-math.pi, math.pi, n, endpoint=False)
+        c = geometry.cloud(SimpleNamespace(angle=angle, range=1.5 + 0.3 * np.sin(5 * angle)))
+        sizes.clear()
+        geometry.free_travel_around(c, HEADINGS, 0.18)
+        pairs.append(max(sizes))
+    assert pairs[1] <= 10.5 * pairs[0]
+    assert pairs[1] < 0.1 * 10_000 * HEADINGS.size

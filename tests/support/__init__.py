@@ -1,0 +1,1 @@
+"""Helpers shared by the tests: oracles, strategies, synthetic data, process and pty helpers."""
