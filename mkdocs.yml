@@ -97,14 +97,17 @@ nav:
           - ld19.sim: reference/ld19.sim.md
           - ld19.sim.drive: reference/ld19.sim.drive.md
           - ld19.sim.encode: reference/ld19.sim.encode.md
+          - ld19.sim.library: reference/ld19.sim.library.md
           - ld19.sim.loop: reference/ld19.sim.loop.md
           - ld19.sim.metrics: reference/ld19.sim.metrics.md
           - ld19.sim.raycast: reference/ld19.sim.raycast.md
+          - ld19.sim.registry: reference/ld19.sim.registry.md
           - ld19.sim.robot: reference/ld19.sim.robot.md
           - ld19.sim.rooms: reference/ld19.sim.rooms.md
           - ld19.sim.scenarios: reference/ld19.sim.scenarios.md
           - ld19.sim.sensor: reference/ld19.sim.sensor.md
           - ld19.sim.sensor_config: reference/ld19.sim.sensor_config.md
+          - ld19.sim.tables: reference/ld19.sim.tables.md
           - ld19.sim.truth: reference/ld19.sim.truth.md
           - ld19.sim.world: reference/ld19.sim.world.md
       - ld19.fleet:

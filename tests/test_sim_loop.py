@@ -5,6 +5,7 @@ Each assertion states what happens, good or bad; nothing here is tuned to pass (
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -12,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ld19.apps import evaluate
 from ld19.apps.demo import run_demo
 from ld19.apps.evaluate import run_evaluation
 from ld19.sim import SensorConfig, room
 from ld19.sim.loop import RunResult, TargetMotion, run
+from ld19.sim.registry import behaviour_registry
 
 
 def _target(gap: float, bearing_deg: float) -> TargetMotion:
@@ -99,16 +100,17 @@ def test_run_demo_writes_a_png_and_json(tmp_path: Path, capsys: pytest.CaptureFi
     assert "collisions 0" in out and "target: final distance" in out
 
 
-def test_run_evaluation_smoke_both_families(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_run_evaluation_smoke_both_families(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # The report's shape, not the behaviours' long runs, is tested here: 2 simulated seconds per random-room run
     # (60, 20 and 10 in the evaluation) exercise every run kind and every record field alike.
-    for name in ("AVOID_SECONDS", "FOLLOW_SECONDS", "GUARD_SECONDS"):
-        monkeypatch.setattr(evaluate, name, 2.0)
+    short = [
+        dataclasses.replace(e, trials=dataclasses.replace(e.trials, seconds=2.0))
+        for name in ("avoid", "follow", "guard")
+        for e in behaviour_registry().entries(name)
+    ]
     out = tmp_path / "eval.json"
     names = ("guard-60deg", "follow-60deg")
-    assert run_evaluation(1, 0, out, None, family="both", scenario_names=names) == 0
+    assert run_evaluation(1, 0, out, None, family="both", scenario_names=names, behaviour_names=short) == 0
     report = json.loads(out.read_text())
     assert report["families"] == ["seed", "improved"] and report["pole_rooms"] == 1
     assert report["seconds_per_room"] == {"avoid": 2.0, "follow": 2.0, "guard": 2.0}

@@ -1,8 +1,9 @@
 """The demo: one closed-loop run of a behaviour in a built-in room, a printed summary, a PNG and an optional JSON.
 
-The behaviour is the seed family's (``behaviours.FAMILIES["seed"]``) with its default parameters. World frame
-REP-103 (m, rad); simulated seconds. For follow a leg-sized target (r = 0.1 m) stands with its near
-surface 0.4 m straight ahead of the start (centre 0.5 m); for guard 0.3 m away, 30 degrees to the left.
+The behaviour is a registry entry (:mod:`ld19.sim.registry`: by name the seed family's for the library's, or a
+plug-in's) with its default parameters, and its target the entry's ``demo_target``. World frame REP-103 (m,
+rad); simulated seconds. For follow a leg-sized target (r = 0.1 m) stands with its near surface 0.4 m straight
+ahead of the start (centre 0.5 m); for guard 0.3 m away, 30 degrees to the left.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..sim.loop import Progress, RunResult, TargetMotion, run
+from ..sim.registry import BehaviourEntry, resolve
 from ..sim.world import World, room
 
 __all__ = ["demo_target", "format_summary", "run_demo"]
@@ -23,13 +25,11 @@ __all__ = ["demo_target", "format_summary", "run_demo"]
 PLOT_HINT = "matplotlib is not installed: pip install matplotlib to draw the PNG"
 
 
-def demo_target(behaviour: str, world: World) -> TargetMotion | None:
-    """The demo's target for ``behaviour`` in ``world`` (placed from its start pose), or None for avoid."""
-    if behaviour == "follow":
-        return TargetMotion.relative(world.start_pose, 0.4, 0.0, radius=0.1)
-    if behaviour == "guard":
-        return TargetMotion.relative(world.start_pose, 0.3, math.radians(30), radius=0.1)
-    return None
+def demo_target(behaviour: str | BehaviourEntry, world: World) -> TargetMotion | None:
+    """The demo's target for ``behaviour`` in ``world`` (its entry's ``demo_target``, placed from the start pose),
+    or None (avoid's)."""
+    entry = resolve(behaviour)
+    return None if entry.demo_target is None else entry.demo_target(world)
 
 
 def format_summary(result: RunResult, wall_time: float) -> str:
@@ -47,7 +47,7 @@ def format_summary(result: RunResult, wall_time: float) -> str:
 
 
 def run_demo(
-    behaviour: str,
+    behaviour: str | BehaviourEntry,
     room_name: str,
     seconds: float,
     seed: int,
@@ -67,12 +67,13 @@ def run_demo(
     """
     from .cli.safety import refuse_existing, safe_output
 
+    entry = resolve(behaviour)
     for path in (out_png, out_json):
         if path is not None:
             refuse_existing(path, force=force)
     wall0 = time.perf_counter()
     world = room(room_name)
-    result = run(world, behaviour, seconds=seconds, seed=seed, target=demo_target(behaviour, world), progress=progress)
+    result = run(world, entry, seconds=seconds, seed=seed, target=demo_target(entry, world), progress=progress)
     text = format_summary(result, time.perf_counter() - wall0)
     summary: dict[str, Any] = result.summary()
     status = 0
@@ -82,7 +83,7 @@ def run_demo(
         status = 2
     else:
         with safe_output(out_png, force=force) as tmp:
-            _plot(result, tmp, behaviour, room_name, seed, text)
+            _plot(result, tmp, entry, room_name, seed, text)
         text = format_summary(result, time.perf_counter() - wall0)
         print(text)
         print(f"wrote {out_png}")
@@ -94,7 +95,7 @@ def run_demo(
     return status
 
 
-def _plot(result: RunResult, path: Path, behaviour: str, room_name: str, seed: int, text: str) -> None:
+def _plot(result: RunResult, path: Path, entry: BehaviourEntry, room_name: str, seed: int, text: str) -> None:
     """The demo's picture of ``result`` at ``path`` (world frame REP-103, metres)."""
     from .plot import plot_run
 
@@ -108,6 +109,7 @@ def _plot(result: RunResult, path: Path, behaviour: str, room_name: str, seed: i
         footprint_radius=result.robot.footprint_radius,
         collisions=result.collision_xy,
         targets=[(float(x), float(y), float(r)) for x, y, r in targets],
-        title=f"ld19 closed loop: {behaviour} in {room_name!r} (noise seed {seed}, the seed family's defaults)",
+        title=f"ld19 closed loop: {entry.name} in {room_name!r} (noise seed {seed}, the {entry.family} family's "
+        "defaults)",
         summary=text,
     )

@@ -46,8 +46,6 @@ from typing import TYPE_CHECKING, Any, Final, Literal, get_args
 
 import numpy as np
 
-from behaviours.registry import BEHAVIOUR_NAMES
-
 from ..clocks import BAG_CLOCKS, BagClock
 from ..errors import LD19ValueError, OutputExistsError
 from ._extra import missing
@@ -63,13 +61,13 @@ if TYPE_CHECKING:
 
     from ..scan import Direction, LaserScan, Scan
     from ..scan_config import ScanConfig
+    from ..sim.registry import BehaviourEntry
     from ..stream import Stream
     from .logs import Chunk
     from .salvage import GoodChunks
 
 __all__ = [
     "BAG_VERSION",
-    "BEHAVIOURS",
     "CLOCKS",
     "STORAGES",
     "BagWriter",
@@ -88,8 +86,6 @@ STORAGES: Final[tuple[Storage, ...]] = get_args(Storage)
 Clock = BagClock
 #: The clock names.
 CLOCKS: Final = BAG_CLOCKS
-#: The behaviours whose commands an export can add (``behaviours.registry.BEHAVIOUR_NAMES``).
-BEHAVIOURS: Final = BEHAVIOUR_NAMES
 #: rosbag2 metadata version 8: ROS 2 Iron and later.
 BAG_VERSION: Final = 8
 SCAN_TYPE: Final = "sensor_msgs/msg/LaserScan"
@@ -246,13 +242,20 @@ class ExportStats:
         )
 
 
-def _behaviour(name: str) -> Callable[..., tuple[Twist, Any]]:
-    import behaviours
+_Step = Callable[[Any, Any, float], tuple["Twist", Any]]
 
-    if name not in BEHAVIOURS:
-        raise LD19ValueError(f"behaviour={name!r}: expected one of {', '.join(BEHAVIOURS)}")
-    fn: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)
-    return fn
+
+def _behaviour(behaviour: str | BehaviourEntry) -> _Step:
+    """The registry's entry of ``behaviour`` (:func:`ld19.sim.registry.resolve`) as a step with its defaults."""
+    from ..sim.registry import resolve
+
+    entry = resolve(behaviour)
+    params = entry.defaults()
+
+    def step(ls: Any, state: Any, now: float) -> tuple[Twist, Any]:
+        return entry.step(ls, entry.initial_state if state is None else state, now, params)
+
+    return step
 
 
 class _Stamper:
@@ -307,7 +310,7 @@ def export_log(
     scan_topic: str = "/scan",
     clock: Clock = "wall",
     start_time: float | None = None,
-    behaviour: str | None = None,
+    behaviour: str | BehaviourEntry | None = None,
     model: str | None = None,
     progress: Callable[[int, int], None] | None = None,
     strict: bool = True,
@@ -315,14 +318,14 @@ def export_log(
 ) -> ExportStats:
     """Export the complete scans of a log (ld19 log or raw capture) to a new bag at ``out``; see the module doc.
 
-    ``bins``, ``angle_min`` (rad) and ``direction`` shape the LaserScans on ``scan_topic``; ``clock``
-    (:data:`CLOCKS`) and ``start_time`` (s since the epoch) choose the stamps. ``model`` decodes the log (``None``:
-    the model an ld19 log names, else LD19); ``config`` (a :class:`ld19.ScanConfig`) shapes the scans. A
-    ``behaviour`` (:data:`BEHAVIOURS`, default parameters) writes its command for each scan (``now`` = its stamp,
-    s) to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then. The log is streamed (memory
-    does not grow with it). No complete scan raises ``ValueError`` and leaves no bag. A damaged log is exported up
-    to the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete and closed),
-    else the returned ``log.damage`` holds it.
+    ``bins``, ``angle_min`` (rad) and ``direction`` shape the LaserScans on ``scan_topic``; ``clock`` (:data:`CLOCKS`)
+    and ``start_time`` (s since the epoch) choose the stamps. ``model`` decodes the log (``None``: the model an ld19 log
+    names, else LD19); ``config`` (a :class:`ld19.ScanConfig`) shapes the scans. A ``behaviour`` (a name of the
+    registry, :mod:`ld19.sim.registry`, or an entry; default parameters) writes its command for each scan (``now`` = its
+    stamp, s) to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then. The log is streamed (memory
+    does not grow with it). No complete scan raises ``ValueError`` and leaves no bag. A damaged log is exported up to
+    the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete and closed), else the
+    returned ``log.damage`` holds it.
     """
     from .logs import no_lidar_data
 
@@ -372,7 +375,7 @@ def _copy(
     stream: Stream,
     stamper: _Stamper,
     bag: BagWriter,
-    step: Callable[..., tuple[Twist, Any]] | None,
+    step: _Step | None,
     progress: Callable[[int, int], None] | None,
 ) -> GoodChunks:
     """Feed the good reads of ``log`` through ``stream`` into ``bag``: each complete scan as a LaserScan stamped on
@@ -392,7 +395,7 @@ def _copy(
             ls = dataclasses.replace(ls, stamp=ls.stamp + stamper.shift(scan))
             ns = bag.write_laserscan(ls)
             if step is not None:
-                twist, state = step(ls, state, now=ls.stamp)
+                twist, state = step(ls, state, ls.stamp)
                 bag.write_twist(twist, ns)
 
     for chunk in reads:

@@ -20,7 +20,8 @@ nothing more: a page holds at most one message in the server (plus the ``websock
 Messages, server to page:
 
 - on connecting, one text message, JSON: ``{"type": "hello", "format": 1, "header_bytes": 64, "source": str,
-  "behaviour": null | {"name": str, "threshold": m, "scan_angle": rad, "half_angle": rad}}``;
+  "behaviour": null | {"name": str, "threshold": m, "scan_angle": rad, "half_angle": rad}}`` (the last three
+  only for a behaviour whose registry entry draws a window);
 - then, per scan asked for, one binary message, little-endian: a 64-byte header, then ``n`` float32 angles (rad,
   robot frame, REP-103: counter-clockwise, 0 = forward, [-pi, pi)), ``n`` float32 ranges (m, NaN = no valid
   return) and ``n`` uint8 intensities (0..255), in acquisition order. The header (byte offset, type, field):
@@ -53,14 +54,12 @@ import json
 import math
 import struct
 import threading
-from collections.abc import Callable
 from dataclasses import dataclass
 from http import HTTPStatus
 from importlib import resources
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Final
 
-from ..errors import LD19ValueError
 from ._extra import missing
 
 try:
@@ -75,6 +74,7 @@ if TYPE_CHECKING:
     from behaviours import Twist
 
     from ..scan import Scan
+    from ..sim.registry import BehaviourEntry
     from ..stream import StreamStats
 
 __all__ = [
@@ -129,31 +129,30 @@ def encode_scan(
 
 
 class BehaviourRunner:
-    """A behaviour (``avoid``, ``follow`` or ``guard``, default ``behaviours.Params``) stepped on each scan, with
-    its state kept here; ``window`` describes what it looks at (m, rad) for the page."""
+    """A behaviour (a name of the registry, :mod:`ld19.sim.registry`: the seed family's for the library's, or a
+    plug-in's; or an entry) with its default parameters, stepped on each scan, its state kept here; ``window``
+    describes it for the page (its name, and the sector it looks at when its entry has one: m, rad)."""
 
-    def __init__(self, name: str) -> None:
-        import behaviours
+    def __init__(self, behaviour: str | BehaviourEntry) -> None:
+        from ..sim.registry import resolve
 
-        if name not in behaviours.registry.BEHAVIOUR_NAMES:
-            raise LD19ValueError(
-                f"behaviour={name!r}: expected one of {', '.join(behaviours.registry.BEHAVIOUR_NAMES)}"
-            )
-        self.name = name
-        self.params = behaviours.Params()
-        self._step: Callable[..., tuple[Twist, Any]] = getattr(behaviours, name)
-        self._state: Any = None
+        self.entry = resolve(behaviour)
+        self.name = self.entry.name
+        self.params = self.entry.defaults()
+        self._state: Any = self.entry.initial_state
 
     @property
     def window(self) -> dict[str, Any]:
-        """The behaviour's name, ``threshold`` (m), ``scan_angle`` and ``half_angle`` (rad), as the page reads them."""
-        p = self.params
-        return {"name": self.name, "threshold": p.threshold, "scan_angle": p.scan_angle, "half_angle": p.half_angle}
+        """The behaviour's name and, if its entry draws one, ``threshold`` (m), ``scan_angle`` and ``half_angle``
+        (rad), as the page reads them."""
+        sector = {} if self.entry.window is None else dict(self.entry.window(self.params))
+        return {"name": self.name, **sector}
 
     def step(self, scan: Scan) -> tuple[Twist, bool]:
-        """The behaviour's twist for ``scan`` (binned to 360 bins, ``now`` = its stamp) and whether it published."""
-        twist, self._state = self._step(scan.to_laserscan(), self._state, now=scan.stamp, params=self.params)
-        return twist, bool(self._state.published)
+        """The behaviour's twist for ``scan`` (binned to 360 bins, ``now`` = its stamp) and whether it published
+        (``state.published``; a state without that field: always)."""
+        twist, self._state = self.entry.step(scan.to_laserscan(), self._state, scan.stamp, self.params)
+        return twist, bool(getattr(self._state, "published", True))
 
 
 @dataclass(slots=True)

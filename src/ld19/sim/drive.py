@@ -1,8 +1,8 @@
 """A virtual LD19 on a robot that moves: the sensor of ``ld19 emulate --drive``.
 
-:class:`DrivenLD19` is a :class:`~ld19.sim.VirtualLD19` whose :meth:`~DrivenLD19.advance` also moves the robot it
-sits on, so the bytes it sends change as a real robot's sensor's do. The drive is either closed loop on a
-behaviour (``"avoid"``, ``"follow"``, ``"guard"``: every complete scan the sensor sends goes through a
+:class:`DrivenLD19` is a :class:`~ld19.sim.VirtualLD19` whose :meth:`~DrivenLD19.advance` also moves the robot it sits
+on, so the bytes it sends change as a real robot's sensor's do. The drive is either closed loop on a behaviour (a name
+of the registry, :mod:`ld19.sim.registry`, or an entry: every complete scan the sensor sends goes through a
 :class:`ld19.Stream` into the behaviour, whose twist drives a simulated base with its limits and collisions, as in
 :func:`ld19.sim.loop.run`), or a scripted path (:class:`Path`: poses at times, followed exactly).
 
@@ -19,20 +19,22 @@ from fractions import Fraction
 from pathlib import Path as FilePath
 from typing import Any
 
-import behaviours
-
 from ..errors import LD19ValueError
 from ..scan_config import ScanConfig
 from ..stream import Stream
+from .registry import BehaviourEntry, behaviour_registry, resolve
 from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
 from .world import Pose, World
 
-__all__ = ["DRIVES", "DrivenLD19", "Path", "parse_drive"]
+__all__ = ["DrivenLD19", "Path", "drives", "parse_drive"]
 
-#: The closed-loop drives (behaviours); ``"path:FILE"`` is the scripted one.
-DRIVES = behaviours.registry.BEHAVIOUR_NAMES
+
+def drives() -> tuple[str, ...]:
+    """The closed-loop drives: the registry's behaviour names (``"path:FILE"`` is the scripted one; names only:
+    unitless)."""
+    return behaviour_registry().names
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,17 +84,19 @@ class Path:
 def parse_drive(text: str) -> str | Path:
     """``--drive``: a behaviour's name, or ``path:FILE`` (read now, so a bad file is reported before starting; its
     :class:`Path` holds times in s and poses in m and rad)."""
-    if text in DRIVES:
+    if text in drives():
         return text
     if text.startswith("path:"):
         return Path.read(text[5:])
-    raise LD19ValueError(f"--drive {text!r}: expected one of {', '.join(DRIVES)} or path:FILE")
+    raise LD19ValueError(f"--drive {text!r}: expected one of {', '.join(drives())} or path:FILE")
 
 
 class DrivenLD19(VirtualLD19):
-    """A virtual LD19 on a moving robot in ``world``; ``drive`` is a behaviour's name or a :class:`Path`.
+    """A virtual LD19 on a moving robot in ``world``; ``drive`` is a behaviour (a name of the registry, the seed
+    family's for the library's, or a :class:`~ld19.sim.registry.BehaviourEntry`) or a :class:`Path`.
 
-    ``params`` are the behaviour's (default ``behaviours.Params()``), ``robot`` (a
+    ``params`` are the behaviour's (default: its defaults; another class raises
+    :class:`~ld19.errors.LD19TypeError`), ``robot`` (a
     :class:`~ld19.sim.RobotConfig`) the base's limits and the lidar's mount (m, m, rad; robot frame). ``config``
     (a :class:`~ld19.sim.SensorConfig`), or its fields as keywords, is the sensor's, as for
     :class:`~ld19.sim.VirtualLD19`. :attr:`robot_pose` is where the robot is now.
@@ -101,9 +105,9 @@ class DrivenLD19(VirtualLD19):
     def __init__(
         self,
         world: World,
-        drive: str | Path,
+        drive: str | BehaviourEntry | Path,
         *,
-        params: behaviours.Params | None = None,
+        params: Any = None,
         robot: RobotConfig | None = None,
         config: SensorConfig | None = None,
         **options: Any,
@@ -111,13 +115,12 @@ class DrivenLD19(VirtualLD19):
         base = RobotConfig() if robot is None else robot
         start = drive.at(0.0) if isinstance(drive, Path) else world.start_pose
         super().__init__(world, start, mount=base.mount, config=config, **options)
-        if isinstance(drive, str) and drive not in DRIVES:
-            raise LD19ValueError(f"drive={drive!r}: expected one of {', '.join(DRIVES)} or a Path")
-        self.drive = drive
-        self.params = behaviours.Params() if params is None else params
+        self.entry = None if isinstance(drive, Path) else resolve(drive)  #: the behaviour driving, if any
+        self.drive: str | Path = drive if isinstance(drive, Path) else resolve(drive).name
+        self.params = None if self.entry is None else self.entry.checked(params)
         self.base = Robot(world, start, base)
         self.stream = Stream(self.model, ScanConfig(yaw_offset=base.mount[2]))
-        self._state: Any = None
+        self._state: Any = None if self.entry is None else self.entry.initial_state
         self.scans_seen = 0  #: complete scans the behaviour has reacted to
 
     @property
@@ -131,14 +134,13 @@ class DrivenLD19(VirtualLD19):
             end = self.time + float(dt)
             to_pose = self.drive.at(end) if isinstance(self.drive, Path) else self.base.step(float(dt))
         data = super().advance(dt, to_pose=to_pose)
-        if isinstance(self.drive, str):
-            self._react(data)
+        if self.entry is not None:
+            self._react(self.entry, data)
         return data
 
-    def _react(self, data: bytes) -> None:
+    def _react(self, entry: BehaviourEntry, data: bytes) -> None:
         """Feed the bytes sent to the robot's own Stream; each complete scan sets the base's next command."""
-        policy = getattr(behaviours, str(self.drive))
         for scan in self.stream.feed(data):
-            twist, self._state = policy(scan.to_laserscan(), self._state, now=self.time, params=self.params)
+            twist, self._state = entry.step(scan.to_laserscan(), self._state, float(self.time), self.params)
             self.base.command(float(twist.linear_x), float(twist.angular_z))
             self.scans_seen += 1

@@ -18,29 +18,25 @@ import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Final
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-
-import behaviours
 
 from ..scan import Scan
 from ..scan_config import ScanConfig
 from ..stream import Stream
 from ..validation import real
+from .registry import BehaviourEntry, resolve
 from .robot import Collision, Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
 from .world import Pose, Target, World
 
-__all__ = ["BEHAVIOURS", "Progress", "RunResult", "TargetMotion", "run"]
+__all__ = ["Progress", "RunResult", "TargetMotion", "run"]
 
 #: ``progress(done_s, total_s, label)``: simulated seconds done, of the total, and what is running.
 Progress = Callable[[float, float, str], None]
-
-#: The seed family's behaviours by name (every family: :data:`behaviours.FAMILIES`).
-BEHAVIOURS: Final = behaviours.FAMILIES["seed"]
 
 F64 = npt.NDArray[np.float64]
 
@@ -162,12 +158,12 @@ class RunResult:
 
 def run(
     world: World,
-    behaviour: str = "avoid",
+    behaviour: str | BehaviourEntry = "avoid",
     *,
     seconds: float = 60.0,
     seed: int = 0,
     params: Any = None,
-    family: str = "seed",
+    family: str | None = None,
     robot: RobotConfig | None = None,
     target: TargetMotion | None = None,
     start_pose: Pose | None = None,
@@ -175,21 +171,23 @@ def run(
     step: float = 0.05,
     progress: Progress | None = None,
 ) -> RunResult:
-    """Run ``behaviour`` ("avoid", "follow" or "guard") in closed loop for ``seconds`` of simulated time.
+    """Run ``behaviour`` in closed loop for ``seconds`` of simulated time.
 
-    ``world`` is copied (never modified); ``target`` adds a moving circle to the copy; ``start_pose`` (x m, y m,
-    yaw rad) defaults to ``world.start_pose``. ``family`` picks the behaviour family (:data:`behaviours.FAMILIES`),
-    ``params`` are the behaviour's (default: the family's defaults), ``robot`` the base's kinematics and lidar
-    mount, ``step`` the loop's period (s; the base integrates at ``robot.dt`` within it). ``sensor`` (a
-    :class:`~ld19.sim.SensorConfig`, default ``SensorConfig()``: the LD19 at 10 Hz) is the lidar's model, rate
-    (Hz), noise (m) and link faults; ``seed`` seeds its noise (it replaces ``sensor.seed``, so that one seed
-    names the run). ``progress`` is called about once a simulated second.
+    ``behaviour`` is a name of the registry (:func:`ld19.sim.registry.resolve`: "avoid", "follow", "guard", or a
+    plug-in's) or a :class:`~ld19.sim.registry.BehaviourEntry`; ``family`` picks the family (``None``: the name's
+    first, the seed family for the library's). ``world`` is copied (never modified); ``target`` adds a moving circle
+    to the copy; ``start_pose`` (x m, y m, yaw rad) defaults to ``world.start_pose``. ``params`` are the
+    behaviour's (default: its defaults; another class raises :class:`~ld19.errors.LD19TypeError`), ``robot`` the
+    base's kinematics and lidar mount, ``step`` the loop's period (s; the base integrates at ``robot.dt`` within
+    it). ``sensor`` (a :class:`~ld19.sim.SensorConfig`, default ``SensorConfig()``: the LD19 at 10 Hz) is the
+    lidar's model, rate (Hz), noise (m) and link faults; ``seed`` seeds its noise (it replaces ``sensor.seed``, so
+    that one seed names the run). ``progress`` is called about once a simulated second.
     """
-    policy = behaviours.registry.lookup(family, behaviour)
+    entry = resolve(behaviour, family)
     real("seconds", seconds, 0, 1e9, "simulated seconds", lo_open=True)
     real("step", step, 0, 3600, "seconds", lo_open=True)
     wall0 = _time.perf_counter()
-    params = behaviours.registry.PARAMS[family]() if params is None else params
+    params = entry.checked(params)
     robot_cfg = RobotConfig() if robot is None else robot
     world = world.copy()
     tgt = None
@@ -201,13 +199,14 @@ def run(
     stream = Stream(lidar.model, ScanConfig(yaw_offset=robot_cfg.mount[2]))
 
     def act(scan: Scan, now: float, state: Any) -> tuple[tuple[float, float], Any]:
-        twist, state = policy(scan.to_laserscan(), state, now=now, params=params)
+        twist, state = entry.step(scan.to_laserscan(), state, now, params)
         return (float(twist.linear_x), float(twist.angular_z)), state
 
+    n_steps = max(1, round(seconds / step))
     trace = _drive(
-        base, lidar, stream, act, _Moving(target, tgt), max(1, round(seconds / step)), step, progress, behaviour
+        base, lidar, stream, (act, entry.initial_state), _Moving(target, tgt), n_steps, step, progress, entry.name
     )
-    run_of = {"behaviour": behaviour, "world": world, "seed": seed, "step": step, "params": params, "target": target}
+    run_of = {"behaviour": entry.name, "world": world, "seed": seed, "step": step, "params": params, "target": target}
     return _result(run_of, robot_cfg, trace, base, stream, wall0)
 
 
@@ -280,7 +279,7 @@ def _drive(
     base: Robot,
     sensor: VirtualLD19,
     stream: Stream,
-    act: _Act,
+    act: tuple[_Act, Any],
     target: _Moving,
     n_steps: int,
     step: float,
@@ -288,7 +287,8 @@ def _drive(
     label: str,
 ) -> _Trace:
     """Step the loop ``n_steps`` times of ``step`` s: move the target, drive the base, measure along the motion,
-    and give each complete scan to ``act`` (``now`` = the step's end, s), whose command drives the base."""
+    and give each complete scan to ``act[0]`` (``now`` = the step's end, s; the state first ``act[1]``), whose
+    command drives the base."""
     times = np.arange(n_steps + 1, dtype=np.float64) * step
     path = np.empty((n_steps + 1, 3))
     commands = np.zeros((n_steps + 1, 2))
@@ -299,14 +299,14 @@ def _drive(
     scans = published = 0
     last_scan: Scan | None = None
     report_every = max(1, round(1.0 / step))
-    cmd, state = (0.0, 0.0), None
+    (act_on, state), cmd = act, (0.0, 0.0)
     for k in range(1, n_steps + 1):
         t_end = float(times[k])
         target.move(float(times[k - 1]))
         data = sensor.advance(step, to_pose=base.step(step))
         for scan in stream.feed(data):
             scans += 1
-            cmd, state = act(scan, t_end, state)
+            cmd, state = act_on(scan, t_end, state)
             published += bool(getattr(state, "published", True))
             base.command(*cmd)
             last_scan = scan

@@ -16,12 +16,15 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Final
+from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 import numpy.typing as npt
 
 from .loop import RunResult
+
+if TYPE_CHECKING:
+    from .registry import BehaviourEntry
 
 __all__ = [
     "FOLLOW_BEARING_TOL",
@@ -29,8 +32,11 @@ __all__ = [
     "FOLLOW_TOL",
     "GUARD_DEADBAND",
     "TRAP_RADIUS",
+    "avoid_metrics",
     "enclosing_radius",
     "evaluate_run",
+    "follow_metrics",
+    "guard_metrics",
     "trapped_seconds",
 ]
 
@@ -114,7 +120,8 @@ def _overshoot(b: F64) -> float:
     return max(0.0, math.degrees(float(np.max(-side * b[k:]))))
 
 
-def _avoid(result: RunResult) -> dict[str, Any]:
+def avoid_metrics(result: RunResult) -> dict[str, Any]:
+    """avoid's measures: forward progress (m) and the longest trapped stretch (s); see the module docstring."""
     step = np.diff(result.path[:, :2], axis=0)
     heading = result.path[:-1, 2]
     forward = np.clip(step[:, 0] * np.cos(heading) + step[:, 1] * np.sin(heading), 0.0, None)
@@ -124,33 +131,71 @@ def _avoid(result: RunResult) -> dict[str, Any]:
     }
 
 
-def _target(result: RunResult, d: F64, b: F64) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+def _moving(result: RunResult) -> tuple[bool, npt.NDArray[np.bool_]]:
+    """Whether the target moves, and the rows from one second after it starts moving."""
+    target = result.target
+    moving = target is not None and target.position(result.seconds) != target.position(0.0)
+    return moving, result.times >= (target.start if target is not None else 0.0) + 1.0
+
+
+def follow_metrics(result: RunResult) -> dict[str, Any]:
+    """follow's measures (settled, settling time s, distance error m; see the module docstring); none without a
+    target."""
+    d, b = result.target_distance, result.target_bearing
+    if d is None or b is None:
+        return {}
     last = result.times >= result.times[-1] - 1.0
-    moving = result.target is not None and result.target.position(result.seconds) != result.target.position(0.0)
-    after = result.times >= (result.target.start if result.target is not None else 0.0) + 1.0
-    if result.behaviour == "follow":
-        ok = (np.abs(d - FOLLOW_GOAL) <= FOLLOW_TOL) & (np.abs(b) <= FOLLOW_BEARING_TOL)
-        settle = _settling(ok, result.times)
-        out["settled"] = settle is not None
-        out["settling_s"] = None if settle is None else round(settle, 2)
-        out["distance_error_m"] = round(float(np.mean(d[last])) - FOLLOW_GOAL, 4)
-        if moving:
-            out["moving_max_distance_error_m"] = round(float(np.max(np.abs(d[after] - FOLLOW_GOAL))), 4)
-    elif result.behaviour == "guard":
-        facing = _settling(np.abs(b) <= GUARD_DEADBAND, result.times)
-        out["faced"] = bool(abs(float(b[-1])) <= GUARD_DEADBAND)
-        out["facing_s"] = None if facing is None else round(facing, 2)
-        out["heading_error_deg"] = round(math.degrees(abs(float(b[-1]))), 2)
-        out["overshoot_deg"] = round(_overshoot(b), 2)
-        if moving:
-            out["moving_max_error_deg"] = round(math.degrees(float(np.max(np.abs(b[after])))), 2)
+    ok = (np.abs(d - FOLLOW_GOAL) <= FOLLOW_TOL) & (np.abs(b) <= FOLLOW_BEARING_TOL)
+    settle = _settling(ok, result.times)
+    out: dict[str, Any] = {"settled": settle is not None, "settling_s": None if settle is None else round(settle, 2)}
+    out["distance_error_m"] = round(float(np.mean(d[last])) - FOLLOW_GOAL, 4)
+    moving, after = _moving(result)
+    if moving:
+        out["moving_max_distance_error_m"] = round(float(np.max(np.abs(d[after] - FOLLOW_GOAL))), 4)
     return out
 
 
-def evaluate_run(result: RunResult) -> dict[str, Any]:
+def guard_metrics(result: RunResult) -> dict[str, Any]:
+    """guard's measures (faced, facing time s, heading error and overshoot deg; see the module docstring); none
+    without a target."""
+    b = result.target_bearing
+    if b is None:
+        return {}
+    facing = _settling(np.abs(b) <= GUARD_DEADBAND, result.times)
+    out: dict[str, Any] = {"faced": bool(abs(float(b[-1])) <= GUARD_DEADBAND)}
+    out["facing_s"] = None if facing is None else round(facing, 2)
+    out["heading_error_deg"] = round(math.degrees(abs(float(b[-1]))), 2)
+    out["overshoot_deg"] = round(_overshoot(b), 2)
+    moving, after = _moving(result)
+    if moving:
+        out["moving_max_error_deg"] = round(math.degrees(float(np.max(np.abs(b[after])))), 2)
+    return out
+
+
+def _target(result: RunResult) -> dict[str, Any]:
+    """The target's geometry at the start and over the last second (any behaviour's run with a target)."""
+    d, b = result.target_distance, result.target_bearing
+    if d is None or b is None:
+        return {}
+    last = result.times >= result.times[-1] - 1.0
+    radius = result.target.radius if result.target is not None else 0.0
+    return {
+        "start_gap_m": round(float(d[0]), 3),
+        "start_bearing_deg": round(math.degrees(float(b[0])), 2),
+        "start_half_width_deg": round(math.degrees(math.asin(radius / (float(d[0]) + radius))), 2),
+        "final_distance_m": round(float(np.mean(d[last])), 4),
+        "final_bearing_deg": round(math.degrees(float(np.mean(b[last]))), 2),
+        "final_abs_bearing_deg": round(math.degrees(float(np.mean(np.abs(b[last])))), 2),
+    }
+
+
+def evaluate_run(result: RunResult, entry: BehaviourEntry | None = None) -> dict[str, Any]:
     """The metrics of one run (see the module docstring) as a JSON-ready dict; each key ends in its unit (``_s``,
-    ``_m``, ``_deg``) unless it is a count or a flag."""
+    ``_m``, ``_deg``) unless it is a count or a flag. The common ones (contacts, distance, the target's geometry),
+    then the behaviour's own: ``entry.metrics`` (default: the registry's entry of ``result.behaviour``)."""
+    from .registry import resolve
+
+    entry = resolve(result.behaviour) if entry is None else entry
     out: dict[str, Any] = {
         "collisions": result.collision_count,
         "first_collision_s": result.first_collision_time,
@@ -159,17 +204,5 @@ def evaluate_run(result: RunResult) -> dict[str, Any]:
         "crc_errors": result.crc_errors,
         "scans": result.scans,
     }
-    if result.behaviour == "avoid":
-        out |= _avoid(result)
-    d, b = result.target_distance, result.target_bearing
-    if d is None or b is None:
-        return out
-    last = result.times >= result.times[-1] - 1.0
-    out["start_gap_m"] = round(float(d[0]), 3)
-    out["start_bearing_deg"] = round(math.degrees(float(b[0])), 2)
-    radius = result.target.radius if result.target is not None else 0.0
-    out["start_half_width_deg"] = round(math.degrees(math.asin(radius / (float(d[0]) + radius))), 2)
-    out["final_distance_m"] = round(float(np.mean(d[last])), 4)
-    out["final_bearing_deg"] = round(math.degrees(float(np.mean(b[last]))), 2)
-    out["final_abs_bearing_deg"] = round(math.degrees(float(np.mean(np.abs(b[last])))), 2)
-    return out | _target(result, d, b)
+    out |= _target(result)
+    return out | ({} if entry.metrics is None else entry.metrics(result))

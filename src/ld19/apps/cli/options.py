@@ -266,11 +266,11 @@ def add_noise_seed(p: Container) -> None:
 
 
 def add_behaviour(p: Container, help: str, default: str | None = None) -> None:
-    """``--behaviour`` (or ``--behavior``): a behaviour by name (choices: ``behaviours.registry.BEHAVIOUR_NAMES``);
-    ``help`` says what the command does with it."""
-    from behaviours.registry import BEHAVIOUR_NAMES
+    """``--behaviour`` (or ``--behavior``): a behaviour by name (choices: the registry's,
+    :func:`ld19.sim.registry.behaviour_registry`, plug-ins included); ``help`` says what the command does with it."""
+    from ...sim.registry import behaviour_registry
 
-    p.add_argument("--behaviour", "--behavior", default=default, choices=list(BEHAVIOUR_NAMES), help=help)
+    p.add_argument("--behaviour", "--behavior", default=default, choices=list(behaviour_registry().names), help=help)
 
 
 def add_source_options(p: Container, serial: str) -> None:

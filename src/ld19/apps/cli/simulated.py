@@ -93,6 +93,15 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         help="JSON file to write the results to (default: ld19-evaluation.json in the current directory)",
     )
     p.add_argument(
+        "--behaviours",
+        "--behaviors",
+        type=_behaviour_names,
+        default=None,
+        metavar="NAME[,NAME...]",
+        help="the behaviours to evaluate, separated by commas: the library's (the default: avoid, follow, guard) or "
+        "an installed plug-in's (run in its own family when it has none of --family)",
+    )
+    p.add_argument(
         "--family",
         default="seed",
         choices=list(FAMILY_CHOICES),
@@ -117,6 +126,18 @@ def _scenario_names(text: str) -> tuple[str, ...] | None:
     return names
 
 
+def _behaviour_names(text: str) -> tuple[str, ...]:
+    """``--behaviours``: names of the registry's behaviours, separated by commas (a wrong one lists them)."""
+    from ...sim.registry import behaviour_registry
+
+    known = behaviour_registry().names
+    names = tuple(n.strip() for n in text.split(","))
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, unknown))}: expected names among {', '.join(known)}")
+    return names
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from ..evaluate import QUICK_ROOMS, QUICK_SCALE, QUICK_SCENARIOS, run_evaluation
 
@@ -131,6 +152,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         force=args.force,
         scenario_names=scenarios,
         seconds_scale=QUICK_SCALE if args.quick else 1.0,
+        behaviour_names=args.behaviours,
     )
 
 
@@ -140,14 +162,14 @@ EVALUATE = Command(
     "evaluate the behaviours over many random rooms and named scenarios (default 100 rooms: minutes)",
     _evaluate_options,
     _evaluate,
-    description="Run avoid, follow and guard in closed loop in --rooms random rooms each, and the named "
-    "scenarios, and write the results as JSON. The default of 100 rooms takes about 8 minutes per family on "
+    description="Run avoid, follow and guard (or --behaviours) in closed loop in --rooms random rooms each, and "
+    "the named scenarios, and write the results as JSON. The default of 100 rooms takes about 8 minutes per family on "
     "2 cores; the time grows with --rooms.",
 )
 
 
 def _emulate_options(p: argparse.ArgumentParser) -> None:
-    from behaviours.registry import BEHAVIOUR_NAMES
+    from ...sim.registry import behaviour_registry
 
     add_model(p)
     add_room(p)
@@ -156,7 +178,7 @@ def _emulate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--drive",
         default=None,
-        metavar="|".join((*BEHAVIOUR_NAMES, "path:FILE")),
+        metavar="|".join((*behaviour_registry().names, "path:FILE")),
         help="move the robot the sensor sits on: closed loop on a behaviour (its commands drive a simulated base "
         "from the scans the sensor sends), or path:FILE, lines of 'time_s x_m y_m yaw_rad' (world frame) followed "
         "exactly; the pose is printed on stderr each second (default: the robot stands still)",

@@ -229,7 +229,7 @@ function draw(scan) {
   ctx.fillRect(0, 0, w, h);
   drawGrid(ctx, w, h);
   const behaviour = view.hello && view.hello.behaviour;
-  if (behaviour) drawWindow(ctx, scan, behaviour);
+  if (behaviour && behaviour.threshold !== undefined) drawWindow(ctx, scan, behaviour); // a sector only if it has one
   drawPoints(ctx, scan);
   if (scan.twist) drawTwist(ctx, scan.twist);
   drawRobot(ctx);
