@@ -180,11 +180,12 @@ class Registry:
         :class:`~ld19.errors.LD19ValueError` listing the known ones."""
         if not isinstance(name, str):
             raise LD19TypeError(f"behaviour must be a name (str) or a BehaviourEntry, got {type(name).__qualname__}")
-        for point in self._plugins.pop(name, ()):
-            entry = _load(point)
+        loaded = [(point, _load(point)) for point in self._plugins.get(name, ())]  # a broken one stays, and fails again
+        for point, entry in loaded:
             if any(e.family == entry.family for e in self._entries.get(name, ())):
                 raise LD19ValueError(_plugin_error(point, f"family {entry.family!r} already has {name!r}"))
             self._entries.setdefault(name, []).append(entry)
+        self._plugins.pop(name, None)
         if name not in self._entries:
             raise LD19ValueError(f"unknown behaviour {name!r}: expected one of {', '.join(self.names)}")
         return tuple(self._entries[name])
