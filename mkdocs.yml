@@ -55,6 +55,7 @@ nav:
       - Streaming and configuration: guides/streaming.md
       - Models and commands: guides/models.md
       - Behaviours: guides/behaviours.md
+      - A behaviour of your own: guides/own-behaviour.md
       - The demo and the evaluation: guides/evaluation.md
       - Recording and logs: guides/recording.md
       - ROS 2 bags, MCAP and Foxglove: guides/ros.md

@@ -171,7 +171,8 @@ def _well_formed(command: list[str]) -> None:
             name, _, extra = target.partition("[")
             wanted = set(extra.rstrip("]").split(",")) - {""}
             assert wanted <= extras, f"{target}: no such extra"
-            assert name == "." or name.endswith(".whl") or name in packages, f"{target}: not a dependency of ld19"
+            local = name.startswith("./") and (ROOT / name / "pyproject.toml").is_file()  # a package of the tree's
+            assert name == "." or local or name.endswith(".whl") or name in packages, f"{target}: not a dependency"
     elif Path(command[0]).name == "ld19":
         build_parser().parse_args(command[1:])
 
