@@ -38,3 +38,22 @@ def test_an_unknown_scenario_is_one_line_naming_the_choices(capsys: pytest.Captu
         main(["evaluate", "--scenarios", "guard-30deg,nope"])
     err = capsys.readouterr().err
     assert stop.value.code == 2 and err.count("\n") == 1 and "'nope'" in err and "avoid-default" in err
+
+
+def test_behaviours_picks_what_runs_and_a_wrong_name_lists_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "guard.json"
+    args = ["evaluate", "--rooms", "0", "--scenarios", "guard-30deg,avoid-default", "--behaviours", "guard"]
+    assert main([*args, "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert [r["scenario"] for r in report["scenarios"]] == ["guard-30deg"]  # avoid-default: not a guard scenario
+    assert report["seconds_per_room"] == {"guard": 10.0} and report["targets"] == {
+        "guard": [[0.2, 0.5], 180.0],
+        "radius_m": 0.1,
+    }
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        main(["evaluate", "--behaviours", "guard,wander"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1 and "'wander'" in err and "avoid, follow, guard" in err
