@@ -13,7 +13,10 @@ Not imported by ``import ld19`` (it pulls in numba lazily on first ray cast): us
 - :mod:`ld19.sim.robot`: :class:`Robot`, a differential-drive or mecanum base with limits and footprint collisions.
 - :mod:`ld19.sim.loop`: :func:`run`, the closed loop sensor bytes -> decoder -> scans -> behaviour -> base.
 - :mod:`ld19.sim.drive`: :class:`DrivenLD19`, a virtual LD19 on a robot that moves (``ld19 emulate --drive``).
-- :mod:`ld19.sim.scenarios` / :mod:`ld19.sim.metrics`: the evaluation's named cases and what it measures.
+- :mod:`ld19.sim.scenarios` / :mod:`ld19.sim.metrics` / :mod:`ld19.sim.tables`: the evaluation's named cases,
+  what it measures and how its report shows each behaviour.
+- :mod:`ld19.sim.registry`: the behaviours by name (:class:`~ld19.sim.registry.BehaviourEntry`; the library's in
+  :mod:`ld19.sim.library`, users' by the entry points of ``ld19.behaviours``): what every command resolves.
 
 The applications built on it (the demo, the evaluation and its report, the pictures, the soak test) are in
 :mod:`ld19.apps`.
