@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import selectors
 import shutil
 import subprocess
 import sys
@@ -141,6 +142,9 @@ def test_view_steps_it_on_each_scan(site: Path, capture: Path, tmp_path: Path) -
     proc = subprocess.Popen([*cmd, "--behaviour", "wall_follow"], stdout=subprocess.PIPE, text=True, env=env)
     try:
         assert proc.stdout is not None
+        with selectors.DefaultSelector() as sel:  # the bound only ends a hang, even under load
+            sel.register(proc.stdout, selectors.EVENT_READ)
+            assert sel.select(timeout=120), "ld19 view printed no URL within 120 s"
         url = proc.stdout.readline().strip()  # the server prints its address first; a failure closes stdout
         assert url.startswith("http://127.0.0.1:"), url
         with connect(url.replace("http://", "ws://") + "ws", open_timeout=30) as ws:
