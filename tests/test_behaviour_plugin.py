@@ -223,3 +223,30 @@ def test_unknown_names_list_the_known_ones() -> None:
         run(room("default"), "wander", seconds=1)
     with pytest.raises(LD19ValueError, match="behaviour 'guard' has no family 'best': expected one of seed, improved"):
         run(room("default"), "guard", family="best", seconds=1)
+
+
+def _spin(scan: object, state: object, *, now: float, params: behaviours.Params) -> tuple[behaviours.Twist, None]:
+    return behaviours.Twist(0.0, 0.5), None
+
+
+def test_a_library_behaviour_needs_only_its_line_in_the_families(tmp_path: Path) -> None:
+    """A behaviour named in ``behaviours.FAMILIES`` alone (its module, its tests and that line: three files) gets a
+    registry entry with the default runs, metrics and report, and runs through the evaluation and its report."""
+    from ld19.apps.evaluate import run_evaluation
+    from ld19.sim.library import entries
+
+    families = {"seed": {**behaviours.FAMILIES["seed"], "spin": _spin}}
+    registry = Registry(entries(families))
+    assert registry.names == ("avoid", "follow", "guard", "spin") == registry.library
+    spin = registry.get("spin")
+    assert (spin.params, spin.trials.seconds, spin.metrics, spin.report.table, spin.window) == (
+        behaviours.Params,
+        20.0,
+        None,
+        None,
+        None,
+    )
+    out = tmp_path / "spin.json"
+    assert run_evaluation(1, 0, out, None, scenario_names=(), behaviour_names=[spin], seconds_scale=0.1) == 0
+    (record,) = json.loads(out.read_text())["random"]
+    assert record["behaviour"] == "spin" and record["distance_m"] == 0.0 and record["collisions"] == 0

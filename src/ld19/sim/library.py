@@ -22,7 +22,7 @@ from .metrics import avoid_metrics, follow_metrics, guard_metrics
 from .registry import BehaviourEntry, Record, Report, Trials
 from .world import World
 
-__all__ = ["ENTRIES", "TOOLS", "Tools"]
+__all__ = ["ENTRIES", "TOOLS", "Tools", "entries"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,9 +82,8 @@ _STATES: Final = {
 }
 
 
-def _entry(family: str, name: str, policy: Any) -> BehaviourEntry:
+def _entry(family: str, name: str, policy: Any, params: type) -> BehaviourEntry:
     tools = TOOLS.get(name, Tools())
-    params = behaviours.registry.PARAMS[family]
     window = tools.window if tools.window is not _window or hasattr(params(), "scan_angle") else None
     return BehaviourEntry(
         name, family, policy, params, _STATES.get(policy), None, tools.trials, tools.metrics, tools.report,
@@ -92,7 +91,19 @@ def _entry(family: str, name: str, policy: Any) -> BehaviourEntry:
     )  # fmt: skip
 
 
+def entries(
+    families: Mapping[str, Mapping[str, Any]] = behaviours.FAMILIES,
+    params: Mapping[str, type] = behaviours.registry.PARAMS,
+) -> tuple[BehaviourEntry, ...]:
+    """An entry per behaviour of each family of ``families`` (``family -> name -> policy``, default
+    :data:`behaviours.FAMILIES`), its parameter class ``params[family]``, and its :data:`TOOLS` line or the
+    defaults (names only: unitless)."""
+    return tuple(
+        _entry(family, name, policy, params[family])
+        for family, members in families.items()
+        for name, policy in members.items()
+    )
+
+
 #: Every family's behaviours, the seed family first (a name's first entry is the one taken without a family).
-ENTRIES: Final = tuple(
-    _entry(family, name, policy) for family, members in behaviours.FAMILIES.items() for name, policy in members.items()
-)
+ENTRIES: Final = entries()
