@@ -1,4 +1,4 @@
-"""Synthetic LD19 streams from known geometry (a test helper for tests/test_scan*.py, built with encode_packet).
+"""Synthetic LD19 streams from known geometry (a test helper for tests/core/test_scan*.py, built with encode_packet).
 
 The simulated sensor turns at ``speed`` deg/s and samples ``sps`` points per second; point ``j`` is measured at
 ``t0 + j / sps`` seconds in the native direction ``start_deg + j * speed / sps`` degrees (clockwise). Each packet's
