@@ -27,6 +27,7 @@ SDIST_NEEDS = [
     "*/src/ld19/_bind/convert.c",
     "*/src/ld19/_bind/core.c",
     "*/src/ld19/_bind/stream.c",
+    "*/src/ld19/_bind/config.c",
     "*/src/ld19/_bind/collect.c",
     "*/src/ld19/_bind/feed.c",
     "*/src/ld19/_native.pyi",

@@ -6,6 +6,7 @@ from typing import Any
 import numpy as np
 
 from ._pure import Counters
+from ._reference import CoreConfig
 
 class _Decoder(Counters):
     """What both types hold of their decoder: the counters and the frames (not a runtime class)."""
@@ -34,23 +35,16 @@ class NativeStream(_Decoder):
     pending_points: int
     clock_offset: float | None
 
-    def __init__(
-        self,
-        limits: tuple[int, int],
-        config: tuple[Any, ...],
-        sectors: tuple[tuple[float, float], ...],
-        scan_type: Any,
-        laserscans_type: Any,
-        empty_laserscans: Any,
-        bins: int,
-        angle_min: float,
-        sign: float = 1.0,
-    ) -> None: ...
+    def __init__(self, config: CoreConfig, scan_type: Any, laserscans_type: Any, empty_laserscans: Any) -> None: ...
     def feed(self, data: bytes | bytearray | memoryview, host_time: float | None = None) -> list[Any]: ...
     def feed_laserscans(self, data: bytes | bytearray | memoryview, host_time: float | None = None) -> Any: ...
     def push(self, packets: np.ndarray, host_time: float | None = None) -> list[Any]: ...
     def push_laserscans(self, packets: np.ndarray, host_time: float | None = None) -> Any: ...
     def flush(self) -> list[Any]: ...
+
+#: ``(name, kind)`` of each ``CoreConfig`` field the binding reads, in order (kinds: ``"L"``, ``"i"`` integers,
+#: ``"d"`` floats, ``"p"`` truth values, ``"s"`` the masked sectors).
+CONFIG_FIELDS: tuple[tuple[str, str], ...]
 
 def bin_min(
     angle: np.ndarray, range: np.ndarray, intensity: np.ndarray, angle_min: float, bins: int, sign: float = 1.0, /

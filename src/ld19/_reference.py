@@ -25,7 +25,7 @@ import math
 import operator
 import struct
 import threading
-from typing import Any, Final
+from typing import Any, Final, NamedTuple
 
 import numpy as np
 
@@ -45,7 +45,34 @@ from .protocol import (
 )
 from .scan import bin_timing
 
-__all__ = ["ReferenceStream"]
+__all__ = ["CoreConfig", "ReferenceStream"]
+
+
+class CoreConfig(NamedTuple):
+    """What both stream cores are configured with (``ld_config`` and the bins in C), resolved and validated by
+    ``ld19.stream``: the cores read each field by its name (``ld19._native.CONFIG_FIELDS`` lists what the C
+    binding reads, in this order; a test holds the two lists equal)."""
+
+    max_speed: int  #: the plausibility rule: fastest rotation, deg/s
+    samples_per_second: int  #: points per second
+    limit: int  #: points per scan at most (the runaway guard)
+    max_gap_ms: float  #: device-time step that resets the scan, ms
+    max_gap_units: float  #: angle jump that resets the scan, 0.01 degree
+    mirrored: bool  #: the sensor is mounted upside down
+    shift: float  #: ``(yaw_offset + pi) mod 2*pi``, rad
+    masked_sectors: tuple[tuple[float, float], ...]  #: ``(start, width)`` pairs, rad
+    range_min: float  #: m
+    range_max: float  #: m
+    body_radius: float  #: m
+    min_intensity: int  #: 0..255
+    near_filter: bool  #: apply the vendor's near filter
+    include_incomplete: bool  #: return incomplete revolutions too
+    tx_time: float  #: time one packet takes on the wire, s
+    host_window: float  #: the host clock's window, s of device time
+    bins: int  #: fixed bins per turn (LaserScans)
+    angle_min: float  #: the first bin's start, rad (robot frame)
+    sign: float  #: 1.0: counter-clockwise bins, -1.0: clockwise
+
 
 _N: Final = POINTS_PER_PACKET
 _WRAP, _RESET = True, False
@@ -65,40 +92,24 @@ def _wire_of(packets: np.ndarray) -> bytes:
 class ReferenceStream:
     """Decoder and scan assembler for one byte stream, in Python (the interface of ``_native.NativeStream``)."""
 
-    def __init__(
-        self,
-        limits: tuple[int, int],
-        config: tuple[Any, ...],
-        sectors: tuple[tuple[float, float], ...],
-        scan_type: Any,
-        laserscans_type: Any,
-        empty_laserscans: Any,
-        bins: int,
-        angle_min: float,
-        sign: float = 1.0,
-    ) -> None:
-        self._decoder = PureCore(*limits)
-        self._rule = Plausibility(*limits)
-        self._sps = limits[1]
-        (
-            self._limit,
-            self._max_gap_ms,
-            self._max_gap_units,
-            self._mirrored,
-            self._shift,
-            self._rmin,
-            self._rmax,
-            self._body,
-            self._min_int,
-            self._near,
-            self._incomplete,
-            self._tx_time,
-            window,
-        ) = config
-        self._sectors = tuple((float(s), float(w)) for s, w in sectors)
+    def __init__(self, config: CoreConfig, scan_type: Any, laserscans_type: Any, empty_laserscans: Any) -> None:
+        c = config
+        self._decoder = PureCore(c.max_speed, c.samples_per_second)
+        self._rule = Plausibility(c.max_speed, c.samples_per_second)
+        self._sps = c.samples_per_second
+        self._limit, self._max_gap_ms, self._max_gap_units = c.limit, c.max_gap_ms, c.max_gap_units
+        self._mirrored, self._shift, self._near, self._incomplete = (
+            c.mirrored,
+            c.shift,
+            c.near_filter,
+            c.include_incomplete,
+        )
+        self._rmin, self._rmax, self._body, self._min_int = c.range_min, c.range_max, c.body_radius, c.min_intensity
+        self._tx_time = c.tx_time
+        self._sectors = tuple((float(s), float(w)) for s, w in c.masked_sectors)
         self._scan_type, self._laserscans_type, self._empty = scan_type, laserscans_type, empty_laserscans
-        self._bins, self._angle_min, self._sign = bins, angle_min, sign
-        self._host = HostClock(window)
+        self._bins, self._angle_min, self._sign = c.bins, c.angle_min, (-1.0 if c.sign < 0.0 else 1.0)
+        self._host = HostClock(c.host_window)
         self._lock = threading.Lock()
         self.assembled = self.packets_rejected = self.lost_packets = 0
         self.scans = self.partial_scans = self.partial_dropped = self.points_returned = self.points_dropped = 0

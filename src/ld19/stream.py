@@ -27,6 +27,7 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
+from ._reference import CoreConfig, ReferenceStream
 from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
 from .errors import LD19TypeError
 from .protocol import PACKET_LEN, Model, get_model
@@ -69,38 +70,44 @@ def _empty_laserscans(bins: int, angle_min: float, sign: float, range_min: float
     )
 
 
-def _make_core(
-    model: Model, config: ScanConfig, bins: int, angle_min: float, direction: Direction, backend: BackendName
-) -> _Core:
-    """The backend's pipeline object for ``model`` with ``config`` (validated here, once, for both backends)."""
+def _core_config(model: Model, config: ScanConfig, bins: int, angle_min: float, direction: Direction) -> CoreConfig:
+    """What the backend core of ``model`` with ``config`` is configured with (validated here, once, for both)."""
     cfg = config.resolve(model)
     sign = check_bins(bins, angle_min, direction)
     rule = model.plausibility
-    limit = math.ceil(2 * model.samples_per_second / model.scan_hz[0])  # the runaway guard: two slowest turns
-    tx_time = 0.0 if model.baud is None else PACKET_LEN * 10 / model.baud
-    values = (
-        limit,
-        cfg.max_gap_ms,
-        cfg.max_gap_units,
-        cfg.mirrored,
-        (cfg.yaw_offset + math.pi) % (2 * math.pi),
-        cfg.range_min,
-        cfg.range_max,
-        cfg.body_radius,
-        cfg.min_intensity,
-        cfg.near_filter,
-        cfg.include_incomplete,
-        tx_time,
-        cfg.host_window,
+    return CoreConfig(
+        max_speed=rule.max_speed,
+        samples_per_second=rule.samples_per_second,
+        limit=math.ceil(2 * model.samples_per_second / model.scan_hz[0]),  # the runaway guard: two slowest turns
+        max_gap_ms=cfg.max_gap_ms,
+        max_gap_units=cfg.max_gap_units,
+        mirrored=cfg.mirrored,
+        shift=(cfg.yaw_offset + math.pi) % (2 * math.pi),
+        masked_sectors=cfg.masked_sectors,
+        range_min=cfg.range_min,
+        range_max=cfg.range_max,
+        body_radius=cfg.body_radius,
+        min_intensity=cfg.min_intensity,
+        near_filter=cfg.near_filter,
+        include_incomplete=cfg.include_incomplete,
+        tx_time=0.0 if model.baud is None else PACKET_LEN * 10 / model.baud,  # the packet's wire time
+        host_window=cfg.host_window,
+        bins=int(bins),
+        angle_min=float(angle_min),
+        sign=sign,
     )
-    empty = _empty_laserscans(int(bins), float(angle_min), sign, cfg.range_min, cfg.range_max)
-    args = ((rule.max_speed, rule.samples_per_second), values, cfg.masked_sectors, Scan, LaserScans, empty)
-    if backend == "c":
-        core: _Core = NATIVE.NativeStream(*args, int(bins), float(angle_min), sign)  # type: ignore[union-attr]
-        return core
-    from ._reference import ReferenceStream
 
-    return ReferenceStream(*args, int(bins), float(angle_min), sign)
+
+def _make_core(
+    model: Model, config: ScanConfig, bins: int, angle_min: float, direction: Direction, backend: BackendName
+) -> _Core:
+    """The backend's pipeline object for ``model`` with ``config``."""
+    c = _core_config(model, config, bins, angle_min, direction)
+    empty = _empty_laserscans(c.bins, c.angle_min, c.sign, c.range_min, c.range_max)
+    if backend == "c":
+        core: _Core = NATIVE.NativeStream(c, Scan, LaserScans, empty)  # type: ignore[union-attr]
+        return core
+    return ReferenceStream(c, Scan, LaserScans, empty)
 
 
 def _config(config: ScanConfig | None, options: dict[str, Any]) -> ScanConfig:

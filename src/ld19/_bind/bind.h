@@ -5,7 +5,9 @@
  *   module.c   the module: PACKET_DTYPE's layout check, bin_min, the types' registration
  *   convert.c  shared conversions: bytes-like input, limits, host_time, (data, host_time=None) calls, frames
  *   core.c     NativeCore, the decoder alone (ld19.Decoder)
- *   stream.c   NativeStream, decoder and assembler joined (ld19.Stream, ld19.ScanAssembler)
+ *   stream.c   NativeStream, decoder and assembler joined (ld19.Stream)
+ *   config.c   what a NativeStream is configured with: a CoreConfig read by name (CONFIG_FIELDS)
+ *   feed.c     one NativeStream call's pass: bytes decoded a slice at a time, records pushed, the host clock
  *   collect.c  what one NativeStream call collects, and the Scan / LaserScans objects built from it
  */
 #ifndef LD19_BIND_H
@@ -45,6 +47,7 @@ extern PyObject *ldb_TypeError, *ldb_ValueError, *ldb_StateError;
 
 /* convert.c */
 int ldb_get_bytes(PyObject *data, Py_buffer *view);
+int ldb_check_limits(const ld_limits *limits);
 int ldb_get_limits(PyObject *args, ld_limits *limits);
 ptrdiff_t ldb_decode(ld_decoder *d, const Py_buffer *view, uint8_t *out);
 PyObject *ldb_frame_or_none(int has, const uint8_t *frame, Py_ssize_t len);

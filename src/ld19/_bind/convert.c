@@ -57,19 +57,25 @@ ldb_get_bytes(PyObject *data, Py_buffer *view)
 }
 
 int
+ldb_check_limits(const ld_limits *limits)
+{
+    if (limits->max_speed < 0 || limits->samples_per_second <= 0) {
+        PyErr_SetString(ldb_ValueError, "max_speed must be >= 0 and samples_per_second > 0");
+        return -1;
+    }
+    return 0;
+}
+
+int
 ldb_get_limits(PyObject *args, ld_limits *limits)
 {
     long long max_speed, sps;
     if (!PyArg_ParseTuple(args, "LL", &max_speed, &sps)) {
         return -1;
     }
-    if (max_speed < 0 || sps <= 0) {
-        PyErr_SetString(ldb_ValueError, "max_speed must be >= 0 and samples_per_second > 0");
-        return -1;
-    }
     limits->max_speed = max_speed;
     limits->samples_per_second = sps;
-    return 0;
+    return ldb_check_limits(limits);
 }
 
 /* Decode the bytes of view with the decoder d into out (room for ld_decode_bound records), GIL released if long. */

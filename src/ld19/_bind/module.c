@@ -5,9 +5,9 @@
  *   NativeCore    the decoder alone (ld19.Decoder), a drop-in for ld19._pure.PureCore (core.c);
  *   NativeStream  decoder and assembler joined (ld19.Stream, ld19.ScanAssembler), a drop-in for
  *                 ld19._reference.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call
- *                 (stream.c, collect.c);
+ *                 (stream.c, config.c, feed.c, collect.c);
  *
- * and one function, bin_min (ld19._points.bin_min). Nothing here decides a protocol or assembly rule; it moves
+ * one function, bin_min (ld19._points.bin_min), and CONFIG_FIELDS (what NativeStream reads of its CoreConfig). Nothing here decides a protocol or assembly rule; it moves
  * data between Python objects and the cores. Packets and points never become Python objects: scans are built from
  * numpy arrays filled in C. bind.h lists the files.
  */
@@ -15,7 +15,7 @@
 #define LD19_BIND_MODULE /* this file imports numpy's API table for the others */
 #include <string.h>
 
-#include "bind.h"
+#include "stream.h"
 
 PyArray_Descr *ldb_packet_descr;
 PyObject *ldb_TypeError, *ldb_ValueError, *ldb_StateError;
@@ -131,6 +131,18 @@ add_type(PyObject *module, PyType_Spec *spec)
     return 0;
 }
 
+/* CONFIG_FIELDS: the names and kinds of the CoreConfig fields NativeStream reads (config.c), in order. */
+static int
+add_config_fields(PyObject *module)
+{
+    PyObject *fields = ldb_config_fields();
+    if (fields == NULL || PyModule_AddObject(module, "CONFIG_FIELDS", fields) < 0) {
+        Py_XDECREF(fields);
+        return -1;
+    }
+    return 0;
+}
+
 /* The library's error classes from ld19.errors, into the binding's globals. */
 static int
 get_errors(void)
@@ -168,7 +180,8 @@ PyInit__native(void)
         return NULL;
     }
     PyObject *module = PyModule_Create(&native_module);
-    if (module == NULL || add_type(module, &ldb_core_spec) < 0 || add_type(module, &ldb_stream_spec) < 0) {
+    if (module == NULL || add_type(module, &ldb_core_spec) < 0 || add_type(module, &ldb_stream_spec) < 0 ||
+        add_config_fields(module) < 0) {
         Py_XDECREF(module);
         Py_DECREF(dtype);
         return NULL;

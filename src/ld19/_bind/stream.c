@@ -40,102 +40,43 @@ NativeStream_dealloc(NativeStream *self)
     Py_DECREF(tp);
 }
 
-/* config = (limit, max_gap_ms, max_gap_units, mirrored, shift, range_min, range_max, body_radius, min_intensity,
- * near_filter, include_incomplete, tx_time, host_window) into cfg (limits and sectors left to the caller). */
-static int
-parse_config(PyObject *config, ld_config *cfg)
-{
-    long long limit;
-    if (!PyArg_ParseTuple(config, "Lddpddddippdd", &limit, &cfg->max_gap_ms, &cfg->max_gap_units, &cfg->mirrored,
-                          &cfg->shift, &cfg->range_min, &cfg->range_max, &cfg->body_radius, &cfg->min_intensity,
-                          &cfg->near_filter, &cfg->include_incomplete, &cfg->tx_time, &cfg->host_window)) {
-        return -1;
-    }
-    if (limit < 1 || limit > (1 << 24) || !(cfg->host_window > 0.0)) {
-        PyErr_SetString(ldb_ValueError, "NativeStream: limit or host_window out of range");
-        return -1;
-    }
-    cfg->limit = limit;
-    return 0;
-}
-
-/* sectors = a sequence of (start, width) pairs in radians, into self->sectors (2 doubles each) and cfg. */
-static int
-parse_sectors(NativeStream *self, PyObject *sectors, ld_config *cfg)
-{
-    PyObject *seq = PySequence_Fast(sectors, "sectors must be a sequence of (start, width) pairs");
-    if (seq == NULL) {
-        return -1;
-    }
-    Py_ssize_t ns = PySequence_Fast_GET_SIZE(seq);
-    self->sectors = PyMem_Malloc((size_t)(2 * ns + 1) * sizeof(double));
-    if (self->sectors == NULL) {
-        Py_DECREF(seq);
-        PyErr_NoMemory();
-        return -1;
-    }
-    for (Py_ssize_t q = 0; q < ns; q++) {
-        if (!PyArg_ParseTuple(PySequence_Fast_GET_ITEM(seq, q), "dd", &self->sectors[2 * q],
-                              &self->sectors[2 * q + 1])) {
-            Py_DECREF(seq);
-            return -1;
-        }
-    }
-    Py_DECREF(seq);
-    cfg->n_sectors = (int)ns;
-    cfg->sectors = self->sectors;
-    return 0;
-}
-
 /*
- * NativeStream(limits, config, sectors, scan_type, laserscans_type, empty_laserscans, bins, angle_min, sign=1.0):
- * limits = (max_speed, samples_per_second); config and sectors as parse_config and parse_sectors read them.
- * Built by ld19.stream, which validates every value.
+ * NativeStream(config, scan_type, laserscans_type, empty_laserscans): config is an ld19._py.assemble.CoreConfig,
+ * read field by field by name (config.c); scan_type and laserscans_type are ld19.Scan and ld19.LaserScans, and
+ * empty_laserscans what a call that closes no scan returns. Built by ld19.stream, which validates every value.
  */
 static int
 NativeStream_init(NativeStream *self, PyObject *args, PyObject *kwds)
 {
-    PyObject *limits, *config, *sectors, *scan_type, *laserscans_type, *empty;
-    long long bins;
-    double angle_min, sign = 1.0;
-    static char *kwlist[] = {"limits", "config",    "sectors", "scan_type", "laserscans_type", "empty_laserscans",
-                             "bins",   "angle_min", "sign",    NULL};
+    PyObject *config, *scan_type, *laserscans_type, *empty;
+    static char *kwlist[] = {"config", "scan_type", "laserscans_type", "empty_laserscans", NULL};
     if (self->ready) {
         PyErr_SetString(ldb_StateError, "NativeStream is already initialised");
         return -1;
     }
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "O!O!OOOOLd|d:NativeStream", kwlist, &PyTuple_Type,
-                                     &limits, &PyTuple_Type, &config, &sectors, &scan_type, &laserscans_type, &empty,
-                                     &bins, &angle_min, &sign)) {
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOOO:NativeStream", kwlist, &config, &scan_type, &laserscans_type,
+                                     &empty)) {
         return -1;
     }
-    ld_config cfg;
-    memset(&cfg, 0, sizeof cfg);
-    if (ldb_get_limits(limits, &cfg.limits) < 0 || parse_config(config, &cfg) < 0) {
+    stream_config sc;
+    if (ldb_parse_config(config, &sc, &self->sectors) < 0) {
         return -1;
     }
-    if (bins < 1 || bins > (1 << 20)) {
-        PyErr_SetString(ldb_ValueError, "NativeStream: bins out of range");
-        return -1;
-    }
-    self->best = PyMem_Malloc((size_t)bins * sizeof(double));
+    self->best = PyMem_Malloc((size_t)sc.bins * sizeof(double));
     if (self->best == NULL) {
         PyErr_NoMemory();
         return -1;
     }
-    if (parse_sectors(self, sectors, &cfg) < 0) {
-        return -1;
-    }
     memset(&self->dec, 0, sizeof self->dec);
-    self->dec.limits = cfg.limits;
-    if (ld_assembler_init(&self->asm_, &cfg) < 0) {
+    self->dec.limits = sc.cfg.limits;
+    if (ld_assembler_init(&self->asm_, &sc.cfg) < 0) {
         PyErr_NoMemory();
         return -1;
     }
     self->ready = 1;
-    self->bins = bins;
-    self->angle_min = angle_min;
-    self->sign = sign < 0.0 ? -1.0 : 1.0;
+    self->bins = sc.bins;
+    self->angle_min = sc.angle_min;
+    self->sign = sc.sign;
     Py_INCREF(scan_type);
     Py_INCREF(laserscans_type);
     Py_INCREF(empty);

@@ -40,6 +40,20 @@ typedef struct {
     int ready;
 } NativeStream;
 
+/* What a NativeStream is configured with (config.c reads it from an ld19._py.assemble.CoreConfig by name). */
+typedef struct {
+    ld_config cfg;     /* limits, assembly, flags, host clock; cfg.sectors points into the stream's own copy */
+    int64_t bins;      /* fixed bins per turn (LaserScans) */
+    double angle_min;  /* rad, robot frame: the first bin's start */
+    double sign;       /* 1: counter-clockwise bins, -1: clockwise */
+} stream_config;
+
+/* config.c: read config's fields into out (the sectors into *sectors, PyMem-allocated, the caller's to free);
+ * returns 0, or -1 with the error set. */
+int ldb_parse_config(PyObject *config, stream_config *out, double **sectors);
+/* ld19._native.CONFIG_FIELDS: ((name, kind), ...) of the fields ldb_parse_config reads, in order. */
+PyObject *ldb_config_fields(void);
+
 /* The context ld_push and ld_flush hand to ldb_emit: the stream and the call's collector. */
 typedef struct {
     NativeStream *self;
