@@ -76,6 +76,7 @@ nav:
           - ld19.protocol: reference/ld19.protocol.md
           - ld19.scan: reference/ld19.scan.md
           - ld19.scan_config: reference/ld19.scan_config.md
+          - ld19.stamp_clocks: reference/ld19.stamp_clocks.md
           - ld19.stream: reference/ld19.stream.md
           - ld19.validation: reference/ld19.validation.md
       - ld19.io:

@@ -22,7 +22,7 @@ import numpy as np
 
 import ld19
 from ld19._native import NativeCore
-from ld19._pure import PureCore
+from ld19._py.frames import PureCore
 from ld19.crc import crc8
 
 SPECIAL = np.array([0x54, 0x2C, 0xE0, 0x0F], dtype=np.uint8)

@@ -1,7 +1,7 @@
 """Checks for .ci/package: what the wheel and the sdist hold, and a smoke test of an installed ld19.
 
-    python package_check.py contents WHEEL SDIST   # the files a user's install needs are in them
-    python package_check.py smoke c|python         # run with the venv's python, outside the checkout
+python package_check.py contents WHEEL SDIST   # the files a user's install needs are in them
+python package_check.py smoke c|python         # run with the venv's python, outside the checkout
 """
 
 from __future__ import annotations

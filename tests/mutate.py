@@ -45,10 +45,12 @@ _IMPROVED = ("tests/test_behaviours_params.py", "tests/test_improved.py", "tests
 #: that ``-x`` stops early on most mutants). A module of ``src/behaviours/`` not named here runs every file named.
 GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     "pure": {
-        "src/ld19/_pure.py": ("tests/test_decoder.py", "tests/test_differential.py"),
-        "src/ld19/_reference.py": ("tests/test_stream.py", "tests/test_scan.py"),
-        "src/ld19/_points.py": ("tests/test_scan_config.py", "tests/test_laserscan_times.py", "tests/test_scan.py"),
-        "src/ld19/_clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
+        "src/ld19/_py/frames.py": ("tests/test_decoder.py", "tests/test_differential.py"),
+        "src/ld19/_py/assemble.py": ("tests/test_stream.py", "tests/test_scan.py", "tests/test_scan_config.py"),
+        "src/ld19/_py/feed.py": ("tests/test_stream.py", "tests/test_scan.py"),
+        "src/ld19/_py/near.py": ("tests/test_scan_config.py", "tests/test_scan.py"),
+        "src/ld19/_py/bins.py": ("tests/test_laserscan_times.py", "tests/test_scan.py"),
+        "src/ld19/_py/clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
     },
     "validation": {
         "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py"),

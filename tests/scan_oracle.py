@@ -1,6 +1,6 @@
 """An independent reference for scan assembly: naive, one point at a time, plain Python floats, no numpy.
 
-It restates the rules of ``ld19._reference`` from their description (README, ``_c/assemble.c``) in a different
+It restates the rules of ``ld19._py.assemble`` from their description (README, ``_c/assemble.c``) in a different
 shape: every point of the stream gets an absolute index, the indices where scans begin are collected first, and
 scans are cut from the flat point list afterwards. It shares no code with ``ld19`` beyond the packet tuples.
 """

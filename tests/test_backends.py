@@ -12,7 +12,7 @@ import pytest
 
 import ld19
 from ld19 import decoder as decoder_module
-from ld19._pure import COUNTERS, PureCore
+from ld19._py.frames import COUNTERS, PureCore
 
 REQUIRE_C = os.environ.get("LD19_REQUIRE_C", "") not in ("", "0")
 PURE_FORCED = os.environ.get("LD19_PURE_PYTHON", "") not in ("", "0")

@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 import ld19
-from ld19._pure import PureCore
+from ld19._py.frames import PureCore
 
 DEADLINE = 60.0  # s: generous, only reached when something hangs
 

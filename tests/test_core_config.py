@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import ld19
-from ld19._reference import CoreConfig
+from ld19._py.assemble import CoreConfig
+from ld19._py.feed import ReferenceStream
 from ld19.stream import _core_config
 from scan_synth import synth_packets
 
@@ -54,7 +55,7 @@ def _data() -> bytes:
 def test_a_core_reads_each_field_by_name_not_position(backend: str) -> None:
     config = _config(range_min=0.5, range_max=3.0, body_radius=0.2, near_filter=True, include_incomplete=True)
     by_name = SimpleNamespace(**dict(reversed(config._asdict().items())))  # the same fields, no order at all
-    core_type: Any = _native.NativeStream if backend == "c" else ld19._reference.ReferenceStream
+    core_type: Any = _native.NativeStream if backend == "c" else ReferenceStream
     data = _data()
     made = [core_type(c, ld19.Scan, ld19.LaserScans, None).feed(data) for c in (config, by_name)]
     assert len(made[0]) == len(made[1]) > 0
@@ -67,7 +68,7 @@ def test_a_core_reads_each_field_by_name_not_position(backend: str) -> None:
 def test_a_missing_field_is_named(backend: str) -> None:
     fields = _config()._asdict()
     del fields["host_window"]
-    core_type: Any = _native.NativeStream if backend == "c" else ld19._reference.ReferenceStream
+    core_type: Any = _native.NativeStream if backend == "c" else ReferenceStream
     with pytest.raises(AttributeError, match="host_window"):
         core_type(SimpleNamespace(**fields), ld19.Scan, ld19.LaserScans, None)
 
@@ -77,7 +78,7 @@ def test_the_cores_differ_when_two_floats_trade_places() -> None:
     config = _config(range_min=0.5, range_max=3.0)
     traded = config._replace(range_min=config.range_max, range_max=config.range_min)
     data = _data()
-    for core_type in (_native.NativeStream, ld19._reference.ReferenceStream):
+    for core_type in (_native.NativeStream, ReferenceStream):
         kept, flipped = (core_type(c, ld19.Scan, ld19.LaserScans, None).feed(data) for c in (config, traded))
         assert np.isfinite(kept[0].range).all()
         assert not np.isfinite(flipped[0].range).any()

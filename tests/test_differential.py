@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import ld19
 import ld19.testing
-from ld19._pure import PureCore
+from ld19._py.frames import PureCore
 from ld19.crc import crc8
 from ld19.protocol import PACKET_DTYPE
 

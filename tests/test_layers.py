@@ -39,15 +39,15 @@ LAYERS: dict[str, Layer] = {
     "ld19.crc": PROTOCOL,
     "ld19.commands": PROTOCOL,
     "ld19.decoder": PROTOCOL,
-    "ld19._pure": PROTOCOL,
+    "ld19._py.frames": PROTOCOL,  # the pure backend's frame scanner and decoder core (decoder.py uses it)
     "ld19._native": PROTOCOL,  # the C backend (frames, assembly, binning): below every user, as the C has no imports
     "ld19.filters": DATA,
     "ld19.scan": DATA,
     "ld19.scan_config": DATA,
-    "ld19.clocks": DATA,  # the clock names of the log exporters (no imports: the CLI reads them)
-    "ld19._reference": DATA,  # the pure backend's assembly and binning: below both their users, scan and stream
-    "ld19._points": DATA,  # the pure backend's per-point rules and binning (scan.LaserScan bins with them)
-    "ld19._clock": DATA,  # the pure backend's host clock
+    "ld19.stamp_clocks": DATA,  # the clock names of the log exporters (no imports: the CLI reads them)
+    "ld19.clocks": DATA,  # the former name of stamp_clocks, kept importable
+    "ld19._py": DATA,  # the rest of the pure backend (assembly, near filter, bins, host clock, the stream core):
+    # below both its users, scan (LaserScan bins with _py.bins) and stream
     "ld19.stream": PIPELINE,
     "behaviours": BEHAVIOURS,
     "ld19.sim": SIM,

@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ld19
-from ld19._clock import HostClock
+from ld19._py.clock import HostClock
 from scan_synth import synth_packets
 
 TX = 47 * 10 / 230400  # one packet on the wire at 230400 baud

@@ -1,12 +1,12 @@
-"""Type stub for the C backend (src/ld19/_bind/ over src/ld19/_c/): same interfaces as ld19._pure.PureCore and
-ld19._reference.ReferenceStream."""
+"""Type stub for the C backend (src/ld19/_bind/ over src/ld19/_c/): same interfaces as ld19._py.frames.PureCore and
+ld19._py.feed.ReferenceStream."""
 
 from typing import Any
 
 import numpy as np
 
-from ._pure import Counters
-from ._reference import CoreConfig
+from ._py.assemble import CoreConfig
+from ._py.frames import Counters
 
 class _Decoder(Counters):
     """What both types hold of their decoder: the counters and the frames (not a runtime class)."""

@@ -15,7 +15,7 @@ from typing import Any, Final, Literal, Protocol
 
 import numpy as np
 
-from ._pure import COUNTERS, PureCore
+from ._py.frames import COUNTERS, PureCore
 from .errors import BackendUnavailableError, LD19ValueError
 from .protocol import LOG_MAGIC, DeviceInfo, Health, Model, get_model
 

@@ -1,7 +1,7 @@
 """The flag bits of ``Scan.flags``: why a point is invalid (a point is valid when its flags are 0).
 
-The rules that set them are written once per backend: ``point_flags`` and ``near_filter`` in ``ld19._points``
-(Python) and in ``_c/assemble.c`` (C).
+The rules that set them are written once per backend: ``point_flags`` in ``ld19._py.assemble`` and
+``near_filter`` in ``ld19._py.near`` (Python), and in ``_c/assemble.c`` and ``_c/near.c`` (C).
 """
 
 from __future__ import annotations

@@ -45,7 +45,7 @@ def _bin_min(
     if BACKEND == "c":
         out: tuple[F32, F32] = NATIVE.bin_min(angle, rng, intensity, angle_min, bins, sign)  # type: ignore[union-attr]
         return out
-    from ._points import bin_min
+    from ._py.bins import bin_min
 
     return bin_min(angle, rng, intensity, angle_min, bins, sign)
 

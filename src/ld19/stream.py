@@ -12,7 +12,7 @@ True
 
 One ``feed`` call decodes the bytes (CRC-8, plausibility), cuts revolutions, computes every point's angle, time,
 range and flags (and the near filter, and fixed bins with :meth:`Stream.feed_laserscans`) in one call into the C
-backend (``_bind/`` over ``_c/``), or into its pure-Python twin (``_reference.py``) with ``LD19_PURE_PYTHON=1``
+backend (``_bind/`` over ``_c/``), or into its pure-Python twin (``_py/``) with ``LD19_PURE_PYTHON=1``
 or ``backend="python"``. Nothing is compiled at run time. :class:`ScanAssembler` is the same pipeline fed with
 decoded packets instead of bytes. Every scan depends only on the byte (or packet) sequence, never on chunking.
 """
@@ -27,7 +27,8 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from ._reference import CoreConfig, ReferenceStream
+from ._py.assemble import CoreConfig
+from ._py.feed import ReferenceStream
 from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
 from .errors import LD19TypeError
 from .protocol import PACKET_LEN, Model, get_model
@@ -41,9 +42,9 @@ Data = bytes | bytearray | memoryview
 
 
 class _Core(FrameCore, Protocol):
-    """What ``_native.NativeStream`` and ``_reference.ReferenceStream`` both provide: the methods below, the
-    decoder's counters (``ld19._pure.COUNTERS``), ``packets_rejected`` and the :class:`StreamStats` fields after the
-    decoder's, each an attribute of the same name."""
+    """What ``_native.NativeStream`` and ``_py.feed.ReferenceStream`` both provide: the methods below, the
+    decoder's counters (``ld19._py.frames.COUNTERS``), ``packets_rejected`` and the :class:`StreamStats` fields
+    after the decoder's, each an attribute of the same name."""
 
     packets_rejected: int
     lost_packets: int

@@ -59,7 +59,7 @@ int ldb_parse_host_time(PyObject *obj, int *has, double *value);
 int ldb_parse_call(const char *name, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames, PyObject **data,
                    PyObject **host);
 
-/* The decoder counters (ld19._pure.COUNTERS) of a type T holding an ld_decoder at FIELD, as PyMemberDef rows. */
+/* The decoder counters (ld19._py.frames.COUNTERS) of a type T holding an ld_decoder at FIELD, as PyMemberDef rows. */
 #define DECODER_MEMBERS(T, FIELD)                                                                                  \
     {"bytes_fed", T_LONGLONG, offsetof(T, FIELD.bytes_fed), READONLY, "Bytes given so far."},                      \
         {"packets", T_LONGLONG, offsetof(T, FIELD.packets), READONLY, "Good, plausible packets decoded."},         \

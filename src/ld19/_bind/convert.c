@@ -15,7 +15,7 @@ is_byte_format(const Py_buffer *view)
     return view->itemsize == 1 && (f[0] == 'B' || f[0] == 'b' || f[0] == 'c') && f[1] == '\0';
 }
 
-/* Raise the TypeError both backends raise for data that is not bytes-like (ld19._pure.as_bytes). */
+/* Raise the TypeError both backends raise for data that is not bytes-like (ld19._py.frames.as_bytes). */
 static void
 not_bytes(PyObject *data, const char *format)
 {

@@ -1,4 +1,4 @@
-/* NativeCore: the decoder alone (ld19.Decoder), a drop-in for ld19._pure.PureCore. */
+/* NativeCore: the decoder alone (ld19.Decoder), a drop-in for ld19._py.frames.PureCore. */
 
 #include <string.h>
 

@@ -2,13 +2,13 @@
  * ld19._native: the C backend. Binds the plain-C cores in ../_c/ (frames.c: the frame scanner; assemble.c: scan
  * assembly) to Python as two types:
  *
- *   NativeCore    the decoder alone (ld19.Decoder), a drop-in for ld19._pure.PureCore (core.c);
+ *   NativeCore    the decoder alone (ld19.Decoder), a drop-in for ld19._py.frames.PureCore (core.c);
  *   NativeStream  decoder and assembler joined (ld19.Stream, ld19.ScanAssembler), a drop-in for
- *                 ld19._reference.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call
+ *                 ld19._py.feed.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call
  *                 (stream.c, config.c, feed.c, collect.c);
  *
- * one function, bin_min (ld19._points.bin_min), and CONFIG_FIELDS (what NativeStream reads of its CoreConfig). Nothing here decides a protocol or assembly rule; it moves
- * data between Python objects and the cores. Packets and points never become Python objects: scans are built from
+ * one function, bin_min (ld19._py.bins.bin_min), and CONFIG_FIELDS (what NativeStream reads of its CoreConfig).
+ * Nothing here decides a protocol or assembly rule; it moves data between Python objects and the cores. Packets and points never become Python objects: scans are built from
  * numpy arrays filled in C. bind.h lists the files.
  */
 
@@ -57,7 +57,7 @@ check_layout(PyObject *dtype)
     return 0;
 }
 
-/* bin_min(angle, range, intensity, angle_min, bins, sign=1.0): ld_bin on one scan's arrays (ld19._points.bin_min). */
+/* bin_min(angle, range, intensity, angle_min, bins, sign=1.0): ld_bin on one scan's arrays (ld19._py.bins.bin_min). */
 static PyObject *
 native_bin_min(PyObject *Py_UNUSED(module), PyObject *args)
 {

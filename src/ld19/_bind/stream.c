@@ -1,5 +1,5 @@
 /* NativeStream: decoder and assembler joined (ld19.Stream, ld19.ScanAssembler), a drop-in for
- * ld19._reference.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call. */
+ * ld19._py.feed.ReferenceStream: bytes or packets in, Scan objects or LaserScans out, in one call. */
 
 #include <string.h>
 

@@ -1,5 +1,5 @@
 /*
- * Scan assembly, one packet at a time. The rules (ld19/_reference.py and _points.py are the twin, with the same names):
+ * Scan assembly, one packet at a time. The rules (ld19/_py/assemble.py is the twin, with the same names):
  *
  * - wrap: a revolution ends where the native angle passes 0: between packets (start < previous end) or inside
  *   one (end < start: the first point whose start + diff * i / 11 reaches 36000 begins the next scan);
@@ -156,7 +156,7 @@ compute_points(ld_assembler *a, const uint8_t *rec, int64_t start, int64_t end, 
         fl[i] = (uint8_t)(dist[i] == 0 ? LD_NO_RETURN : (r < c->range_min || r > c->range_max) ? LD_OUT_OF_RANGE : 0);
         rg[i] = r;
     }
-    /* The optional tests only where configured (ld19._points.point_flags has the same bits). */
+    /* The optional tests only where configured (ld19._py.assemble.point_flags has the same bits). */
     if (c->body_radius > 0.0) {
         for (int i = 0; i < LD_POINTS; i++) {
             fl[i] |= (uint8_t)(dist[i] != 0 && rg[i] < c->body_radius ? LD_BODY : 0);

@@ -1,6 +1,6 @@
 /*
  * Scan assembly in plain C (no Python API): packets in, closed revolutions out through a callback.
- * The rules are those of the pure-Python twin (ld19/_reference.py, _points.py, _clock.py): assemble.c (revolutions,
+ * The rules are those of the pure-Python twin (ld19/_py/: assemble.py, near.py, bins.py, clock.py, feed.py): assemble.c (revolutions,
  * points, flags), near.c (the near filter), bins.c (fixed bins), clock.c (host clock); ld19/_bind binds them.
  */
 #ifndef LD19_ASSEMBLE_H
@@ -21,7 +21,7 @@
 
 #define LD_TWO_PI (2.0 * M_PI)
 
-#define LD_HOST_SAMPLES 1024 /* ld19._clock.HOST_SAMPLES: the host-clock window keeps at most this many */
+#define LD_HOST_SAMPLES 1024 /* ld19._py.clock.HOST_SAMPLES: the host-clock window keeps at most this many */
 
 /* The resolved configuration (ld19.scan_config.ResolvedConfig in the assembler's units). */
 typedef struct {

@@ -1,5 +1,5 @@
 /*
- * Fixed bins of one turn (LaserScan ranges and intensities) and their timing: ld19._points.bin_min and
+ * Fixed bins of one turn (LaserScan ranges and intensities) and their timing: ld19._py.bins.bin_min and
  * ld19.scan.bin_timing are the twins, operation for operation.
  */
 #include "assemble.h"
@@ -23,7 +23,7 @@ py_mod(double x, double y)
 }
 
 /* The bin of a robot-frame angle (rad) among bins from angle_min, counter-clockwise (sign 1) or clockwise (sign -1),
- * over one turn (ld19._points.bin_min). */
+ * over one turn (ld19._py.bins.bin_min). */
 static inline int64_t
 bin_of(double angle, double angle_min, double sign, double inc, int64_t bins)
 {

@@ -1,6 +1,6 @@
 /*
  * The host clock: a packet's arrival time on the device clock, and the windowed minimum of host - device time
- * (ld19._clock.HostClock is the twin).
+ * (ld19._py.clock.HostClock is the twin).
  */
 #include "assemble.h"
 

@@ -1,6 +1,6 @@
 /*
  * The LD19 frame scanner in plain C (no Python API): finds CRC-checked, plausible frames in a byte buffer.
- * The rules are those of ld19/_pure.py and ld19/protocol.py (see frames.c); ld19/_bind binds them to Python
+ * The rules are those of ld19/_py/frames.py and ld19/protocol.py (see frames.c); ld19/_bind binds them to Python
  * and the fuzz harnesses in .ci/fuzz/ call them directly.
  */
 #ifndef LD19_FRAMES_H

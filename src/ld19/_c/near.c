@@ -1,5 +1,5 @@
 /*
- * The LD06/LD19 vendor's near-range noise filter on a closed scan (ld19._points.near_filter is the twin).
+ * The LD06/LD19 vendor's near-range noise filter on a closed scan (ld19._py.near.near_filter is the twin).
  */
 #include "assemble.h"
 
@@ -42,7 +42,7 @@ sort_by(int64_t *idx, int64_t *tmp, const double *key, int64_t n)
 }
 
 /*
- * The LD06/LD19 vendor noise filter on the open scan's n points (ld19._points.near_filter): points under
+ * The LD06/LD19 vendor noise filter on the open scan's n points (ld19._py.near.near_filter): points under
  * 5000 mm, in angle order, form groups split by an angle gap over gap_max degrees or a distance change over 3 % of
  * the previous point's; the last and first groups merge across 0/360 when nothing separates them there. Groups
  * of more than 15 points stay; groups of 1-2 go unless their integer mean intensity is at least 220; others go

@@ -21,21 +21,21 @@ import pyarrow.parquet as pq
 from fsspec.implementations.local import LocalFileSystem
 
 from .. import __version__
-from ..clocks import TABLE_CLOCKS, TableClock
 from ..errors import LD19ValueError, OutputExistsError
 from ..io.logs import LogFormatError, no_lidar_data, read_log, read_log_model
 from ..io.publish import exists_message, publish
 from ..protocol import MODELS
 from ..scan import LaserScans
 from ..scan_config import ScanConfig
+from ..stamp_clocks import TABLE_CLOCKS, TableClock
 from ..stream import Stream
 from .schema import ROW_GROUP, SCAN_SCHEMA
 
 __all__ = ["CLOCKS", "Clock", "Job", "convert_log", "scans_path", "tmp_name"]
 
-#: The clock a log's scans are stamped with: ld19.clocks.TABLE_CLOCKS says what each means.
+#: The clock a log's scans are stamped with: ld19.stamp_clocks.TABLE_CLOCKS says what each means.
 Clock = TableClock
-#: The clock names (ld19.clocks.TABLE_CLOCKS).
+#: The clock names (ld19.stamp_clocks.TABLE_CLOCKS).
 CLOCKS: Final = TABLE_CLOCKS
 Progress = Callable[[int, int], None]
 

@@ -48,8 +48,8 @@ import numpy as np
 
 from behaviours.registry import BEHAVIOUR_NAMES
 
-from ..clocks import BAG_CLOCKS, BagClock
 from ..errors import LD19ValueError, OutputExistsError
+from ..stamp_clocks import BAG_CLOCKS, BagClock
 from ._extra import missing
 
 try:
@@ -84,7 +84,7 @@ __all__ = [
 Storage = Literal["sqlite3", "mcap"]
 #: The storages :class:`BagWriter` writes.
 STORAGES: Final[tuple[Storage, ...]] = get_args(Storage)
-#: The clock scans are stamped on (what each means: :data:`ld19.clocks.BAG_CLOCKS`).
+#: The clock scans are stamped on (what each means: :data:`ld19.stamp_clocks.BAG_CLOCKS`).
 Clock = BagClock
 #: The clock names.
 CLOCKS: Final = BAG_CLOCKS

@@ -12,7 +12,7 @@ from typing import Final, Literal
 
 import numpy as np
 
-from .._pure import plausible_wire
+from .._py.frames import plausible_wire
 from ..crc import crc8
 from ..errors import LD19ValueError
 from ..protocol import FRAME_LENGTHS, HEADER, PACKET_LEN, Model, Plausibility, get_model
@@ -78,7 +78,7 @@ class RecordedStream:
     @property
     def packets(self) -> np.ndarray:
         """All the clean packets the sensor sent (``PACKET_DTYPE``)."""
-        from .._pure import packets_from_wire
+        from .._py.frames import packets_from_wire
 
         return packets_from_wire(b"".join(self.frames))
 

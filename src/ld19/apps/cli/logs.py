@@ -13,8 +13,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ...clocks import BAG_CLOCKS, TABLE_CLOCKS
 from ...errors import LD19ValueError
+from ...stamp_clocks import BAG_CLOCKS, TABLE_CLOCKS
 from .options import (
     add_behaviour,
     add_bins,

@@ -1,6 +1,6 @@
 """The host clock of the pure-Python backend: the windowed-minimum offset estimate and ``host_time`` checking.
 
-The twin of ``ld_host_update`` in ``_c/assemble.c`` and ``parse_host_time`` in the C binding.
+The twin of ``ld_host_update`` in ``_c/clock.c`` and ``parse_host_time`` in the C binding.
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import math
 from collections import deque
 from typing import Final
 
-from .errors import LD19TypeError, LD19ValueError
+from ..errors import LD19TypeError, LD19ValueError
 
 __all__ = ["HOST_SAMPLES", "HostClock", "check_host_time"]
 

@@ -1,7 +1,5 @@
-"""The pure-Python backend of the streaming pipeline: the reference twin of ``_c/assemble.c`` and ``_bind/``.
+"""Scan assembly in Python, the twin of ``_c/assemble.c``: packets in, closed revolutions out.
 
-``ReferenceStream`` has the interface of ``ld19._native.NativeStream`` (see ``ld19.stream``, which builds both) and
-gives identical scans, bit for bit, and identical counters on any input; the differential tests hold them to it.
 Every rule of scan assembly is written here once for Python (and once in ``_c/assemble.c`` for C):
 
 - **wrap**: a revolution ends where the native angle passes 0: between packets (``start < previous end``) or inside
@@ -15,37 +13,40 @@ Every rule of scan assembly is written here once for Python (and once in ``_c/as
   ``round((g / s - 1) / 12)`` missing packets, charged to the scan that holds the gap's midpoint;
 - **runaway guard**: a scan never exceeds ``limit`` points; a point beyond it starts a fresh, incomplete scan;
 - **complete**: a scan that begins and ends at a wrap;
-- per point (``ld19._points``): geometry and time, flags, the vendor's near filter, fixed bins;
-- the host clock (``ld19._clock``): the windowed minimum of arrival-time samples.
+- per point (``compute_points`` in C): :func:`packet_points`, point ``i`` of a packet lies at native
+  ``start + diff * i / 11`` (0.01 deg, ``diff = (end - start) mod 36000``), at device time
+  ``timestamp + diff * i / 11 / speed`` (``i / sps`` if the speed field is 0), and at robot-frame angle
+  ``fold(shift -/+ radians(native)) - pi``; :func:`point_flags`, the bits of ``ld19.filters``;
+- the vendor's near filter (``near.py``), fixed bins (``bins.py``) and the host clock (``clock.py``), each in the
+  module named after its C file.
+
+:class:`CoreConfig` is what both stream cores are configured with; :class:`Assembler` holds one stream's open scan
+and counters (``ld_assembler``); ``feed.ReferenceStream`` joins it to the frame scanner.
 """
 
 from __future__ import annotations
 
 import math
-import operator
-import struct
-import threading
 from typing import Any, Final, NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
-from ._clock import HostClock, check_host_time
-from ._points import bin_min, near_filter, packet_points, point_flags
-from ._pure import COUNTERS, PureCore, as_bytes, busy_error
-from .errors import LD19TypeError
-from .filters import NEAR_FILTER
-from .protocol import (
-    ANGLE_MODULO,
-    PACKET_DTYPE,
-    PACKET_LEN,
-    POINTS_PER_PACKET,
-    TIMESTAMP_MODULO,
-    WIRE_DTYPE,
-    Plausibility,
-)
-from .scan import bin_timing
+from ..filters import BODY, LOW_INTENSITY, MASKED, NEAR_FILTER, NO_RETURN, OUT_OF_RANGE
+from ..protocol import ANGLE_MODULO, PACKET_LEN, POINTS_PER_PACKET, TIMESTAMP_MODULO, WIRE_DTYPE
+from .bins import bin_min
+from .clock import HostClock
+from .near import near_filter
 
-__all__ = ["CoreConfig", "ReferenceStream"]
+__all__ = ["Assembler", "CoreConfig", "packet_points", "point_flags"]
+
+_N: Final = POINTS_PER_PACKET
+_I: Final = np.arange(POINTS_PER_PACKET, dtype=np.float64)
+_TWO_PI: Final = 2 * math.pi
+_WRAP, _RESET = True, False
+
+F64 = npt.NDArray[np.float64]
+U8 = npt.NDArray[np.uint8]
 
 
 class CoreConfig(NamedTuple):
@@ -74,28 +75,69 @@ class CoreConfig(NamedTuple):
     sign: float  #: 1.0: counter-clockwise bins, -1.0: clockwise
 
 
-_N: Final = POINTS_PER_PACKET
-_WRAP, _RESET = True, False
-_HEADERS = struct.Struct("<2xHH36xHH1x")  # speed, start_angle, end_angle, timestamp of a 47-byte wire packet
+def _fold_2pi(x: F64) -> F64:
+    """``x`` (|x| < 6*pi) folded into [0, 2*pi) by adding, then subtracting 2*pi (``wrap_2pi`` in C)."""
+    for _ in range(3):
+        x = np.where(x < 0.0, x + _TWO_PI, x)
+    for _ in range(3):
+        x = np.where(x >= _TWO_PI, x - _TWO_PI, x)
+    return x
 
 
-def _wire_of(packets: np.ndarray) -> bytes:
-    """The 47-byte wire layout (CRC bytes left 0: the assembler reads no CRC) of a ``PACKET_DTYPE`` array."""
-    wire = np.zeros(len(packets), WIRE_DTYPE)
-    for name in ("speed", "start_angle", "end_angle", "timestamp"):
-        wire[name] = packets[name]
-    wire["points"]["distance"] = packets["distance"]
-    wire["points"]["intensity"] = packets["intensity"]
-    return wire.tobytes()
+def packet_points(
+    wire: np.ndarray, t_ms: npt.NDArray[np.int64], sps: int, shift: float, mirrored: bool
+) -> tuple[F64, F64, F64]:
+    """Native angle (deg), device time (s) and robot-frame angle (rad, [-pi, pi)) of every point of ``wire``
+    (``WIRE_DTYPE`` packets whose unwrapped device times are ``t_ms``), flattened in acquisition order."""
+    s = wire["start_angle"].astype(np.float64)[:, None]
+    diff = wire["end_angle"].astype(np.float64)[:, None] - s
+    diff = np.where(diff < 0.0, diff + ANGLE_MODULO, diff)
+    sp = wire["speed"].astype(np.float64)[:, None]
+    with np.errstate(divide="ignore"):
+        a_coef = np.where(sp > 0.0, 1.0 / (sp * 100.0), 0.0)
+    b_coef = np.where(sp > 0.0, 0.0, 1.0 / sps)
+    t0 = (t_ms / 1000.0)[:, None]
+    off = diff * _I / 11.0
+    ang = s + off
+    ang = np.where(ang >= ANGLE_MODULO, ang - ANGLE_MODULO, ang)
+    native = ang / 100.0
+    th = shift + (1.0 if mirrored else -1.0) * (native * (math.pi / 180.0))
+    th = np.where(th < 0.0, th + _TWO_PI, th)
+    th = np.where(th >= _TWO_PI, th - _TWO_PI, th)
+    time = t0 + off * a_coef + _I * b_coef
+    return native.reshape(-1), time.reshape(-1), (th - math.pi).reshape(-1)
 
 
-class ReferenceStream:
-    """Decoder and scan assembler for one byte stream, in Python (the interface of ``_native.NativeStream``)."""
+def point_flags(
+    dist: npt.NDArray[np.uint16], inten: U8, angle: F64, cfg: tuple[Any, ...], sectors: tuple[tuple[float, float], ...]
+) -> tuple[U8, F64]:
+    """Flag bits of each point (near filter excluded) and its range in metres (NaN where any flag is set).
 
-    def __init__(self, config: CoreConfig, scan_type: Any, laserscans_type: Any, empty_laserscans: Any) -> None:
+    ``cfg`` is ``(range_min, range_max, body_radius, min_intensity)`` (m, m, m, 0..255); ``sectors`` holds
+    ``(start, width)`` pairs in radians.
+    """
+    rmin, rmax, body, min_int = cfg
+    r = dist.astype(np.float64) * 0.001
+    none = dist == 0
+    some = ~none
+    flags = none.astype(np.uint8) * np.uint8(NO_RETURN)
+    flags |= (((r < rmin) | (r > rmax)) & some).astype(np.uint8) * np.uint8(OUT_OF_RANGE)
+    flags |= ((r < body) & some).astype(np.uint8) * np.uint8(BODY)
+    flags |= (inten.astype(np.int64) < min_int).astype(np.uint8) * np.uint8(LOW_INTENSITY)
+    for start, width in sectors:
+        flags |= (_fold_2pi(angle - start) <= width).astype(np.uint8) * np.uint8(MASKED)
+    return flags, np.where(flags == 0, r, np.nan)
+
+
+class Assembler:
+    """Scan assembly for one stream (the twin of ``ld_assembler``): its open scan, its host clock, its counters.
+
+    ``_push`` takes one packet (header fields and its 47 wire bytes), ``_close`` ends the open scan at a wrap or a
+    reset, appending it to the call's results when it is to be returned.
+    """
+
+    def __init__(self, config: CoreConfig) -> None:
         c = config
-        self._decoder = PureCore(c.max_speed, c.samples_per_second)
-        self._rule = Plausibility(c.max_speed, c.samples_per_second)
         self._sps = c.samples_per_second
         self._limit, self._max_gap_ms, self._max_gap_units = c.limit, c.max_gap_ms, c.max_gap_units
         self._mirrored, self._shift, self._near, self._incomplete = (
@@ -107,10 +149,8 @@ class ReferenceStream:
         self._rmin, self._rmax, self._body, self._min_int = c.range_min, c.range_max, c.body_radius, c.min_intensity
         self._tx_time = c.tx_time
         self._sectors = tuple((float(s), float(w)) for s, w in c.masked_sectors)
-        self._scan_type, self._laserscans_type, self._empty = scan_type, laserscans_type, empty_laserscans
         self._bins, self._angle_min, self._sign = c.bins, c.angle_min, (-1.0 if c.sign < 0.0 else 1.0)
         self._host = HostClock(c.host_window)
-        self._lock = threading.Lock()
         self.assembled = self.packets_rejected = self.lost_packets = 0
         self.scans = self.partial_scans = self.partial_dropped = self.points_returned = self.points_dropped = 0
         self._clear()
@@ -125,76 +165,15 @@ class ReferenceStream:
         self._lost = 0
         self._open_wrap = False
 
-    # -- the decoder's counters and frames are its own, read through (properties set below the class) ---------
-    pending: bytes
-    last_health: bytes | None
-    last_info: bytes | None
     clock_offset = property(lambda self: self._host.offset)
 
-    # -- entry points -------------------------------------------------------------------------------------------
-    def feed(self, data: object, host_time: object = None) -> list[Any]:
-        """Add bytes read from the sensor (any bytes-like object, any chunking) and return the complete revolutions
-        they close, oldest first, as ``ld19.Scan`` (metres, radians in the robot frame, seconds). ``host_time``: the
-        host clock (s) when the bytes arrived, or ``None``."""
-        scans: list[Any] = self._call("feed()", data, host_time, bins=False, raw=True)
-        return scans
+    def _flush(self, out: list[tuple[Any, ...]]) -> None:
+        """Close the open scan as incomplete (into ``out`` if incomplete scans are wanted), start afresh, and
+        forget the host clock (``ld_flush``)."""
+        self._close(_RESET, out, bins=False)
+        self._clear()
+        self._host.reset()
 
-    def feed_laserscans(self, data: object, host_time: object = None) -> Any:
-        """As :meth:`feed`, but return the revolutions binned into the stream's fixed bins: one ``ld19.LaserScans``
-        (ranges in metres, angles in radians, times in seconds)."""
-        return self._call("feed_laserscans()", data, host_time, bins=True, raw=True)
-
-    def push(self, packets: object, host_time: object = None) -> list[Any]:
-        """Add decoded packets (a 1-D ``ld19.PACKET_DTYPE`` array, any chunking) and return the complete revolutions
-        they close, as ``ld19.Scan`` (metres, radians, seconds); impossible packets are dropped and counted.
-        ``host_time``: the host clock (s) when the packets arrived, or ``None``."""
-        scans: list[Any] = self._call("push()", packets, host_time, bins=False, raw=False)
-        return scans
-
-    def push_laserscans(self, packets: object, host_time: object = None) -> Any:
-        """As :meth:`push`, but return the revolutions binned: one ``ld19.LaserScans`` (metres, radians, seconds)."""
-        return self._call("push_laserscans()", packets, host_time, bins=True, raw=False)
-
-    def flush(self) -> list[Any]:
-        if not self._lock.acquire(blocking=False):
-            raise busy_error("flush()")
-        try:
-            offset = self._host.offset
-            out: list[tuple[Any, ...]] = []
-            self._close(_RESET, out, bins=False)
-            self._clear()
-            self._host.reset()
-            return self._scans(out, offset)
-        finally:
-            self._lock.release()
-
-    def _call(self, what: str, data: object, host_time: object, *, bins: bool, raw: bool) -> Any:
-        if not raw and (not isinstance(data, np.ndarray) or data.dtype != PACKET_DTYPE or data.ndim != 1):
-            raise LD19TypeError(
-                "packets must be a 1-D numpy array of ld19.PACKET_DTYPE (from Decoder.feed / ld19.decode)"
-            )
-        host = check_host_time(host_time)
-        chunk = as_bytes(data) if raw else b""
-        if not self._lock.acquire(blocking=False):
-            raise busy_error(what)
-        try:
-            # Bytes come through the decoder, which rejects implausible packets itself; packets given whole are
-            # checked here, one by one.
-            wire = self._decoder.decode_unlocked(chunk) if raw else _wire_of(data)  # type: ignore[arg-type]
-            out: list[tuple[Any, ...]] = []
-            before = self.assembled
-            for k, head in enumerate(_HEADERS.iter_unpack(wire)):
-                if raw or self._rule.accepts(*head):
-                    self._push(head, wire[k * PACKET_LEN : (k + 1) * PACKET_LEN], out, bins)
-                else:
-                    self.packets_rejected += 1
-            if host is not None and self.assembled > before:
-                self._host.update(self._last_arrival(), host)
-            return self._laserscans(out) if bins else self._scans(out, self._host.offset)
-        finally:
-            self._lock.release()
-
-    # -- assembly -----------------------------------------------------------------------------------------------
     def _push(self, head: tuple[int, int, int, int], frame: bytes, out: list[tuple[Any, ...]], bins: bool) -> None:
         speed, start, end, ts = head
         self.assembled += 1
@@ -288,37 +267,3 @@ class ReferenceStream:
             for a in arrays:
                 a.flags.writeable = False
             out.append((*arrays, *info))
-
-    # -- results ------------------------------------------------------------------------------------------------
-    def _scans(self, out: list[tuple[Any, ...]], offset: float | None) -> list[Any]:
-        make, rmin, rmax = self._scan_type, self._rmin, self._rmax
-        return [make(*row[:12], offset, rmin, rmax, self._mirrored) for row in out]
-
-    def _laserscans(self, out: list[tuple[Any, ...]]) -> Any:
-        if not out:
-            return self._empty
-        offset = self._host.offset
-        timing = [bin_timing(row[8], row[4], self._mirrored, self._angle_min, self._bins, self._sign) for row in out]
-        stamp = np.array(
-            [row[2] + t[0] + (0.0 if offset is None else offset) for row, t in zip(out, timing, strict=True)]
-        )
-        inc = self._sign * (2 * math.pi / self._bins)
-        return self._laserscans_type(
-            stamp,
-            self._angle_min,
-            self._angle_min + (self._bins - 1) * inc,
-            inc,
-            np.array([t[1] for t in timing]),
-            np.array([t[2] for t in timing]),
-            self._rmin,
-            self._rmax,
-            np.stack([row[0] for row in out]),
-            np.stack([row[1] for row in out]),
-            np.array([row[6] for row in out], np.int64),
-        )
-
-
-# The decoder's counters and last frames are the decoder's own, read through (one property each).
-for _name in (*COUNTERS, "pending", "last_health", "last_info"):
-    setattr(ReferenceStream, _name, property(operator.attrgetter(f"_decoder.{_name}")))
-del _name

@@ -22,9 +22,9 @@ from typing import Final
 
 import numpy as np
 
-from .crc import crc8, crc8_rows
-from .errors import LD19StateError, LD19TypeError
-from .protocol import (
+from ..crc import crc8, crc8_rows
+from ..errors import LD19StateError, LD19TypeError
+from ..protocol import (
     FRAME_LENGTHS,
     HEADER,
     HEALTH_TYPE,
