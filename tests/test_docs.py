@@ -156,7 +156,7 @@ def test_the_walk_sees_the_public_names() -> None:
     """The walk reaches re-exports to their definitions, constants included (so the tests below can fail)."""
     seen = {(module, name): (where, doc) for module, name, where, doc, _ in NAMES}
     assert seen["ld19", "Stream"][0] == "ld19.stream"
-    assert seen["ld19", "BACKENDS"][0] == "ld19.decoder"
+    assert seen["ld19", "BACKEND"][0] == "ld19.decoder"
     assert seen["ld19.sim", "ROOMS"][0] == "ld19.sim.world"
     assert not str(seen["ld19", "ScanConfig"][1]).startswith("ScanConfig(")  # the source's, not dataclass's
     assert str(seen["ld19.filters", "FLAG_NAMES"][1]).startswith("Each flag bit")  # a #: comment above

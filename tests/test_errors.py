@@ -123,10 +123,10 @@ def test_every_public_error_class_is_an_ld19_error() -> None:
     assert {ld19.errors.PortBusyError, ld19.errors.LogFormatError, ld19.errors.MissingExtraError} <= seen
 
 
-def test_the_family_is_exported_at_the_top_level() -> None:
+def test_the_family_loads_from_the_top_level_and_the_root_is_listed() -> None:
     for name in ld19.errors.__all__:
         assert getattr(ld19, name) is getattr(ld19.errors, name)
-        assert name in ld19.__all__
+    assert {"LD19Error", "LidarError"} <= set(ld19.__all__)  # the root, and what a program reading a sensor catches
 
 
 def test_bad_config_is_an_ld19_error_naming_the_field() -> None:

@@ -30,7 +30,7 @@ def public_callables() -> Iterator[tuple[str, Any]]:
     """``(dotted name, callable)`` of every public callable the walk covers."""
     for package in PACKAGES:
         module = importlib.import_module(package)
-        for name in module.__all__:
+        for name in [*module.__all__, *getattr(module, "_UNLISTED", ())]:  # the front door and what still loads
             value = getattr(module, name)
             if not callable(value) or _is_alias(value):
                 continue
@@ -54,20 +54,25 @@ def test_every_public_callable_has_a_signature_and_a_docstring(name: str, value:
     assert (value.__doc__ or "").strip(), f"{name} has no docstring"
 
 
-ENTRIES = {ld19.Stream: ("feed", "feed_laserscans", "flush"), ld19.ScanAssembler: ("push", "push_laserscans", "flush")}
+#: Each entry of a Stream and its parameters: bytes are fed, packets pushed.
+ENTRIES = {
+    "feed": ["data", "host_time"],
+    "feed_laserscans": ["data", "host_time"],
+    "push": ["packets", "host_time"],
+    "push_laserscans": ["packets", "host_time"],
+    "flush": [],
+}
 
 
-@pytest.mark.parametrize("kind", list(ENTRIES), ids=lambda k: k.__name__)
-def test_the_bound_entry_points_have_signatures_and_docstrings(kind: type, backend: str) -> None:
-    pipeline = kind("LD19", backend=backend)
-    for name in ENTRIES[kind]:
+def test_the_bound_entry_points_have_signatures_and_docstrings(backend: str) -> None:
+    pipeline = ld19.Stream("LD19", backend=backend)
+    for name, expected in ENTRIES.items():
         method = getattr(pipeline, name)
-        parameters = list(inspect.signature(method).parameters)
-        assert parameters == ([] if name == "flush" else [("data" if kind is ld19.Stream else "packets"), "host_time"])
+        assert list(inspect.signature(method).parameters) == expected, name
         doc = method.__doc__ or ""
-        assert doc.strip() and ("seconds" in doc or "(s)" in doc or name == "flush"), f"{kind.__name__}.{name}"
-    page = pydoc.render_doc(kind, renderer=pydoc.plaintext)  # what help(ld19.Stream) prints
-    for name in ENTRIES[kind][:2]:
+        assert doc.strip() and ("seconds" in doc or "(s)" in doc or name == "flush"), f"Stream.{name}"
+    page = pydoc.render_doc(ld19.Stream, renderer=pydoc.plaintext)  # what help(ld19.Stream) prints
+    for name in ("feed", "feed_laserscans", "push", "push_laserscans"):
         assert f"{name}(" in page.split("Data descriptors defined here:")[1], f"help() shows no {name} signature"
 
 

@@ -64,8 +64,10 @@ def test_every_export_resolves(package: ModuleType) -> None:
         assert name in module.__all__, f"{module.__name__}.__all__ omits {name}, which {package.__name__} exports"
     assert set(package.__all__) <= set(dir(package))
     assert package.__all__ == sorted(package._LAZY)  # __all__ derives from the one table of exports
-    # the type checkers' view is the same table, but for the errors, which ld19 imports at once (errors.__all__)
-    expected = {n: m for n, m in package._LAZY.items() if m != "errors"} | dict.fromkeys(_subpackages(package), "")
+    # the type checkers' view is the same tables (the front door and the unlisted names), but for the errors, which
+    # ld19 imports at once (errors.__all__)
+    tables = {**getattr(package, "_UNLISTED", {}), **package._LAZY}
+    expected = {n: m for n, m in tables.items() if m != "errors"} | dict.fromkeys(_subpackages(package), "")
     assert _type_checking_imports(package) == expected
     with pytest.raises(AttributeError, match=f"module '{package.__name__}' has no attribute 'Decodr'"):
         _ = package.Decodr
@@ -96,10 +98,21 @@ def test_dir_lists_the_public_names_only(package: ModuleType) -> None:
     assert set(package.__all__) | set(_subpackages(package)) <= listed
 
 
-def test_main_exports() -> None:
-    assert {n for n, m in ld19._LAZY.items() if m == "errors"} == set(ld19.errors.__all__)
-    for name in ("Stream", "StreamStats", "open", "Lidar", "Plausibility"):
-        assert name in ld19.__all__, name
+def test_the_front_door_lists_what_a_user_types() -> None:
+    assert set(ld19.__all__) == {
+        *("open", "Lidar", "read", "Stream", "ScanConfig", "Scan", "LaserScan", "LaserScans", "scans"),
+        *("laserscans", "Decoder", "decode", "MODELS", "BACKEND", "LD19Error", "LidarError"),
+    }
+    assert {n for n, m in ld19._LAZY.items() if m == "errors"} == {"LD19Error", "LidarError"}
+
+
+@pytest.mark.parametrize("name", sorted({*ld19.errors.__all__, *ld19._UNLISTED}))
+def test_the_other_names_still_load_from_ld19_unlisted(name: str) -> None:
+    module = importlib.import_module(f"ld19.{ld19._UNLISTED.get(name, 'errors')}")
+    assert getattr(ld19, name) is getattr(module, name)
+    assert name in module.__all__ or name == "ScanAssembler", f"{module.__name__} documents {name}"
+    if name not in ("LD19Error", "LidarError"):  # the error root and LidarError are the front door's
+        assert name not in ld19.__all__ and name not in dir(ld19)
 
 
 def test_typed_packages() -> None:

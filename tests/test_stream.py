@@ -331,10 +331,26 @@ def test_laserscans_count_each_scans_lost_packets(drops: set[int], chunk: int) -
         assert sum(got) == stream.stats.lost_packets
 
 
-def test_stream_takes_the_scan_options_whole() -> None:
-    with pytest.raises(TypeError, match=r"Stream\(\) got unexpected keyword argument\(s\) body_radius: .*ScanConfig"):
-        ld19.Stream(body_radius=0.1)
-    assert ld19.ScanAssembler(body_radius=0.1).config == ld19.ScanConfig(body_radius=0.1)
+def test_stream_takes_the_scan_options_whole_or_as_keywords() -> None:
+    assert ld19.Stream(body_radius=0.1).config == ld19.ScanConfig(body_radius=0.1)
+    with pytest.raises(TypeError, match="config"):
+        ld19.Stream(config=ld19.ScanConfig(), body_radius=0.1)
+    with pytest.raises(TypeError, match="bodyradius"):
+        ld19.Stream(bodyradius=0.1)
+
+
+def test_scanassembler_is_the_stream_under_its_former_name(backend: str) -> None:
+    """Bytes fed and the same packets pushed give the same scans, from one class under both names."""
+    from scan_synth import synth_packets
+
+    assert ld19.ScanAssembler is ld19.Stream
+    raw = b"".join(synth_packets(3 * 38))
+    fed = ld19.Stream(backend=backend).feed(raw)
+    pushed = ld19.ScanAssembler(backend=backend).push(ld19.decode(raw))
+    assert len(fed) == len(pushed) >= 2
+    for a, b in zip(fed, pushed, strict=True):
+        np.testing.assert_array_equal(a.range, b.range)
+        np.testing.assert_array_equal(a.time, b.time)
 
 
 def test_the_packet_count_is_the_snapshots_without_building_it(backend: str) -> None:

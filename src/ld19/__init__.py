@@ -1,17 +1,21 @@
 """ld19: a fast, sans-I/O driver library for the LDROBOT LD19 lidar and the sensors sharing its protocol.
 
-Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:`Stream`, :class:`ScanAssembler`)
--> commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
+Layers, each usable alone: bytes -> packets (:class:`Decoder`) -> scans (:class:`Stream`: bytes or packets in) ->
+commands (the ``behaviours`` package). Only the adapters in ``ld19.io`` touch hardware (:func:`open`).
 The subpackages ``ld19.io``, ``ld19.sim``, ``ld19.fleet`` and ``ld19.testing``, and ``ld19.aio`` (a lidar read in an
 asyncio event loop), load on first use as attributes (``import ld19; ld19.io.read_log(path)``): ``import ld19``
 imports neither numpy nor asyncio.
+
+``ld19.__all__`` is the front door, what a program types: :func:`open`, :class:`Lidar`, :func:`read`,
+:class:`Stream`, :class:`ScanConfig`, :class:`Scan`, :class:`LaserScan`... and the error root :class:`LD19Error`
+with :class:`LidarError`, what a program reading a sensor catches. Every other error lives in ``ld19.errors``;
+they, and the protocol's names (``ld19.protocol``), still load from ``ld19`` for code that uses them so.
 """
 
 from typing import TYPE_CHECKING
 
-from . import errors as _errors
 from ._lazy import exports, lazy_module
-from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: loaded at once, its __all__ is the list)
+from .errors import *  # noqa: F403  (errors.py is tiny and imports nothing: every error loads at once, unlisted)
 
 if TYPE_CHECKING:
     from . import aio as aio
@@ -52,17 +56,28 @@ if TYPE_CHECKING:
 
 # Every export is loaded on first access (PEP 562), so ``import ld19`` costs a few milliseconds and pulls in
 # neither numpy nor numba: a robot process pays for what it uses, when it first uses it. The table is the one list
-# of exports (``__all__`` derives from it); the imports above are for type checkers, and tests/test_package.py holds
-# the two to each other.
+# of exports, the front door: what a user types (``__all__`` derives from it); the imports above are for type
+# checkers, and tests/test_package.py holds the two to each other.
 _LAZY = exports(
     {
-        "crc": ("crc8",),
-        "decoder": ("BACKEND", "BACKENDS", "Decoder", "DecoderStats", "decode"),
-        "errors": tuple(_errors.__all__),
+        "decoder": ("BACKEND", "Decoder", "decode"),
+        "errors": ("LD19Error", "LidarError"),  # the root, and what a program reading a sensor catches
         "io.reader": ("read",),
         "io.serial": ("Lidar", "open"),
+        "protocol": ("MODELS",),
+        "scan": ("LaserScan", "LaserScans", "Scan"),
+        "scan_config": ("ScanConfig",),
+        "stream": ("Stream", "laserscans", "scans"),
+    }
+)
+#: Names that still load from ``ld19`` for code that already uses them, without being listed (``__all__``,
+#: ``dir``): each is documented in its module (``ld19.protocol``, ``ld19.stream``...). The other errors are
+#: ``ld19.errors``' own, imported above at once.
+_UNLISTED = exports(
+    {
+        "crc": ("crc8",),
+        "decoder": ("BACKENDS", "DecoderStats"),
         "protocol": (
-            "MODELS",
             "PACKET_DTYPE",
             "PACKET_LEN",
             "POINTS_PER_PACKET",
@@ -75,14 +90,12 @@ _LAZY = exports(
             "encode_packet",
             "get_model",
         ),
-        "scan": ("LaserScan", "LaserScans", "Scan"),
-        "scan_config": ("ScanConfig",),
-        "stream": ("ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"),
+        "stream": ("ScanAssembler", "StreamStats"),
     }
 )
 #: The submodules read as attributes (``ld19.io``, ``ld19.aio``...), each imported on first access (not in
 #: ``__all__``: a star import loads none; see ``_lazy.lazy_module``).
 _SUBMODULES = ("aio", "fleet", "io", "sim", "testing")
-__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, submodules=_SUBMODULES)
+__all__, __getattr__, __dir__ = lazy_module(__name__, globals(), _LAZY, submodules=_SUBMODULES, unlisted=_UNLISTED)
 
 __version__ = "0.1.0"

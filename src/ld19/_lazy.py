@@ -34,6 +34,7 @@ def lazy_module(
     table: Mapping[str, str],
     on_load: Callable[[str], None] | None = None,
     submodules: Collection[str] = (),
+    unlisted: Mapping[str, str] | None = None,
 ) -> tuple[list[str], Callable[[str], Any], Callable[[], list[str]]]:
     """``(__all__, __getattr__, __dir__)`` for ``package`` whose globals are ``namespace`` and exports ``table``.
 
@@ -41,8 +42,12 @@ def lazy_module(
     attribute reads as after an eager import. ``on_load(module)`` runs after each first load (``ld19.testing``
     registers its hypothesis profiles there). Each of ``submodules`` is imported on first access as an attribute.
     ``dir()`` lists the exports, the subpackages and the dunder names: not what the ``__init__`` itself imports
-    (``TYPE_CHECKING``, this module's functions).
+    (``TYPE_CHECKING``, this module's functions). The names of ``unlisted`` (``{name: module}`` as ``table``) load
+    the same way but are in neither ``__all__`` nor ``dir()``: names kept working for code that already uses them,
+    documented in their own modules.
     """
+    listed = sorted(table)
+    table = {**(unlisted or {}), **table}
 
     def __getattr__(name: str) -> Any:
         if name in submodules:
@@ -59,6 +64,6 @@ def lazy_module(
     def __dir__() -> list[str]:
         loaded = {n for n, v in namespace.items() if isinstance(v, ModuleType) and not n.startswith("_")}
         dunders = {n for n in namespace if n.startswith("__") and n.endswith("__")}
-        return sorted({*table, *submodules, *loaded, *dunders} - {"__builtins__"})
+        return sorted({*listed, *submodules, *loaded, *dunders} - {"__builtins__"})
 
-    return sorted(table), __getattr__, __dir__
+    return listed, __getattr__, __dir__

@@ -5,7 +5,7 @@ Frames and units: ``Scan.angle`` is radians in the robot frame (REP-103: x forwa
 (clockwise seen from above, 0 = sensor front, [0, 360)). Ranges are metres, times seconds. Device time is the
 sensor's millisecond clock unwrapped; each packet's timestamp is taken as the time of its first point.
 
-Scans are made by :class:`ld19.Stream` (bytes in) and :class:`ld19.ScanAssembler` (packets in).
+Scans are made by :class:`ld19.Stream` (bytes in: ``feed``; decoded packets in: ``push``).
 """
 
 from __future__ import annotations

@@ -13,8 +13,9 @@ True
 One ``feed`` call decodes the bytes (CRC-8, plausibility), cuts revolutions, computes every point's angle, time,
 range and flags (and the near filter, and fixed bins with :meth:`Stream.feed_laserscans`) in one call into the C
 backend (``_bind/`` over ``_c/``), or into its pure-Python twin (``_py/``) with ``LD19_PURE_PYTHON=1``
-or ``backend="python"``. Nothing is compiled at run time. :class:`ScanAssembler` is the same pipeline fed with
-decoded packets instead of bytes. Every scan depends only on the byte (or packet) sequence, never on chunking.
+or ``backend="python"``. Nothing is compiled at run time. ``Stream.push`` is the same pipeline fed with decoded
+packets instead of bytes (``ScanAssembler``, its former name for that use, is ``Stream``). Every scan depends
+only on the byte (or packet) sequence, never on chunking.
 """
 
 from __future__ import annotations
@@ -30,13 +31,12 @@ import numpy as np
 from ._py.assemble import CoreConfig
 from ._py.feed import ReferenceStream
 from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
-from .errors import LD19TypeError
 from .protocol import PACKET_LEN, Model, get_model
 from .scan import DEFAULT_BINS, Direction, LaserScans, Scan, check_bins
 from .scan_config import ScanConfig
 from .validation import options_config
 
-__all__ = ["ScanAssembler", "Stream", "StreamStats", "laserscans", "scans"]
+__all__ = ["Stream", "StreamStats", "laserscans", "scans"]  # and ScanAssembler, the former name of Stream
 
 Data = bytes | bytearray | memoryview
 
@@ -118,12 +118,12 @@ def _config(config: ScanConfig | None, options: dict[str, Any]) -> ScanConfig:
 
 @dataclass(frozen=True, slots=True)
 class StreamStats(DecoderStats):
-    """Counters of a :class:`Stream` or :class:`ScanAssembler` since it was made: every byte and every packet
+    """Counters of a :class:`Stream` since it was made: every byte and every packet
     (the :class:`ld19.DecoderStats` fields, then the assembler's).
 
     Bytes (the decoder's, see :class:`ld19.DecoderStats`): ``bytes_fed == 47 * packets + 4 * health_frames
     + 23 * info_frames + bytes_skipped + buffered``; ``crc_errors`` and ``rejected`` (CRC-valid packets with
-    impossible fields, and impossible packets given to ``ScanAssembler.push``) are the candidates slid over.
+    impossible fields, and impossible packets given to ``Stream.push``) are the candidates slid over.
 
     Packets and points: ``assembled`` packets went into scans, ``12 * assembled == points_returned + points_dropped
     + pending_points``. ``scans`` complete and ``partial_scans`` incomplete revolutions were closed; incomplete ones
@@ -150,14 +150,55 @@ class StreamStats(DecoderStats):
         return cls(**decoder, **own)
 
 
-class _Pipeline:
-    """What :class:`Stream` and :class:`ScanAssembler` share: the core, its counters, the clock, ``flush``."""
+class Stream(FrameState):
+    """Sans-I/O streaming pipeline for one lidar: bytes (or decoded packets) in, complete revolutions out.
 
-    __slots__ = ("_core", "angle_min", "backend", "bins", "config", "direction", "model")
-    #: The core's two entry points that the pipeline exposes as its own methods (no Python frame in between).
-    _ENTRIES: ClassVar[tuple[str, str]]
-    #: Whether the ScanConfig fields may be given as keywords instead of ``config``.
-    _KEYWORDS: ClassVar[bool] = False
+    ``Stream(model="LD19", config=None, *, bins=360, angle_min=-pi, direction="ccw", backend=None, **options)``:
+    ``model`` names the sensor (``ld19.MODELS``), ``config`` is a :class:`ld19.ScanConfig` (mounting, masks, limits,
+    near filter, whether incomplete revolutions are returned: by default they are not); instead of ``config`` its
+    fields may be given as keywords (``Stream(body_radius=0.12)`` is ``Stream(config=ScanConfig(body_radius=0.12))``;
+    both at once is a ``TypeError``). ``bins``/``angle_min`` (rad, robot frame)/``direction`` (``"ccw"`` REP-103
+    bins, ``"cw"`` the sensor's own order) shape the fixed-bin LaserScans (see :class:`ld19.LaserScan`),
+    ``backend`` forces ``"c"`` or ``"python"``.
+
+    - ``feed(data, host_time=None) -> list[Scan]``: add any bytes read from the sensor (any chunking); return the
+      revolutions they complete, oldest first. ``host_time`` (s, any host clock, e.g. ``time.monotonic()``) is when
+      the bytes arrived; it stamps scans with a robust host-clock offset (:attr:`Scan.clock_offset`).
+    - ``push(packets, host_time=None) -> list[Scan]``: the same pipeline fed with decoded packets (``PACKET_DTYPE``
+      arrays, from :class:`ld19.Decoder` or :func:`ld19.decode`) instead of bytes. Any packet values are safe: a
+      packet with impossible fields (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
+    - ``feed_laserscans`` and ``push_laserscans``: the same, binned in C into fixed bins (one ``LaserScans``).
+    - ``flush()``, ``stats`` (:class:`StreamStats`), ``clock_offset``, ``health``, ``device_info``.
+
+    Scans come in SI units in the robot frame (REP-103: metres, radians counter-clockwise from x forward, seconds).
+    The four entries are the backend's own methods (no Python frame in between): a 47-byte read costs well under a
+    microsecond. One stream is for one sensor's data, fed from one thread at a time.
+    """
+
+    # The entries are the backend's bound methods, set per instance; the slots' docstrings are what help() shows
+    # for them on the class (an instance's own methods carry their signature and docstring).
+    __slots__ = {
+        "_core": "The backend's pipeline object.",
+        "angle_min": "Start of the first fixed bin (rad, robot frame).",
+        "backend": 'The backend: "c" or "python".',
+        "bins": "Fixed bins per turn.",
+        "config": "The ScanConfig.",
+        "direction": 'The bins\' order: "ccw" (REP-103) or "cw".',
+        "feed": "feed(data, host_time=None) -> list[Scan]: bytes read from the sensor (any chunking) in, the "
+        "complete revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "feed_laserscans": "feed_laserscans(data, host_time=None) -> LaserScans: as feed, binned into fixed bins.",
+        "model": "The sensor's ld19.Model.",
+        "push": "push(packets, host_time=None) -> list[Scan]: decoded packets (PACKET_DTYPE) in, the complete "
+        "revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
+        "push_laserscans": "push_laserscans(packets, host_time=None) -> LaserScans: as push, binned into fixed bins.",
+    }
+    #: The core's entry points that the stream exposes as its own methods (no Python frame in between).
+    _ENTRIES: ClassVar[tuple[str, ...]] = ("feed", "feed_laserscans", "push", "push_laserscans")
+    _core: _Core
+    feed: Callable[..., list[Scan]]
+    feed_laserscans: Callable[..., LaserScans]
+    push: Callable[..., list[Scan]]
+    push_laserscans: Callable[..., LaserScans]
 
     def __init__(
         self,
@@ -170,11 +211,6 @@ class _Pipeline:
         backend: BackendName | None = None,
         **options: Any,
     ) -> None:
-        if options and not self._KEYWORDS:
-            raise LD19TypeError(
-                f"{type(self).__name__}() got unexpected keyword argument(s) {', '.join(sorted(options))}: "
-                "pass the scan options as config=ld19.ScanConfig(...)"
-            )
         self.model: Model = get_model(model)
         self.config: ScanConfig = _config(config, options)
         self.backend: BackendName = backend_name(backend)
@@ -225,59 +261,9 @@ class _Pipeline:
         )
 
 
-class Stream(_Pipeline, FrameState):
-    """Sans-I/O streaming pipeline for one lidar: bytes in, complete revolutions out.
-
-    ``Stream(model="LD19", config=None, *, bins=360, angle_min=-pi, direction="ccw", backend=None)``: ``model``
-    names the sensor (``ld19.MODELS``), ``config`` is a :class:`ld19.ScanConfig` (mounting, masks, limits, near
-    filter, whether incomplete revolutions are returned: by default they are not), ``bins``/``angle_min`` (rad,
-    robot frame)/``direction`` (``"ccw"`` REP-103 bins, ``"cw"`` the sensor's own order) shape the fixed-bin
-    LaserScans of :meth:`feed_laserscans` (see :class:`ld19.LaserScan`), ``backend`` forces ``"c"`` or ``"python"``.
-
-    - ``feed(data, host_time=None) -> list[Scan]``: add any bytes read from the sensor (any chunking); return the
-      revolutions they complete, oldest first. ``host_time`` (s, any host clock, e.g. ``time.monotonic()``) is when
-      the bytes arrived; it stamps scans with a robust host-clock offset (:attr:`Scan.clock_offset`).
-    - ``feed_laserscans(data, host_time=None) -> LaserScans``: the same, binned in C into fixed bins.
-    - ``flush()``, ``stats`` (:class:`StreamStats`), ``clock_offset``, ``health``, ``device_info``.
-
-    ``feed`` and ``feed_laserscans`` are the backend's own methods (no Python frame in between): a 47-byte read
-    costs well under a microsecond. One stream is for one byte stream, fed from one thread at a time.
-    """
-
-    # The entries are the backend's bound methods, set per instance; the slots' docstrings are what help() shows
-    # for them on the class (an instance's own methods carry their signature and docstring).
-    __slots__ = {
-        "feed": "feed(data, host_time=None) -> list[Scan]: bytes read from the sensor (any chunking) in, the "
-        "complete revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
-        "feed_laserscans": "feed_laserscans(data, host_time=None) -> LaserScans: as feed, binned into fixed bins.",
-    }
-    _ENTRIES = ("feed", "feed_laserscans")
-    feed: Callable[..., list[Scan]]
-    feed_laserscans: Callable[..., LaserScans]
-
-
-class ScanAssembler(_Pipeline):
-    """The pipeline of :class:`Stream` fed with decoded packets (``PACKET_DTYPE`` arrays) instead of bytes.
-
-    ``ScanAssembler(model="LD19", config=None, *, bins=360, angle_min=-pi, direction="ccw", backend=None,
-    **options)``: as :class:`Stream`; instead of ``config`` the :class:`ld19.ScanConfig` fields may be given as
-    keywords (a convenience: ``ScanAssembler(body_radius=0.12)`` is ``ScanAssembler(config=ScanConfig(
-    body_radius=0.12))``; both at once is a ``TypeError``).
-    ``push(packets, host_time=None) -> list[Scan]`` and ``push_laserscans(packets, host_time=None) -> LaserScans``
-    take packets in any chunking; ``host_time`` is the host's clock (s) when the packets arrived. Scans come in SI
-    units in the robot frame (REP-103: metres, radians counter-clockwise from x forward, seconds). Any packet values
-    are safe: a packet with impossible fields (``ld19.Plausibility``) is dropped and counted in ``stats.rejected``.
-    """
-
-    __slots__ = {  # as Stream's: what help() shows for the backend's methods, set per instance
-        "push": "push(packets, host_time=None) -> list[Scan]: decoded packets (PACKET_DTYPE) in, the complete "
-        "revolutions they close out (metres, radians, seconds); host_time: host clock (s) of arrival.",
-        "push_laserscans": "push_laserscans(packets, host_time=None) -> LaserScans: as push, binned into fixed bins.",
-    }
-    _ENTRIES = ("push", "push_laserscans")
-    _KEYWORDS = True
-    push: Callable[..., list[Scan]]
-    push_laserscans: Callable[..., LaserScans]
+#: The former name of :class:`Stream` fed with packets (``push``, ``push_laserscans``), which ``Stream`` now takes
+#: itself, with the same options: ``ScanAssembler`` is ``Stream``, kept so that existing code runs unchanged.
+ScanAssembler = Stream
 
 
 def _source(data: Data | np.ndarray) -> tuple[bool, Data | np.ndarray]:
@@ -298,13 +284,12 @@ def scans(
 ) -> list[Scan]:
     """Every scan of a whole raw capture (bytes) or of decoded packets (a ``PACKET_DTYPE`` array).
 
-    ``config`` or its fields as keywords (``options``), as for :class:`ScanAssembler`; ``flush`` also closes the
+    ``config`` or its fields as keywords (``options``), as for :class:`Stream`; ``flush`` also closes the
     trailing partial revolution (returned only with ``include_incomplete=True``). Each scan in metres, radians (robot
     frame, REP-103) and seconds (the device clock). An ld19 log is refused: read it with :func:`ld19.read`.
     """
     is_packets, source = _source(data)
-    asm = ScanAssembler(model, config, backend=backend, **options)
-    core = asm._core
+    core = Stream(model, config, backend=backend, **options)._core
     out = core.push(source) if is_packets else core.feed(source)  # type: ignore[arg-type]
     return out + core.flush() if flush else out
 
@@ -327,6 +312,6 @@ def laserscans(
     partial revolution).
     """
     is_packets, source = _source(data)
-    asm = ScanAssembler(model, config, bins=bins, angle_min=angle_min, direction=direction, backend=backend, **options)
-    core = asm._core
+    stream = Stream(model, config, bins=bins, angle_min=angle_min, direction=direction, backend=backend, **options)
+    core = stream._core
     return core.push_laserscans(source) if is_packets else core.feed_laserscans(source)  # type: ignore[arg-type]

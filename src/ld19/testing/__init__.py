@@ -17,7 +17,7 @@ Wire level (:mod:`ld19.testing.strategies`, damaged streams in :mod:`ld19.testin
 
 Scan level (:mod:`ld19.testing.scan_strategies`):
 
-- :func:`scans` -- complete revolutions (:class:`ld19.Scan`) assembled by the real ``ScanAssembler`` from the
+- :func:`scans` -- complete revolutions (:class:`ld19.Scan`) assembled by the real ``Stream.push`` from the
   virtual LD19 in random worlds or from synthetic geometry, with no-return points mixed in;
 - :func:`laserscans` -- ``LaserScan`` objects in ld19's convention (``angle_min = -pi``), the seed robot's
   (index 0 ahead, ``angle_min = 0``, ``2*pi/N``) or the vendor driver's (``2*pi/(N-1)``), with NaN, 0 and inf.

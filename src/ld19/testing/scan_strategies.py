@@ -1,7 +1,7 @@
 """Hypothesis strategies for whole revolutions: ld19 ``Scan`` objects and ``LaserScan``-like objects.
 
 Every scan is produced the way a robot gets it: packets (from the virtual LD19 in a world, or encoded from
-synthetic geometry) run through the real :class:`ld19.ScanAssembler`; the first complete revolution is returned.
+synthetic geometry) run through the real :class:`ld19.Stream` (its ``push``); the first complete revolution is returned.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import LD19ValueError
 from ..protocol import ANGLE_MODULO, PACKET_DTYPE, POINTS_PER_PACKET, TIMESTAMP_MODULO, Model, get_model
 from ..scan import LaserScan, Scan
-from ..stream import ScanAssembler
+from ..stream import Stream
 from ._hypothesis import strategies as st
 
 __all__ = ["CONVENTIONS", "SOURCES", "Convention", "Source", "laserscans", "scans", "to_convention"]
@@ -107,7 +107,7 @@ def _world_packets(draw: st.DrawFn, m: Model, speed: int, start_deg: float, sour
 
 
 def _assemble(arr: np.ndarray, m: Model, config: dict[str, Any]) -> Scan:
-    complete = ScanAssembler(m, **{**config, "include_incomplete": False}).push(arr)
+    complete = Stream(m, **{**config, "include_incomplete": False}).push(arr)
     if not complete:  # pragma: no cover - the packet count covers a whole turn by construction
         raise AssertionError("no complete revolution was assembled: this is a bug in ld19.testing")
     return complete[0]
@@ -153,7 +153,7 @@ def scans(
     max_invalid: int = 20,
     **config: Any,
 ) -> st.SearchStrategy[Scan]:
-    """Complete revolutions as :class:`ld19.Scan` objects, assembled by the real :class:`ld19.ScanAssembler`.
+    """Complete revolutions as :class:`ld19.Scan` objects, assembled by the real :class:`ld19.Stream` (its ``push``).
 
     ``worlds`` picks the sources (default all): ``"synthetic"`` (a sensor in piecewise-constant geometry: a base
     distance, or open space, and up to four sectors at other distances, encoded exactly at the decoded angles),
