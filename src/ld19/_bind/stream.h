@@ -1,4 +1,5 @@
-/* The NativeStream object and what one of its calls collects: shared by stream.c and collect.c. */
+/* The NativeStream object, its configuration and what one of its calls collects: shared by stream.c, config.c,
+ * feed.c and collect.c. */
 #ifndef LD19_STREAM_H
 #define LD19_STREAM_H
 
