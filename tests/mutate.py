@@ -51,6 +51,7 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
         "src/ld19/_py/near.py": ("tests/test_scan_config.py", "tests/test_scan.py"),
         "src/ld19/_py/bins.py": ("tests/test_laserscan_times.py", "tests/test_scan.py"),
         "src/ld19/_py/clock.py": ("tests/test_scan_timing.py", "tests/test_stream.py"),
+        "src/ld19/_py/config.py": ("tests/test_core_config.py", "tests/test_stream.py"),
     },
     "validation": {
         "src/ld19/validation.py": ("tests/test_validation.py", "tests/test_scan_config.py"),

@@ -5,6 +5,8 @@ order and kinds, and both cores build the same scans from any object carrying th
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import typing
 from types import SimpleNamespace
 from typing import Any
@@ -13,7 +15,7 @@ import numpy as np
 import pytest
 
 import ld19
-from ld19._py.assemble import CoreConfig
+from ld19._py.config import CoreConfig
 from ld19._py.feed import ReferenceStream
 from ld19.stream import _core_config
 from scan_synth import synth_packets
@@ -82,3 +84,11 @@ def test_the_cores_differ_when_two_floats_trade_places() -> None:
         kept, flipped = (core_type(c, ld19.Scan, ld19.LaserScans, None).feed(data) for c in (config, traded))
         assert np.isfinite(kept[0].range).all()
         assert not np.isfinite(flipped[0].range).any()
+
+
+def test_a_stream_on_the_c_backend_loads_no_pure_assembler() -> None:
+    code = (
+        "import sys, ld19; ld19.Stream(backend='c'); print(sorted(m for m in sys.modules if m.startswith('ld19._py')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["['ld19._py',", "'ld19._py.config',", "'ld19._py.frames']"]

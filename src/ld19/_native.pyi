@@ -5,7 +5,7 @@ from typing import Any
 
 import numpy as np
 
-from ._py.assemble import CoreConfig
+from ._py.config import CoreConfig
 from ._py.frames import Counters
 
 class _Decoder(Counters):

@@ -28,8 +28,7 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from ._py.assemble import CoreConfig
-from ._py.feed import ReferenceStream
+from ._py.config import CoreConfig
 from .decoder import NATIVE, BackendName, DecoderStats, FrameCore, FrameState, backend_name, refuse_log
 from .protocol import PACKET_LEN, Model, get_model
 from .scan import DEFAULT_BINS, Direction, LaserScans, Scan, check_bins
@@ -108,6 +107,8 @@ def _make_core(
     if backend == "c":
         core: _Core = NATIVE.NativeStream(c, Scan, LaserScans, empty)  # type: ignore[union-attr]
         return core
+    from ._py.feed import ReferenceStream  # here: a program on the C backend never loads the pure one
+
     return ReferenceStream(c, Scan, LaserScans, empty)
 
 

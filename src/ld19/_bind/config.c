@@ -1,4 +1,4 @@
-/* The configuration a NativeStream takes: an ld19._py.assemble.CoreConfig read field by field, by name.
+/* The configuration a NativeStream takes: an ld19._py.config.CoreConfig read field by field, by name.
  *
  * CONFIG_FIELDS is the one list of the fields the binding reads, each with its kind and where it lands. The module
  * exposes its names and kinds as ld19._native.CONFIG_FIELDS, and a test holds them to CoreConfig's fields, in

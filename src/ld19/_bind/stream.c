@@ -41,7 +41,7 @@ NativeStream_dealloc(NativeStream *self)
 }
 
 /*
- * NativeStream(config, scan_type, laserscans_type, empty_laserscans): config is an ld19._py.assemble.CoreConfig,
+ * NativeStream(config, scan_type, laserscans_type, empty_laserscans): config is an ld19._py.config.CoreConfig,
  * read field by field by name (config.c); scan_type and laserscans_type are ld19.Scan and ld19.LaserScans, and
  * empty_laserscans what a call that closes no scan returns. Built by ld19.stream, which validates every value.
  */

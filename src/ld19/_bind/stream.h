@@ -41,7 +41,7 @@ typedef struct {
     int ready;
 } NativeStream;
 
-/* What a NativeStream is configured with (config.c reads it from an ld19._py.assemble.CoreConfig by name). */
+/* What a NativeStream is configured with (config.c reads it from an ld19._py.config.CoreConfig by name). */
 typedef struct {
     ld_config cfg;     /* limits, assembly, flags, host clock; cfg.sectors points into the stream's own copy */
     int64_t bins;      /* fixed bins per turn (LaserScans) */

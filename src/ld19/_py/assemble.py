@@ -20,14 +20,14 @@ Every rule of scan assembly is written here once for Python (and once in ``_c/as
 - the vendor's near filter (``near.py``), fixed bins (``bins.py``) and the host clock (``clock.py``), each in the
   module named after its C file.
 
-:class:`CoreConfig` is what both stream cores are configured with; :class:`Assembler` holds one stream's open scan
-and counters (``ld_assembler``); ``feed.ReferenceStream`` joins it to the frame scanner.
+:class:`Assembler` holds one stream's open scan and counters (``ld_assembler``), configured by a
+``config.CoreConfig``; ``feed.ReferenceStream`` joins it to the frame scanner.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Final, NamedTuple
+from typing import Any, Final
 
 import numpy as np
 import numpy.typing as npt
@@ -36,9 +36,10 @@ from ..filters import BODY, LOW_INTENSITY, MASKED, NEAR_FILTER, NO_RETURN, OUT_O
 from ..protocol import ANGLE_MODULO, PACKET_LEN, POINTS_PER_PACKET, TIMESTAMP_MODULO, WIRE_DTYPE
 from .bins import bin_min
 from .clock import HostClock
+from .config import CoreConfig
 from .near import near_filter
 
-__all__ = ["Assembler", "CoreConfig", "packet_points", "point_flags"]
+__all__ = ["Assembler", "packet_points", "point_flags"]
 
 _N: Final = POINTS_PER_PACKET
 _I: Final = np.arange(POINTS_PER_PACKET, dtype=np.float64)
@@ -47,32 +48,6 @@ _WRAP, _RESET = True, False
 
 F64 = npt.NDArray[np.float64]
 U8 = npt.NDArray[np.uint8]
-
-
-class CoreConfig(NamedTuple):
-    """What both stream cores are configured with (``ld_config`` and the bins in C), resolved and validated by
-    ``ld19.stream``: the cores read each field by its name (``ld19._native.CONFIG_FIELDS`` lists what the C
-    binding reads, in this order; a test holds the two lists equal)."""
-
-    max_speed: int  #: the plausibility rule: fastest rotation, deg/s
-    samples_per_second: int  #: points per second
-    limit: int  #: points per scan at most (the runaway guard)
-    max_gap_ms: float  #: device-time step that resets the scan, ms
-    max_gap_units: float  #: angle jump that resets the scan, 0.01 degree
-    mirrored: bool  #: the sensor is mounted upside down
-    shift: float  #: ``(yaw_offset + pi) mod 2*pi``, rad
-    masked_sectors: tuple[tuple[float, float], ...]  #: ``(start, width)`` pairs, rad
-    range_min: float  #: m
-    range_max: float  #: m
-    body_radius: float  #: m
-    min_intensity: int  #: 0..255
-    near_filter: bool  #: apply the vendor's near filter
-    include_incomplete: bool  #: return incomplete revolutions too
-    tx_time: float  #: time one packet takes on the wire, s
-    host_window: float  #: the host clock's window, s of device time
-    bins: int  #: fixed bins per turn (LaserScans)
-    angle_min: float  #: the first bin's start, rad (robot frame)
-    sign: float  #: 1.0: counter-clockwise bins, -1.0: clockwise
 
 
 def _fold_2pi(x: F64) -> F64:

@@ -20,8 +20,9 @@ import numpy as np
 from ..errors import LD19TypeError
 from ..protocol import PACKET_DTYPE, PACKET_LEN, WIRE_DTYPE, Plausibility
 from ..scan import bin_timing
-from .assemble import Assembler, CoreConfig
+from .assemble import Assembler
 from .clock import check_host_time
+from .config import CoreConfig
 from .frames import COUNTERS, PureCore, as_bytes, busy_error
 
 __all__ = ["ReferenceStream"]
