@@ -57,14 +57,17 @@ _IMPROVED = (
 #: that ``-x`` stops early on most mutants). A module of ``src/behaviours/`` not named here runs every file named.
 GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     "pure": {
-        "src/ld19/_pure.py": ("tests/core/test_decoder.py", "tests/core/test_differential.py"),
-        "src/ld19/_reference.py": ("tests/core/test_stream.py", "tests/core/test_scan.py"),
-        "src/ld19/_points.py": (
-            "tests/core/test_scan_config.py",
-            "tests/core/test_laserscan_times.py",
+        "src/ld19/_py/frames.py": ("tests/core/test_decoder.py", "tests/core/test_differential.py"),
+        "src/ld19/_py/assemble.py": (
+            "tests/core/test_stream.py",
             "tests/core/test_scan.py",
+            "tests/core/test_scan_config.py",
         ),
-        "src/ld19/_clock.py": ("tests/core/test_scan_timing.py", "tests/core/test_stream.py"),
+        "src/ld19/_py/feed.py": ("tests/core/test_stream.py", "tests/core/test_scan.py"),
+        "src/ld19/_py/near.py": ("tests/core/test_scan_config.py", "tests/core/test_scan.py"),
+        "src/ld19/_py/bins.py": ("tests/core/test_laserscan_times.py", "tests/core/test_scan.py"),
+        "src/ld19/_py/clock.py": ("tests/core/test_scan_timing.py", "tests/core/test_stream.py"),
+        "src/ld19/_py/config.py": ("tests/core/test_core_config.py", "tests/core/test_stream.py"),
     },
     "validation": {
         "src/ld19/validation.py": ("tests/core/test_validation.py", "tests/core/test_scan_config.py"),
