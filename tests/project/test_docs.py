@@ -1,9 +1,10 @@
 """Every public name is documented, and where a name carries a physical quantity its documentation says the unit.
 
 Public: each name in ``__all__`` of a module under ``src/ld19`` or ``src/behaviours`` whose dotted path has no
-``_``-prefixed part. Classes and functions need a docstring (read from the source, so a dataclass's generated
-signature or an inherited docstring does not count); constants need a ``#:`` comment above (or after) the
-assignment, or a docstring right after it, as Sphinx reads them.
+``_``-prefixed part (``public_modules``, the docs build's own: ``docs/reference_pages.py`` gives each its page).
+Classes and functions need a docstring (read from the source, so a dataclass's generated signature or an inherited
+docstring does not count); constants need a ``#:`` comment above (or after) the assignment, or a docstring right
+after it, as Sphinx reads them.
 """
 
 from __future__ import annotations
@@ -12,17 +13,32 @@ import ast
 import importlib
 import importlib.util
 import inspect
-import pkgutil
 import re
 from collections.abc import Iterator
 from functools import cache
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[2] / "src"
-PACKAGES = ("ld19", "behaviours")
+ROOT = Path(__file__).resolve().parents[2]
+SRC = ROOT / "src"
+
+
+def _docs_hook() -> ModuleType:
+    """``docs/reference_pages.py``, the docs build's hook (it imports mkdocs only when the site is built)."""
+    spec = importlib.util.spec_from_file_location("reference_pages", ROOT / "docs" / "reference_pages.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: The docs build's hook: the public modules and the reference page of each.
+reference_pages = _docs_hook()
+#: The dotted names of the public modules of both packages (no ``_``-prefixed part), each package before its own.
+public_modules = reference_pages.public_modules
 
 #: Modules whose names carry physical quantities: each class and function there names its units (or says it is
 #: unitless, or a count), in its docstring or its fields' ``#:`` comments.
@@ -31,17 +47,6 @@ UNIT = re.compile(
     r"(?<![\w'])(m|s|ms|Hz|mm|deg|rad|m/s|rad/s|m/s²|rad/s²|metres?|meters?|seconds?|radians?|degrees?"
     r"|(?i:unitless|counts?|the units? of))(?![\w'])"
 )
-
-
-def public_modules() -> list[str]:
-    """The dotted names of the public modules of both packages (no ``_``-prefixed part)."""
-    names = []
-    for package in PACKAGES:
-        names.append(package)
-        for info in pkgutil.walk_packages([str(SRC / package)], f"{package}."):
-            if not any(part.startswith("_") for part in info.name.split(".")[1:]):
-                names.append(info.name)
-    return names
 
 
 @cache
