@@ -27,6 +27,7 @@ __all__ = [
     "increment",
     "instance",
     "one_d",
+    "point",
     "real",
     "state",
     "three_reals",
@@ -138,3 +139,16 @@ def one_d(name: str, value: object) -> npt.NDArray[np.float64]:
     if arr.ndim != 1:
         raise ValueError(f"{name} must be 1-D (one reading per sample), got shape {arr.shape}")
     return arr.astype(np.float64, copy=False)
+
+
+def point(name: str, value: object) -> tuple[float, float]:
+    """``value`` as two finite floats ``(x, y)`` (m, robot frame: x forward, y left), e.g. goto's goal: a
+    ``TypeError`` unless an iterable of two real numbers (a string is not), a ``ValueError`` if one is not finite."""
+    if not isinstance(value, Iterable) or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be two real numbers (x, y in m), got {type(value).__name__} {value!r}")
+    items = [real(f"{name}[{k}]", v) for k, v in enumerate(value)]
+    if len(items) != 2:
+        raise TypeError(f"{name} must be two real numbers (x, y in m), got {len(items)}: {value!r}")
+    if not all(math.isfinite(v) for v in items):
+        raise ValueError(f"{name} must be two finite numbers (x, y in m), got {value!r}")
+    return (items[0], items[1])

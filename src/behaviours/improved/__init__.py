@@ -1,4 +1,5 @@
-"""The improved behaviours: ``avoid``, ``follow`` and ``guard`` of exactly the seed family's shape, without its limits.
+"""The improved behaviours: ``avoid``, ``follow`` and ``guard`` of exactly the seed family's shape, without its limits,
+and ``goto`` (the same with a ``goal`` argument, x and y in m in the robot frame).
 
 ``twist, state = behaviour(scan, state, now=t, params=Params(...))``: ``scan`` of either shape
 (:mod:`behaviours.inputs`; ``range_min``/``range_max`` honoured), ``state`` ``None`` on entering, ``now`` in seconds
@@ -9,8 +10,21 @@ smooth, rate-limited commands. Each function's docstring states its algorithm an
 
 from .avoid import AvoidState, avoid
 from .follow import FollowState, follow
+from .goto import GotoState, goto
 from .guard import GuardState, guard
 from .params import Params
 from .track import TargetState, Track
 
-__all__ = ["AvoidState", "FollowState", "GuardState", "Params", "TargetState", "Track", "avoid", "follow", "guard"]
+__all__ = [
+    "AvoidState",
+    "FollowState",
+    "GotoState",
+    "GuardState",
+    "Params",
+    "TargetState",
+    "Track",
+    "avoid",
+    "follow",
+    "goto",
+    "guard",
+]

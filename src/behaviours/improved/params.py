@@ -39,6 +39,7 @@ LIMITS: Final[Mapping[str, Limit]] = MappingProxyType(
         "distance_gain": Limit(0.0, 50.0, "m/s per m", lo_open=True),
         "latency": Limit(0.0, 1.0, "s"),
         "period": Limit(0.0, 1.0, "s", lo_open=True),
+        "goal_tolerance": Limit(0.0, 5.0, "m", lo_open=True),
     }
 )
 """Every field's allowed values (:class:`behaviours.checks.Limit`, in the field's units); besides,
@@ -47,10 +48,10 @@ LIMITS: Final[Mapping[str, Limit]] = MappingProxyType(
 
 @dataclass(frozen=True, slots=True)
 class Params:
-    """Parameters of :func:`~behaviours.improved.avoid`, :func:`~behaviours.improved.follow` and
-    :func:`~behaviours.improved.guard`. A field of the wrong type raises :class:`TypeError`, a value out of range
-    :class:`ValueError`, each naming the field and its range (:data:`LIMITS`; plain built-in errors: ``behaviours``
-    imports nothing from ld19).
+    """Parameters of :func:`~behaviours.improved.avoid`, :func:`~behaviours.improved.follow`,
+    :func:`~behaviours.improved.guard` and :func:`~behaviours.improved.goto`. A field of the wrong type raises
+    :class:`TypeError`, a value out of range :class:`ValueError`, each naming the field and its range (:data:`LIMITS`;
+    plain built-in errors: ``behaviours`` imports nothing from ld19).
 
     Attributes
     ----------
@@ -99,6 +100,8 @@ class Params:
         tracker turns what it sees by the last yaw rate times this, and the heading loops predict this far.
     period
         the nominal time between scans (s), used for the first call and as the rate limits' longest step.
+    goal_tolerance
+        goto has reached its goal when the goal is at most this far from the scan origin (m).
     """
 
     threshold: float = 0.8
@@ -123,6 +126,7 @@ class Params:
     distance_gain: float = 2.0
     latency: float = 0.12
     period: float = 0.1
+    goal_tolerance: float = 0.15
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -1,0 +1,226 @@
+"""Improved go-to-goal: a tangent-bug method over a footprint-aware free-travel histogram, with boundary following.
+
+Frames and units: robot frame REP-103 (x forward, y left, rad CCW; the goal too); m, m/s, rad/s, s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Final, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from ..checks import point
+from ..checks import state as checked_state
+from ..inputs import check_now
+from ..twist import STOP, Twist
+from .geometry import Cloud, cloud, free_travel_ahead, free_travel_along, free_travel_around, ramp, shape, step_time
+from .params import Params, checked_params
+
+__all__ = ["HEADINGS", "GotoState", "goto"]
+
+F64 = npt.NDArray[np.float64]
+
+HEADINGS: Final = np.linspace(-math.pi, math.pi, 120, endpoint=False)
+"""The candidate headings (rad, robot frame): every 3 degrees around the whole circle."""
+
+BLOCKED_COST: Final = 2.0
+"""m of path per m by which a heading's free travel falls short of what the way to the goal along it needs."""
+RISE: Final = 0.3
+"""m: seeking turns to boundary following when its best path estimate is this much longer than the shortest
+estimate it has had (the tangent-bug local minimum: a dead end, a U-trap, a wall across the way)."""
+LEAVE: Final = 0.3
+"""m: boundary following ends when the robot is this much nearer the goal than where it began following."""
+HUG: Final = 0.35
+"""m: boundary following takes the first heading, from the obstacle's side round, with this much free travel."""
+HUG_FROM: Final = math.radians(75.0)
+"""rad: boundary following looks for its heading from this far toward the obstacle's side round to the other."""
+GOAL_DEPTH: Final = 0.4
+"""m: a goal hidden behind returns (every return toward it nearer than it) that lie within ``clearance`` plus this
+of it is taken to be inside an obstacle."""
+HOLE: Final = math.radians(3.0)
+"""rad: the returns hiding a goal must leave no wider hole in its disc's angle (a missing return is no wall)."""
+STOP_NEAR: Final = 0.05
+"""m: a goal inside an obstacle is given up (the robot stops, ``unreachable``) once the free travel toward it is
+at most this: the robot is at the safe point nearest the goal along its approach."""
+
+MOVING: Final = 0.1
+"""m: a heading with no more free travel than this is not driven along (seeking turns to the freest one)."""
+
+Mode = Literal["seek", "follow"]
+
+_DEFAULT = Params()
+
+
+@dataclass(frozen=True, slots=True)
+class GotoState:
+    """Goto's memory; ``GotoState()`` (or ``None``) is the state on entering.
+
+    Attributes:
+        heading: the heading chosen by the last call (rad, robot frame at ``time``).
+        command: the last command returned (what the base is executing).
+        time: ``now`` of the last call (s), ``None`` before the first.
+        mode: ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
+        side: while following, ``+1`` going round counter-clockwise (the obstacle on the right), ``-1`` clockwise.
+        bound: while seeking, the shortest path estimate seen so far (m; ``inf`` before the first).
+        best: while following, the distance to the goal where following began (m).
+        distance: the goal's distance at the last call (m).
+        reached: the goal was within ``goal_tolerance`` at the last call (the twist was zero).
+        unreachable: the goal is inside an obstacle and the robot stopped at the safe point nearest it.
+    """
+
+    heading: float = 0.0
+    command: Twist = STOP
+    time: float | None = None
+    mode: Mode = "seek"
+    side: int = 1
+    bound: float = math.inf
+    best: float = math.inf
+    distance: float = math.inf
+    reached: bool = False
+    unreachable: bool = False
+
+
+def goto(
+    scan: Any, state: GotoState | None = None, *, now: float, goal: Any, params: Params | None = None
+) -> tuple[Twist, GotoState]:
+    """One step toward ``goal`` (x, y m, robot frame at this scan): return ``(twist, new_state)``; pure.
+
+    Algorithm (tangent bug over a free-travel histogram): for every heading of :data:`HEADINGS` the free travel
+    of a disc of radius ``clearance`` (``footprint_radius + margin``) is computed as for improved avoid. Seeking,
+    each heading ``h`` with travel ``f`` gives a path estimate: via the point of ``h`` nearest the goal when ``f``
+    gets there, else ``e + |goal - p|``, ``p`` the point ``e = min(f, lookahead)`` along ``h``, plus
+    :data:`BLOCKED_COST` per m by which ``f`` stops short of ``lookahead`` and of that nearest point (a heading
+    into a wall does not lead through it); the robot turns to the heading of least estimate plus ``turn_cost * |h|`` and
+    ``hold_cost`` per rad from the last choice. When the least estimate has grown :data:`RISE` above the least
+    seen (a local minimum: a dead end, a U-trap, a wall across the way) it follows the boundary, round the side it
+    was turning to: the first heading from :data:`HUG_FROM` on the obstacle's side round to the other with
+    :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than where it began
+    following (as Bug2 leaves an obstacle).
+
+    Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (hidden
+    behind returns within ``clearance + GOAL_DEPTH`` of it, or within ``clearance`` of one) is approached until
+    the free travel toward it is :data:`STOP_NEAR` or less; then the twist is zero and ``unreachable`` set.
+
+    The command turns at ``heading_gain * h`` and drives at ``max_speed * ramp(f) * max(0, cos h)``, ``f`` the
+    least free travel of the headings from straight ahead to ``h`` and straight ahead (each return grown by the
+    scan's skew, as improved avoid's), slowed to ``distance_gain * distance`` near the goal; then limited and
+    rate-limited (:func:`~behaviours.improved.geometry.shape`).
+
+    Guarantees: ``0 <= linear_x <= max_speed``, ``|angular_z| <= max_turn_rate``; no forward command when a return
+    lies within ``clearance`` straight ahead; a zero twist at the goal. ``params`` ``None`` means the defaults;
+    ``goal`` must be two finite numbers, ``now`` finite; the state is frozen and of fixed size.
+    """
+    now = check_now(now)
+    params = _DEFAULT if params is None else checked_params(params)
+    st = checked_state(state, GotoState)
+    gx, gy = point("goal", goal)
+    dt = step_time(st.time, now, params)
+    d, b = math.hypot(gx, gy), math.atan2(gy, gx)
+    if d <= params.goal_tolerance:
+        return STOP, GotoState(0.0, STOP, now, "seek", st.side, math.inf, math.inf, d, True, False)
+    c = cloud(scan)
+    if c.x.size == 0:
+        twist = shape(st.command, Twist(0.0, 0.0), dt, params)
+        return twist, GotoState(0.0, twist, now, st.mode, st.side, st.bound, st.best, d, False, False)
+    free = free_travel_around(c, HEADINGS, params.clearance)[0]
+    if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
+        return STOP, GotoState(b, STOP, now, st.mode, st.side, st.bound, st.best, d, False, True)
+    value = _estimates(free, d, b, params)
+    heading, mode, side, bound, best = _choose(st, free, value, d, b, dt, params)
+    twist = shape(st.command, _command(c, free, heading, d, st.command, params), dt, params)
+    return twist, GotoState(heading, twist, now, mode, side, bound, best, d, False, False)
+
+
+def _estimates(free: F64, d: float, b: float, params: Params) -> F64:
+    """Per heading: the path estimate to the goal through it (m, see :func:`goto`) for a goal ``d`` m away at
+    bearing ``b`` rad: to the point of the heading nearest the goal and on when its free travel gets there, else
+    to the end of its free travel (at most ``lookahead``) and on, plus :data:`BLOCKED_COST` per m by which it
+    stops short of ``lookahead`` and of that nearest point."""
+    along = d * np.cos(HEADINGS - b)
+    across = np.abs(d * np.sin(HEADINGS - b))
+    end = np.minimum(free, params.lookahead)
+    beyond = end + np.sqrt(np.maximum(d * d - 2.0 * end * along + end * end, 0.0))
+    passes = (along >= 0.0) & (along <= end)
+    short = np.maximum(np.minimum(params.lookahead, np.maximum(along, 0.0)) - free, 0.0)
+    return np.where(passes, along + across, beyond + BLOCKED_COST * short)
+
+
+def _choose(
+    st: GotoState, free: F64, value: F64, d: float, b: float, dt: float, params: Params
+) -> tuple[float, Mode, int, float, float]:
+    """The heading to turn to (rad), and the mode, side, bound and best of the new state (see :class:`GotoState`)
+    for a goal ``d`` m away at bearing ``b`` rad."""
+    held = _wrap(st.heading - st.command.angular_z * dt)
+    moving = free > MOVING
+    least = float(value[moving].min()) if moving.any() else float(value.min())
+    if st.mode == "follow":
+        if d < st.best - LEAVE:
+            return _seek(free, value, held, params), "seek", st.side, least, math.inf
+        return _hug(free, st.side), "follow", st.side, math.inf, st.best
+    heading = _seek(free, value, held, params)
+    if least > st.bound + RISE:  # round the side it was turning to, the obstacle on the other
+        side = 1 if _wrap(heading - b) >= 0 else -1
+        return _hug(free, side), "follow", side, math.inf, d
+    return heading, "seek", st.side, min(st.bound, least), math.inf
+
+
+def _seek(free: F64, value: F64, held: float, params: Params) -> float:
+    """The seeking heading (rad): the least path estimate plus the turn and hold costs among the headings with
+    more than :data:`MOVING` of free travel; the freest heading when none has."""
+    moving = free > MOVING
+    if not moving.any():
+        return float(HEADINGS[int(np.argmax(free))])
+    score = value + params.turn_cost * np.abs(HEADINGS) + params.hold_cost * np.abs(_wrap_all(HEADINGS - held))
+    return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
+
+
+def _hug(free: F64, side: int) -> float:
+    """Boundary following's heading (rad): going round with the obstacle on the right (``side`` +1), the first
+    heading counter-clockwise from ``-HUG_FROM`` with :data:`HUG` m of free travel (mirrored for -1); the freest
+    when none has."""
+    order = np.where(free >= HUG, np.mod(side * HEADINGS + HUG_FROM, 2 * math.pi), math.inf)
+    if not np.isfinite(order).any():
+        return float(HEADINGS[int(np.argmax(free))])
+    return float(HEADINGS[int(np.argmin(order))])
+
+
+def _command(c: Cloud, free: F64, heading: float, d: float, last: Twist, params: Params) -> Twist:
+    """The wanted twist: turn toward ``heading``, drive as far as the free travel from ahead to it allows."""
+    between = np.abs(HEADINGS) <= abs(heading) + 1e-9
+    between &= (HEADINGS * heading >= 0) | (np.abs(HEADINGS) < 1e-9)
+    grown = params.clearance + c.range * abs(last.angular_z) * c.scan_time
+    travel = min(float(free[between].min()) if between.any() else math.inf, free_travel_ahead(c, grown))
+    v = params.max_speed * ramp(travel, params) * max(0.0, math.cos(heading))
+    return Twist(min(v, params.distance_gain * d), params.heading_gain * heading)
+
+
+def _inside(c: Cloud, gx: float, gy: float, d: float, b: float, params: Params) -> bool:
+    """Whether the goal (``gx``, ``gy``) m, ``d`` m away at bearing ``b`` rad, looks inside an obstacle: within
+    ``clearance`` of a return, or hidden (every return within the goal disc's angle nearer than the goal, and
+    some) behind returns within ``clearance + GOAL_DEPTH`` of it."""
+    q = float(np.min(np.hypot(c.x - gx, c.y - gy)))
+    if q < params.clearance:
+        return True
+    if q >= params.clearance + GOAL_DEPTH:
+        return False
+    spread = math.asin(min(1.0, params.clearance / d))
+    rel = _wrap_all(c.angle - b)
+    toward = np.abs(rel) <= spread
+    if not toward.any() or not np.all(c.range[toward] < d):
+        return False
+    edges = np.concatenate(([-spread], np.sort(rel[toward]), [spread]))
+    return bool(np.max(np.diff(edges)) <= HOLE)  # covered: no hole the goal could be seen through
+
+
+def _wrap(a: float) -> float:
+    """``a`` (rad) wrapped to ``[-pi, pi)``."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _wrap_all(a: F64) -> F64:
+    """Angles ``a`` (rad) wrapped to ``[-pi, pi)``."""
+    out: F64 = (a + math.pi) % (2.0 * math.pi) - math.pi
+    return out
