@@ -6,7 +6,7 @@ Frames and units: robot frame REP-103 (x forward, y left, rad CCW; the goal too)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Final, Literal
 
 import numpy as np
@@ -26,17 +26,24 @@ F64 = npt.NDArray[np.float64]
 HEADINGS: Final = np.linspace(-math.pi, math.pi, 120, endpoint=False)
 """The candidate headings (rad, robot frame): every 3 degrees around the whole circle."""
 
-BLOCKED_COST: Final = 2.0
-"""m of path per m by which a heading's free travel falls short of what the way to the goal along it needs."""
-RISE: Final = 0.3
-"""m: seeking turns to boundary following when its best path estimate is this much longer than the shortest
-estimate it has had (the tangent-bug local minimum: a dead end, a U-trap, a wall across the way)."""
+HORIZON: Final = 4.0
+"""m: the path estimates look this far along each heading (a third of the LD19's range)."""
+STALL: Final = 6.0
+"""s: seeking turns to boundary following when it has not come :data:`PROGRESS` nearer the goal for this long (a
+local minimum: a dead end, a U-trap, a wall across the way, a gap it keeps trying and giving up)."""
+PROGRESS: Final = 0.25
+"""m: how much nearer the goal counts as progress."""
+FOLLOW_MAX: Final = 30.0
+"""s: boundary following that has not ended by then gives up; the next one goes round the other way."""
 LEAVE: Final = 0.3
 """m: boundary following ends when the robot is this much nearer the goal than where it began following."""
+SLACK: Final = 0.02
+"""m: headings are chosen for a disc this much wider than ``clearance``, except near the last choice while
+driving on (hysteresis: a gap that noise narrows in one scan is not given up)."""
+HOLD_BAND: Final = math.radians(6.0)
+"""rad: the headings within this of the last choice are judged without :data:`SLACK` while driving on."""
 HUG: Final = 0.35
 """m: boundary following takes the first heading, from the obstacle's side round, with this much free travel."""
-HUG_FROM: Final = math.radians(75.0)
-"""rad: boundary following looks for its heading from this far toward the obstacle's side round to the other."""
 GOAL_DEPTH: Final = 0.4
 """m: a goal hidden behind returns (every return toward it nearer than it) that lie within ``clearance`` plus this
 of it is taken to be inside an obstacle."""
@@ -63,9 +70,11 @@ class GotoState:
         command: the last command returned (what the base is executing).
         time: ``now`` of the last call (s), ``None`` before the first.
         mode: ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
-        side: while following, ``+1`` going round counter-clockwise (the obstacle on the right), ``-1`` clockwise.
-        bound: while seeking, the shortest path estimate seen so far (m; ``inf`` before the first).
+        side: the way boundary following goes round, ``+1`` counter-clockwise (the obstacle on the right), ``-1``
+            clockwise; when not following, the next one's (after one that gave up), or 0: the way seeking turns.
         best: while following, the distance to the goal where following began (m).
+        closest: the least distance to the goal since the last progress (m).
+        since: ``now`` of the last progress (s; see :data:`PROGRESS`), or when following began.
         distance: the goal's distance at the last call (m).
         reached: the goal was within ``goal_tolerance`` at the last call (the twist was zero).
         unreachable: the goal is inside an obstacle and the robot stopped at the safe point nearest it.
@@ -75,9 +84,10 @@ class GotoState:
     command: Twist = STOP
     time: float | None = None
     mode: Mode = "seek"
-    side: int = 1
-    bound: float = math.inf
+    side: int = 0
     best: float = math.inf
+    closest: float = math.inf
+    since: float | None = None
     distance: float = math.inf
     reached: bool = False
     unreachable: bool = False
@@ -96,7 +106,7 @@ def goto(
     into a wall does not lead through it); the robot turns to the heading of least estimate plus ``turn_cost * |h|`` and
     ``hold_cost`` per rad from the last choice. When the least estimate has grown :data:`RISE` above the least
     seen (a local minimum: a dead end, a U-trap, a wall across the way) it follows the boundary, round the side it
-    was turning to: the first heading from :data:`HUG_FROM` on the obstacle's side round to the other with
+    was turning to: the first heading from the nearest return on the obstacle's side round to the other with
     :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than where it began
     following (as Bug2 leaves an obstacle).
 
@@ -120,51 +130,48 @@ def goto(
     dt = step_time(st.time, now, params)
     d, b = math.hypot(gx, gy), math.atan2(gy, gx)
     if d <= params.goal_tolerance:
-        return STOP, GotoState(0.0, STOP, now, "seek", st.side, math.inf, math.inf, d, True, False)
+        return STOP, GotoState(0.0, STOP, now, "seek", st.side, distance=d, reached=True)
     c = cloud(scan)
     if c.x.size == 0:
-        twist = shape(st.command, Twist(0.0, 0.0), dt, params)
-        return twist, GotoState(0.0, twist, now, st.mode, st.side, st.bound, st.best, d, False, False)
-    free = free_travel_around(c, HEADINGS, params.clearance)[0]
-    if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
-        return STOP, GotoState(b, STOP, now, st.mode, st.side, st.bound, st.best, d, False, True)
-    value = _estimates(free, d, b, params)
-    heading, mode, side, bound, best = _choose(st, free, value, d, b, dt, params)
-    twist = shape(st.command, _command(c, free, heading, d, st.command, params), dt, params)
-    return twist, GotoState(heading, twist, now, mode, side, bound, best, d, False, False)
-
-
-def _estimates(free: F64, d: float, b: float, params: Params) -> F64:
-    """Per heading: the path estimate to the goal through it (m, see :func:`goto`) for a goal ``d`` m away at
-    bearing ``b`` rad: to the point of the heading nearest the goal and on when its free travel gets there, else
-    to the end of its free travel (at most ``lookahead``) and on, plus :data:`BLOCKED_COST` per m by which it
-    stops short of ``lookahead`` and of that nearest point."""
-    along = d * np.cos(HEADINGS - b)
-    across = np.abs(d * np.sin(HEADINGS - b))
-    end = np.minimum(free, params.lookahead)
-    beyond = end + np.sqrt(np.maximum(d * d - 2.0 * end * along + end * end, 0.0))
-    passes = (along >= 0.0) & (along <= end)
-    short = np.maximum(np.minimum(params.lookahead, np.maximum(along, 0.0)) - free, 0.0)
-    return np.where(passes, along + across, beyond + BLOCKED_COST * short)
-
-
-def _choose(
-    st: GotoState, free: F64, value: F64, d: float, b: float, dt: float, params: Params
-) -> tuple[float, Mode, int, float, float]:
-    """The heading to turn to (rad), and the mode, side, bound and best of the new state (see :class:`GotoState`)
-    for a goal ``d`` m away at bearing ``b`` rad."""
+        twist = shape(st.command, STOP, dt, params)
+        return twist, replace(st, heading=0.0, command=twist, time=now, distance=d)
     held = _wrap(st.heading - st.command.angular_z * dt)
-    moving = free > MOVING
-    least = float(value[moving].min()) if moving.any() else float(value.min())
+    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
+    if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
+        return STOP, replace(st, heading=b, command=STOP, time=now, distance=d, unreachable=True)
+    passing = st.command.linear_x >= params.max_speed / 2
+    free = np.where((np.abs(_wrap_all(HEADINGS - held)) <= HOLD_BAND) & passing, tight, wide)
+    seeking = _seek(free, _estimates(free, d, b), held, params)
+    new = _mode(st, now, d, b, seeking)
+    heading = seeking if new.mode == "seek" else _hug(c, free, new.side)
+    twist = shape(st.command, _command(c, tight, heading, d, st.command, params), dt, params)
+    return twist, replace(new, heading=heading, command=twist, time=now, distance=d)
+
+
+def _estimates(free: F64, d: float, b: float) -> F64:
+    """Per heading: how far from the goal (m; ``d`` m away at bearing ``b`` rad) the robot would get along it,
+    at the point of its free travel (at most :data:`HORIZON`) nearest the goal."""
+    along = d * np.cos(HEADINGS - b)
+    reach = np.minimum(np.minimum(free, HORIZON), np.maximum(along, 0.0))
+    out: F64 = np.sqrt(np.maximum(d * d - 2.0 * reach * along + reach * reach, 0.0))
+    return out
+
+
+def _mode(st: GotoState, now: float, d: float, b: float, seeking: float) -> GotoState:
+    """The state with this call's mode, side, best, closest and since (see :class:`GotoState`), for a goal ``d`` m
+    away at bearing ``b`` rad, ``seeking`` being the heading seeking would take (rad)."""
+    since = now if st.since is None or d < st.closest - PROGRESS else st.since
+    closest = d if since == now else st.closest
     if st.mode == "follow":
         if d < st.best - LEAVE:
-            return _seek(free, value, held, params), "seek", st.side, least, math.inf
-        return _hug(free, st.side), "follow", st.side, math.inf, st.best
-    heading = _seek(free, value, held, params)
-    if least > st.bound + RISE:  # round the side it was turning to, the obstacle on the other
-        side = 1 if _wrap(heading - b) >= 0 else -1
-        return _hug(free, side), "follow", side, math.inf, d
-    return heading, "seek", st.side, min(st.bound, least), math.inf
+            return replace(st, mode="seek", side=0, closest=d, since=now)
+        if now - since > FOLLOW_MAX or now < since:  # the next one goes round the other way
+            return replace(st, mode="seek", side=-st.side, closest=d, since=now)
+        return replace(st, closest=closest, since=since)
+    if now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
+        side = st.side or (1 if _wrap(seeking - b) >= 0 else -1)
+        return replace(st, mode="follow", side=side, best=d, closest=d, since=now)
+    return replace(st, closest=closest, since=since)
 
 
 def _seek(free: F64, value: F64, held: float, params: Params) -> float:
@@ -177,22 +184,25 @@ def _seek(free: F64, value: F64, held: float, params: Params) -> float:
     return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
 
 
-def _hug(free: F64, side: int) -> float:
+def _hug(c: Cloud, free: F64, side: int) -> float:
     """Boundary following's heading (rad): going round with the obstacle on the right (``side`` +1), the first
-    heading counter-clockwise from ``-HUG_FROM`` with :data:`HUG` m of free travel (mirrored for -1); the freest
-    when none has."""
-    order = np.where(free >= HUG, np.mod(side * HEADINGS + HUG_FROM, 2 * math.pi), math.inf)
+    heading counter-clockwise from the nearest return on the right (anywhere when none is) with :data:`HUG` m of
+    free travel (mirrored for -1); the freest heading when none has."""
+    on_side = c.angle * side <= 0.0
+    ranges = np.where(on_side, c.range, np.inf) if on_side.any() else c.range
+    toward = float(c.angle[int(np.argmin(ranges))])
+    order = np.where(free >= HUG, np.mod(side * (HEADINGS - toward), 2 * math.pi), math.inf)
     if not np.isfinite(order).any():
         return float(HEADINGS[int(np.argmax(free))])
     return float(HEADINGS[int(np.argmin(order))])
 
 
 def _command(c: Cloud, free: F64, heading: float, d: float, last: Twist, params: Params) -> Twist:
-    """The wanted twist: turn toward ``heading``, drive as far as the free travel from ahead to it allows."""
-    between = np.abs(HEADINGS) <= abs(heading) + 1e-9
-    between &= (HEADINGS * heading >= 0) | (np.abs(HEADINGS) < 1e-9)
+    """The wanted twist: turn toward ``heading`` (rad), drive as far as its free travel (``free`` per heading, m)
+    and the free travel straight ahead (each return grown by the scan's skew) allow, slowing near the goal."""
     grown = params.clearance + c.range * abs(last.angular_z) * c.scan_time
-    travel = min(float(free[between].min()) if between.any() else math.inf, free_travel_ahead(c, grown))
+    k = round((heading + math.pi) / (2 * math.pi) * HEADINGS.size) % HEADINGS.size
+    travel = min(float(free[k]), free_travel_ahead(c, grown))
     v = params.max_speed * ramp(travel, params) * max(0.0, math.cos(heading))
     return Twist(min(v, params.distance_gain * d), params.heading_gain * heading)
 
