@@ -28,7 +28,7 @@ HEADINGS: Final = np.linspace(-math.pi, math.pi, 120, endpoint=False)
 
 HORIZON: Final = 4.0
 """m: the path estimates look this far along each heading (a third of the LD19's range)."""
-STALL: Final = 6.0
+STALL: Final = 3.0
 """s: seeking turns to boundary following when it has not come :data:`PROGRESS` nearer the goal for this long (a
 local minimum: a dead end, a U-trap, a wall across the way, a gap it keeps trying and giving up)."""
 PROGRESS: Final = 0.25
@@ -36,7 +36,8 @@ PROGRESS: Final = 0.25
 FOLLOW_MAX: Final = 30.0
 """s: boundary following that has not ended by then gives up; the next one goes round the other way."""
 LEAVE: Final = 0.3
-"""m: boundary following ends when the robot is this much nearer the goal than where it began following."""
+"""m: boundary following ends when the robot is this much nearer the goal than it was before it began
+(``GotoState.best``)."""
 SLACK: Final = 0.02
 """m: headings are chosen for a disc this much wider than ``clearance``, except near the last choice while
 driving on (hysteresis: a gap that noise narrows in one scan is not given up)."""
@@ -47,6 +48,9 @@ HUG: Final = 0.35
 GOAL_DEPTH: Final = 0.4
 """m: a goal hidden behind returns (every return toward it nearer than it) that lie within ``clearance`` plus this
 of it is taken to be inside an obstacle."""
+INSIDE_RANGE: Final = 1.5
+"""m: a goal is only judged inside an obstacle from this near (farther, a scan taken while turning is skewed
+by more than the judgement's margins)."""
 HOLE: Final = math.radians(3.0)
 """rad: the returns hiding a goal must leave no wider hole in its disc's angle (a missing return is no wall)."""
 STOP_NEAR: Final = 0.05
@@ -72,7 +76,8 @@ class GotoState:
         mode: ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
         side: the way boundary following goes round, ``+1`` counter-clockwise (the obstacle on the right), ``-1``
             clockwise; when not following, the next one's (after one that gave up), or 0: the way seeking turns.
-        best: while following, the distance to the goal where following began (m).
+        best: while following, the least distance to the goal in the stretch without progress that began it (m;
+            the hit point of Bug2).
         closest: the least distance to the goal since the last progress (m).
         since: ``now`` of the last progress (s; see :data:`PROGRESS`), or when following began.
         distance: the goal's distance at the last call (m).
@@ -170,7 +175,7 @@ def _mode(st: GotoState, now: float, d: float, b: float, seeking: float) -> Goto
         return replace(st, closest=closest, since=since)
     if now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
         side = st.side or (1 if _wrap(seeking - b) >= 0 else -1)
-        return replace(st, mode="follow", side=side, best=d, closest=d, since=now)
+        return replace(st, mode="follow", side=side, best=min(st.closest, d), closest=d, since=now)
     return replace(st, closest=closest, since=since)
 
 
@@ -211,6 +216,8 @@ def _inside(c: Cloud, gx: float, gy: float, d: float, b: float, params: Params) 
     """Whether the goal (``gx``, ``gy``) m, ``d`` m away at bearing ``b`` rad, looks inside an obstacle: within
     ``clearance`` of a return, or hidden (every return within the goal disc's angle nearer than the goal, and
     some) behind returns within ``clearance + GOAL_DEPTH`` of it."""
+    if d > INSIDE_RANGE:
+        return False
     q = float(np.min(np.hypot(c.x - gx, c.y - gy)))
     if q < params.clearance:
         return True

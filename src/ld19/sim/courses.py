@@ -87,7 +87,7 @@ def passable(world: World, start: tuple[float, float], goal: tuple[float, float]
     free = clear.reshape(gx.shape) > radius
 
     def cell(p: tuple[float, float]) -> tuple[int, int]:
-        return int(round((p[0] - x0) / step)), int(round((p[1] - y0) / step))
+        return round((p[0] - x0) / step), round((p[1] - y0) / step)
 
     (si, sj), (ti, tj) = cell(start), cell(goal)
     if not (free[si, sj] and free[ti, tj]):
@@ -154,3 +154,139 @@ def poles(seed: int) -> Course:
             w.name = f"poles-{seed}"
             return Course(w.name, "poles", seed, w, (0.0, 0.0, 0.0), (10.0, 0.0), _limit(10.0))
     raise LD19ValueError(f"pole course {seed}: no passable layout in {DRAWS} draws")
+
+
+def _free_spot(w: World, rng: np.random.Generator, box: tuple[float, float, float, float], clear: float) -> tuple:
+    """A point (x, y m) drawn uniformly in ``box`` (x0, y0, x1, y1 m) at least ``clear`` m from every surface, or
+    ``None`` after 50 draws."""
+    for _ in range(50):
+        x, y = float(rng.uniform(box[0], box[2])), float(rng.uniform(box[1], box[3]))
+        if w.clearance(x, y) > clear:
+            return (x, y)
+    return None
+
+
+def _office(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float]] | None:
+    """Two or three rooms in a row along x, 3-4 m each and 3-5 m deep, the walls between them with one doorway
+    0.55-0.9 m wide each, 1-3 boxes of furniture a room; the start in the first room, the goal in the last."""
+    n, depth = int(rng.integers(2, 4)), float(rng.uniform(3.0, 5.0))
+    widths = rng.uniform(3.0, 4.0, n)
+    edges = np.concatenate(([0.0], np.cumsum(widths)))
+    w = World(name="office")
+    w.add_rect_room(0.0, 0.0, float(edges[-1]), depth)
+    for x in edges[1:-1]:
+        door = float(rng.uniform(0.55, 0.9))
+        lo = float(rng.uniform(0.3, depth - 0.3 - door))
+        w.add_segments([(x, 0.0, x, lo), (x, lo + door, x, depth)])
+    for k in range(n):
+        for _ in range(int(rng.integers(1, 4))):
+            cx, cy = float(rng.uniform(edges[k] + 0.6, edges[k + 1] - 0.6)), float(rng.uniform(0.5, depth - 0.5))
+            w.add_box(cx, cy, *(float(v) for v in rng.uniform(0.3, 1.0, 2)), yaw=float(rng.uniform(0, math.pi)))
+    start = _free_spot(w, rng, (0.4, 0.4, edges[1] - 0.4, depth - 0.4), 0.5)
+    goal = _free_spot(w, rng, (edges[-2] + 0.4, 0.4, edges[-1] - 0.4, depth - 0.4), 0.7)
+    if start is None or goal is None:
+        return None
+    return w, (start[0], start[1], float(rng.uniform(-math.pi, math.pi))), goal
+
+
+def _utrap(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float]] | None:
+    """A 10 x 8 m hall with a U-shaped trap 1.2-2.4 m wide and 1-2 m deep, open toward the start, the goal 1.5-3
+    m behind its bottom; a few poles about."""
+    w = World(name="utrap")
+    w.add_rect_room(0.0, 0.0, 10.0, 8.0)
+    width, depth = float(rng.uniform(1.2, 2.4)), float(rng.uniform(1.0, 2.0))
+    bx, cy = float(rng.uniform(4.0, 5.5)), float(rng.uniform(3.0, 5.0))
+    top, bottom = cy + width / 2, cy - width / 2
+    w.add_polygon([(bx - depth, top), (bx, top), (bx, bottom), (bx - depth, bottom)], closed=False)
+    for _ in range(int(rng.integers(0, 5))):
+        w.add_circle(float(rng.uniform(1.0, 9.0)), float(rng.uniform(0.5, 7.5)), float(rng.uniform(0.03, 0.1)))
+    sy = cy + float(rng.uniform(-0.3, 0.3)) * width
+    start = (float(rng.uniform(1.0, bx - depth - 1.0)), sy, 0.0)
+    goal = (bx + float(rng.uniform(1.5, 3.0)), cy + float(rng.uniform(-0.5, 0.5)))
+    if w.clearance(*start[:2]) <= 0.5 or w.clearance(*goal) <= 0.7:
+        return None
+    return w, start, goal
+
+
+def _forest(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float]] | None:
+    """A 12 x 6 m hall with poles of 3-10 cm radius, 0.2-1.2 per square metre over x 2-10 m; start (1, 3) facing
+    +x, the goal at x = 11 m."""
+    w = World(name="forest")
+    w.add_rect_room(0.0, 0.0, 12.0, 6.0)
+    count = int(rng.poisson(float(rng.uniform(0.2, 1.2)) * 8.0 * 6.0))
+    xs, ys, rs = rng.uniform(2.0, 10.0, count), rng.uniform(0.0, 6.0, count), rng.uniform(0.03, 0.10, count)
+    w.circles = np.column_stack([xs, ys, rs])
+    w.circle_reflectivity = rng.uniform(0.3, 0.9, count)
+    return w, (1.0, 3.0, 0.0), (11.0, float(rng.uniform(1.0, 5.0)))
+
+
+def _behind(rng: np.random.Generator, seed: int) -> tuple[World, Pose, tuple[float, float]] | None:
+    """One of :func:`~ld19.sim.rooms.random_room`'s rooms, the goal 1.5-4 m away within 45 degrees of straight
+    behind the start."""
+    w = random_room(seed + 1000 * int(rng.integers(0, 1000)))
+    x, y, yaw = w.start_pose
+    away, turn = float(rng.uniform(1.5, 4.0)), yaw + math.pi + float(rng.uniform(-math.pi / 4, math.pi / 4))
+    goal = (x + away * math.cos(turn), y + away * math.sin(turn))
+    x0, y0, x1, y1 = w.bounds()
+    if not (x0 < goal[0] < x1 and y0 < goal[1] < y1) or w.clearance(*goal) <= 0.5:
+        return None
+    return w, w.start_pose, goal
+
+
+def _inside(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float], float] | None:
+    """An 8 x 6 m hall with a pillar (0.25-0.5 m radius) or a box (0.5-1 m a side) 3-5 m ahead of the start, the
+    goal at its centre; also returns the distance from the goal to the nearest safe point (m)."""
+    w = World(name="inside")
+    w.add_rect_room(0.0, 0.0, 8.0, 6.0)
+    gx, gy = float(rng.uniform(4.0, 6.0)), float(rng.uniform(2.0, 4.0))
+    if rng.random() < 0.5:
+        radius = float(rng.uniform(0.25, 0.5))
+        w.add_circle(gx, gy, radius)
+        nearest = radius + PASS_RADIUS
+    else:
+        side = float(rng.uniform(0.5, 1.0))
+        w.add_box(gx, gy, side, side, yaw=float(rng.uniform(0, math.pi)))
+        nearest = side / 2 + PASS_RADIUS
+    return w, (1.0, float(rng.uniform(1.5, 4.5)), float(rng.uniform(-math.pi, math.pi))), (gx, gy), nearest
+
+
+_Layout = Callable[[np.random.Generator, int], tuple | None]
+
+_LAYOUTS: Final[Mapping[str, _Layout]] = MappingProxyType(
+    {
+        "office": lambda rng, seed: _office(rng),
+        "utrap": lambda rng, seed: _utrap(rng),
+        "forest": lambda rng, seed: _forest(rng),
+        "behind": _behind,
+        "inside": lambda rng, seed: _inside(rng),
+    }
+)
+
+FAMILIES: Final[Mapping[str, int]] = MappingProxyType(
+    {"poles": 40, "office": 20, "utrap": 20, "forest": 20, "behind": 20, "inside": 10}
+)
+"""The course families (see the module docstring) and how many seeded courses each has in :func:`courses`."""
+
+
+def course(family: str, seed: int) -> Course:
+    """Course ``seed`` of ``family`` (one of :data:`FAMILIES`); the same arguments give the same course."""
+    if family == "poles":
+        return poles(seed)
+    if family not in _LAYOUTS:
+        raise LD19ValueError(f"unknown course family {family!r}: expected one of {', '.join(FAMILIES)}")
+    for draw in range(DRAWS):
+        made = _LAYOUTS[family](_rng(family, seed, draw), seed)
+        if made is None:
+            continue
+        w, start, goal, *rest = made
+        inside = family == "inside"
+        if inside or passable(w, start[:2], goal, PASS_RADIUS):
+            w.name = f"{family}-{seed}"
+            distance = math.hypot(goal[0] - start[0], goal[1] - start[1])
+            return Course(w.name, family, seed, w, start, goal, _limit(distance), inside, *rest)
+    raise LD19ValueError(f"{family} course {seed}: no passable layout in {DRAWS} draws")
+
+
+def courses(families: Mapping[str, int] = FAMILIES) -> list[Course]:
+    """Every course: seeds ``0 .. count - 1`` of each family of ``families`` (name -> count), in that order."""
+    return [course(name, seed) for name, count in families.items() for seed in range(count)]
