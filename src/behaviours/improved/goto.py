@@ -31,6 +31,9 @@ HORIZON: Final = 4.0
 STALL: Final = 3.0
 """s: seeking turns to boundary following when it has not come :data:`PROGRESS` nearer the goal for this long (a
 local minimum: a dead end, a U-trap, a wall across the way, a gap it keeps trying and giving up)."""
+DEAD_END: Final = 0.05
+"""m: when no heading with free travel leads this much nearer the goal (a dead end), seeking turns to boundary
+following at once."""
 PROGRESS: Final = 0.25
 """m: how much nearer the goal counts as progress."""
 FOLLOW_MAX: Final = 30.0
@@ -44,7 +47,12 @@ driving on (hysteresis: a gap that noise narrows in one scan is not given up).""
 HOLD_BAND: Final = math.radians(6.0)
 """rad: the headings within this of the last choice are judged without :data:`SLACK` while driving on."""
 HUG: Final = 0.35
-"""m: boundary following takes the first heading, from the obstacle's side round, with this much free travel."""
+"""m: boundary following takes the first heading, from the wanted one round away from the obstacle, with this
+much free travel."""
+HUG_GAP: Final = 0.1
+"""m: boundary following keeps the nearest return this far beyond ``clearance``."""
+HUG_GAIN: Final = 3.0
+"""rad per m of distance error: how far boundary following turns from the tangent (at most 45 degrees)."""
 GOAL_DEPTH: Final = 0.4
 """m: a goal hidden behind returns (every return toward it nearer than it) that lie within ``clearance`` plus this
 of it is taken to be inside an obstacle."""
@@ -109,11 +117,13 @@ def goto(
     gets there, else ``e + |goal - p|``, ``p`` the point ``e = min(f, lookahead)`` along ``h``, plus
     :data:`BLOCKED_COST` per m by which ``f`` stops short of ``lookahead`` and of that nearest point (a heading
     into a wall does not lead through it); the robot turns to the heading of least estimate plus ``turn_cost * |h|`` and
-    ``hold_cost`` per rad from the last choice. When the least estimate has grown :data:`RISE` above the least
-    seen (a local minimum: a dead end, a U-trap, a wall across the way) it follows the boundary, round the side it
-    was turning to: the first heading from the nearest return on the obstacle's side round to the other with
-    :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than where it began
-    following (as Bug2 leaves an obstacle).
+    ``hold_cost`` per rad from the last choice. When no heading leads :data:`DEAD_END` nearer the goal, or it
+    has not come :data:`PROGRESS` nearer for :data:`STALL` s (a local minimum: a dead end, a U-trap, a wall
+    across the way), it follows the boundary, round the side it was turning to: along the tangent of the nearest
+    return on that side at ``clearance + HUG_GAP``, or the first heading from there away from the obstacle with
+    :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than it had been before
+    (as Bug2 leaves an obstacle), or after :data:`FOLLOW_MAX` s without progress (the next time round the other
+    way).
 
     Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (hidden
     behind returns within ``clearance + GOAL_DEPTH`` of it, or within ``clearance`` of one) is approached until
@@ -146,9 +156,10 @@ def goto(
         return STOP, replace(st, heading=b, command=STOP, time=now, distance=d, unreachable=True)
     passing = st.command.linear_x >= params.max_speed / 2
     free = np.where((np.abs(_wrap_all(HEADINGS - held)) <= HOLD_BAND) & passing, tight, wide)
-    seeking = _seek(free, _estimates(free, d, b), held, params)
-    new = _mode(st, now, d, b, seeking)
-    heading = seeking if new.mode == "seek" else _hug(c, free, new.side)
+    value = _estimates(free, d, b)
+    seeking = _seek(free, value, held, params)
+    new = _mode(st, now, d, b, seeking, not np.any((free > MOVING) & (value < d - DEAD_END)))
+    heading = seeking if new.mode == "seek" else _hug(c, free, new.side, params)
     twist = shape(st.command, _command(c, tight, heading, d, st.command, params), dt, params)
     return twist, replace(new, heading=heading, command=twist, time=now, distance=d)
 
@@ -162,9 +173,10 @@ def _estimates(free: F64, d: float, b: float) -> F64:
     return out
 
 
-def _mode(st: GotoState, now: float, d: float, b: float, seeking: float) -> GotoState:
+def _mode(st: GotoState, now: float, d: float, b: float, seeking: float, dead: bool) -> GotoState:
     """The state with this call's mode, side, best, closest and since (see :class:`GotoState`), for a goal ``d`` m
-    away at bearing ``b`` rad, ``seeking`` being the heading seeking would take (rad)."""
+    away at bearing ``b`` rad, ``seeking`` being the heading seeking would take (rad), ``dead`` whether no heading
+    leads :data:`DEAD_END` nearer the goal."""
     since = now if st.since is None or d < st.closest - PROGRESS else st.since
     closest = d if since == now else st.closest
     if st.mode == "follow":
@@ -173,7 +185,7 @@ def _mode(st: GotoState, now: float, d: float, b: float, seeking: float) -> Goto
         if now - since > FOLLOW_MAX or now < since:  # the next one goes round the other way
             return replace(st, mode="seek", side=-st.side, closest=d, since=now)
         return replace(st, closest=closest, since=since)
-    if now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
+    if dead or now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
         side = st.side or (1 if _wrap(seeking - b) >= 0 else -1)
         return replace(st, mode="follow", side=side, best=min(st.closest, d), closest=d, since=now)
     return replace(st, closest=closest, since=since)
@@ -189,14 +201,17 @@ def _seek(free: F64, value: F64, held: float, params: Params) -> float:
     return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
 
 
-def _hug(c: Cloud, free: F64, side: int) -> float:
-    """Boundary following's heading (rad): going round with the obstacle on the right (``side`` +1), the first
-    heading counter-clockwise from the nearest return on the right (anywhere when none is) with :data:`HUG` m of
-    free travel (mirrored for -1); the freest heading when none has."""
+def _hug(c: Cloud, free: F64, side: int, params: Params) -> float:
+    """Boundary following's heading (rad), going round with the obstacle on the right (``side`` +1; mirrored for
+    -1): along the tangent of the nearest return on the right (anywhere when none is), turned toward it when it is
+    farther than ``clearance + HUG_GAP`` and away when nearer (:data:`HUG_GAIN`); if that heading has less than
+    :data:`HUG` m of free travel, the first heading counter-clockwise from it that has; the freest when none."""
     on_side = c.angle * side <= 0.0
     ranges = np.where(on_side, c.range, np.inf) if on_side.any() else c.range
-    toward = float(c.angle[int(np.argmin(ranges))])
-    order = np.where(free >= HUG, np.mod(side * (HEADINGS - toward), 2 * math.pi), math.inf)
+    k = int(np.argmin(ranges))
+    error = min(max(HUG_GAIN * (float(c.range[k]) - params.clearance - HUG_GAP), -math.pi / 4), math.pi / 4)
+    want = float(c.angle[k]) + side * (math.pi / 2 - error)
+    order = np.where(free >= HUG, np.mod(side * (HEADINGS - want) + math.pi / 120, 2 * math.pi), math.inf)
     if not np.isfinite(order).any():
         return float(HEADINGS[int(np.argmax(free))])
     return float(HEADINGS[int(np.argmin(order))])
