@@ -1,4 +1,4 @@
-"""Side-effect-free robot behaviours (avoid, follow, guard) driven by lidar scans.
+"""Side-effect-free robot behaviours (avoid, follow, guard, and goto to a goal) driven by lidar scans.
 
 Each behaviour is a pure function ``twist, state = behaviour(scan, state, now=t, params=Params(...))``: ``scan`` is
 LaserScan-shaped (``ranges`` in m and ``angle_increment`` in rad, optionally ``angle_min``: ld19's ``LaserScan``,
@@ -7,8 +7,9 @@ duck typing (see :mod:`behaviours.inputs`; a point scan is windowed by angle, se
 ``state`` is ``None`` on entering the behaviour, else the immutable state the previous call returned; ``now`` is in
 seconds on any monotonic clock (nothing reads a clock). The returned :class:`Twist` is the command to execute now.
 They reproduce the seed robot's ``lidar_controller`` modes 1-3 exactly (both sides of each threshold are pinned
-in ld19's ``tests/test_behaviours_edges.py``), except for the deliberate deviations below. :mod:`behaviours.improved`
-holds a second family of the same shape, designed without the seed's limits; :data:`FAMILIES`
+in ld19's ``tests/test_behaviours_edges.py``), except for the deliberate deviations below; :func:`goto` (which
+also takes ``goal=(x, y)``, m in the robot frame) is built from their parts, the seed having no such mode.
+:mod:`behaviours.improved` holds a second family of the same shape, designed without the seed's limits; :data:`FAMILIES`
 (:mod:`behaviours.registry`) names both.
 
 Deliberate deviations from the original node (all of them):
@@ -38,6 +39,7 @@ A robot loop::
 from . import improved, inputs, pid, registry, window
 from .avoid import AvoidState, avoid
 from .follow import FollowState, follow
+from .goto import GotoState, goto
 from .guard import GuardState, guard
 from .params import Params
 from .pid import Gains, PIDState
@@ -51,6 +53,7 @@ __all__ = [
     "AvoidState",
     "FollowState",
     "Gains",
+    "GotoState",
     "GuardState",
     "LaserScanLike",
     "PIDState",
@@ -61,6 +64,7 @@ __all__ = [
     "Twist",
     "avoid",
     "follow",
+    "goto",
     "guard",
     "improved",
     "inputs",

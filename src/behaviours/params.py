@@ -42,6 +42,7 @@ LIMITS: Final[Mapping[str, Limit]] = MappingProxyType(
         "integral_limit": Limit(0.0, 1000.0, "error units x s"),
         "yaw_gains": Limit(-1000.0, 1000.0, "per gain (kp, ki, kd)"),
         "dist_gains": Limit(-1000.0, 1000.0, "per gain (kp, ki, kd)"),
+        "goal_tolerance": Limit(0.0, 5.0, "m", lo_open=True),
     }
 )
 """Every field's allowed values (:class:`behaviours.checks.Limit`, in the field's units; the gains' limit holds for
@@ -107,6 +108,8 @@ class Params:
         a linear command (follow) with magnitude below this is sent as 0 (m/s), in [0, 5].
     integral_limit
         PID integral clamp (+-, error units * s), in [0, 1000].
+    goal_tolerance
+        goto has reached its goal when it is at most this far (m), in (0, 5]; not the seed's (it has no goto).
     """
 
     threshold: float = 0.6
@@ -126,6 +129,7 @@ class Params:
     z_zero: float = 0.008
     x_zero: float = 0.05
     integral_limit: float = INTEGRAL_LIMIT
+    goal_tolerance: float = 0.15
 
     def __post_init__(self) -> None:
         for f in fields(self):

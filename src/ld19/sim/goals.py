@@ -25,21 +25,23 @@ import numpy as np
 
 import behaviours
 
+from ..errors import LD19ValueError
 from ..scan_config import ScanConfig
 from ..stream import Stream
+from . import courses
 from .courses import Course
 from .metrics import trapped_seconds
 from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
 
-__all__ = ["GOTO", "NEAREST_TOLERANCE", "ROBOT", "GoalRun", "drive_to", "goal_params", "table"]
+__all__ = ["GOTO", "NEAREST_TOLERANCE", "ROBOT", "GoalRun", "drive_to", "evaluate", "goal_params", "table"]
 
 ROBOT: Final = RobotConfig(footprint_radius=0.2, max_linear=0.3)
 """The base of the goal courses: a 0.2 m footprint radius, 0.3 m/s top speed."""
 NEAREST_TOLERANCE: Final = 0.3
 """m: a goal inside an obstacle is handled when the robot stops within this of the nearest safe point."""
-GOTO: Final = {"improved": behaviours.improved.goto}
+GOTO: Final = {"seed": behaviours.goto, "improved": behaviours.improved.goto}
 """The goal-seeking behaviours by family."""
 
 
@@ -53,7 +55,9 @@ def goal_params(family: str = "improved", robot: RobotConfig = ROBOT) -> Any:
             speed=robot.max_linear,
             max_speed=robot.max_linear,
         )
-    raise ValueError(family)
+    if family == "seed":
+        return behaviours.Params(speed=robot.max_linear)
+    raise LD19ValueError(f"unknown family {family!r}: expected one of {', '.join(GOTO)}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -108,7 +112,7 @@ def drive_to(
         for scan in stream.feed(data):
             twist, state = policy(scan.to_laserscan(), state, now=t, goal=_local(course.goal, base.pose), params=params)
             base.command(float(twist.linear_x), float(twist.angular_z))
-            done = bool(state.reached or state.unreachable)
+            done = bool(state.reached or getattr(state, "unreachable", False))
     return _measure(course, family, state, base, np.array(path), t, clearance, step)
 
 
@@ -124,7 +128,7 @@ def _measure(
 ) -> GoalRun:
     """The :class:`GoalRun` of a finished run."""
     reached = bool(state is not None and state.reached)
-    unreachable = bool(state is not None and getattr(state, "unreachable", False))
+    unreachable = bool(getattr(state, "unreachable", False))
     final = math.hypot(course.goal[0] - base.pose[0], course.goal[1] - base.pose[1])
     contacts = len(base.collisions)
     if course.inside:
@@ -173,4 +177,19 @@ def table(runs: Iterable[GoalRun]) -> list[dict[str, Any]]:
     return out
 
 
-Runner = Callable[[Course], GoalRun]
+def evaluate(
+    chosen: Iterable[Course] | None = None,
+    *,
+    family: str = "improved",
+    progress: Callable[[GoalRun], None] | None = None,
+) -> tuple[list[GoalRun], list[dict[str, Any]]]:
+    """Drive ``family``'s goto on every course (``chosen``, default all of :func:`ld19.sim.courses.courses`), one
+    after the other in this process, sensor seed 0; ``progress`` is called with each run. Returns the runs and
+    their :func:`table`."""
+    runs = []
+    for c in courses.courses() if chosen is None else chosen:
+        run = drive_to(c, family=family)
+        runs.append(run)
+        if progress is not None:
+            progress(run)
+    return runs, table(runs)
