@@ -95,8 +95,10 @@ nav:
           - ld19.io.ws_guard: reference/ld19.io.ws_guard.md
       - ld19.sim:
           - ld19.sim: reference/ld19.sim.md
+          - ld19.sim.courses: reference/ld19.sim.courses.md
           - ld19.sim.drive: reference/ld19.sim.drive.md
           - ld19.sim.encode: reference/ld19.sim.encode.md
+          - ld19.sim.goals: reference/ld19.sim.goals.md
           - ld19.sim.loop: reference/ld19.sim.loop.md
           - ld19.sim.metrics: reference/ld19.sim.metrics.md
           - ld19.sim.raycast: reference/ld19.sim.raycast.md
@@ -145,11 +147,13 @@ nav:
           - behaviours.avoid: reference/behaviours.avoid.md
           - behaviours.checks: reference/behaviours.checks.md
           - behaviours.follow: reference/behaviours.follow.md
+          - behaviours.goto: reference/behaviours.goto.md
           - behaviours.guard: reference/behaviours.guard.md
           - behaviours.improved: reference/behaviours.improved.md
           - behaviours.improved.avoid: reference/behaviours.improved.avoid.md
           - behaviours.improved.follow: reference/behaviours.improved.follow.md
           - behaviours.improved.geometry: reference/behaviours.improved.geometry.md
+          - behaviours.improved.goto: reference/behaviours.improved.goto.md
           - behaviours.improved.guard: reference/behaviours.improved.guard.md
           - behaviours.improved.params: reference/behaviours.improved.params.md
           - behaviours.improved.track: reference/behaviours.improved.track.md

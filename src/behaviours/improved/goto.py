@@ -77,20 +77,32 @@ _DEFAULT = Params()
 class GotoState:
     """Goto's memory; ``GotoState()`` (or ``None``) is the state on entering.
 
-    Attributes:
-        heading: the heading chosen by the last call (rad, robot frame at ``time``).
-        command: the last command returned (what the base is executing).
-        time: ``now`` of the last call (s), ``None`` before the first.
-        mode: ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
-        side: the way boundary following goes round, ``+1`` counter-clockwise (the obstacle on the right), ``-1``
-            clockwise; when not following, the next one's (after one that gave up), or 0: the way seeking turns.
-        best: while following, the least distance to the goal in the stretch without progress that began it (m;
-            the hit point of Bug2).
-        closest: the least distance to the goal since the last progress (m).
-        since: ``now`` of the last progress (s; see :data:`PROGRESS`), or when following began.
-        distance: the goal's distance at the last call (m).
-        reached: the goal was within ``goal_tolerance`` at the last call (the twist was zero).
-        unreachable: the goal is inside an obstacle and the robot stopped at the safe point nearest it.
+    Attributes
+    ----------
+    heading
+        the heading chosen by the last call (rad, robot frame at ``time``).
+    command
+        the last command returned (what the base is executing).
+    time
+        ``now`` of the last call (s), ``None`` before the first.
+    mode
+        ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
+    side
+        the way boundary following goes round, ``+1`` counter-clockwise (the obstacle on the right), ``-1``
+        clockwise; when not following, the next one's (after one that gave up), or 0: the way seeking turns.
+    best
+        while following, the least distance to the goal in the stretch without progress that began it (m;
+        the hit point of Bug2).
+    closest
+        the least distance to the goal since the last progress (m).
+    since
+        ``now`` of the last progress (s; see :data:`PROGRESS`), or when following began.
+    distance
+        the goal's distance at the last call (m).
+    reached
+        the goal was within ``goal_tolerance`` at the last call (the twist was zero).
+    unreachable
+        the goal is inside an obstacle and the robot stopped at the safe point nearest it.
     """
 
     heading: float = 0.0
@@ -111,12 +123,11 @@ def goto(
 ) -> tuple[Twist, GotoState]:
     """One step toward ``goal`` (x, y m, robot frame at this scan): return ``(twist, new_state)``; pure.
 
-    Algorithm (tangent bug over a free-travel histogram): for every heading of :data:`HEADINGS` the free travel
-    of a disc of radius ``clearance`` (``footprint_radius + margin``) is computed as for improved avoid. Seeking,
-    each heading ``h`` with travel ``f`` gives a path estimate: via the point of ``h`` nearest the goal when ``f``
-    gets there, else ``e + |goal - p|``, ``p`` the point ``e = min(f, lookahead)`` along ``h``, plus
-    :data:`BLOCKED_COST` per m by which ``f`` stops short of ``lookahead`` and of that nearest point (a heading
-    into a wall does not lead through it); the robot turns to the heading of least estimate plus ``turn_cost * |h|`` and
+    Algorithm (a bug algorithm over a free-travel histogram): for every heading of :data:`HEADINGS` the free
+    travel of a disc of radius ``clearance + SLACK`` (``footprint_radius + margin``; without :data:`SLACK` within
+    :data:`HOLD_BAND` of the last choice while driving on) is computed as for improved avoid. Seeking, each heading
+    is worth the distance from the goal of its free travel's point nearest the goal (at most :data:`HORIZON`
+    along it): the robot turns to the heading of least worth plus ``turn_cost * |h|`` and
     ``hold_cost`` per rad from the last choice. When no heading leads :data:`DEAD_END` nearer the goal, or it
     has not come :data:`PROGRESS` nearer for :data:`STALL` s (a local minimum: a dead end, a U-trap, a wall
     across the way), it follows the boundary, round the side it was turning to: along the tangent of the nearest
@@ -130,9 +141,9 @@ def goto(
     the free travel toward it is :data:`STOP_NEAR` or less; then the twist is zero and ``unreachable`` set.
 
     The command turns at ``heading_gain * h`` and drives at ``max_speed * ramp(f) * max(0, cos h)``, ``f`` the
-    least free travel of the headings from straight ahead to ``h`` and straight ahead (each return grown by the
-    scan's skew, as improved avoid's), slowed to ``distance_gain * distance`` near the goal; then limited and
-    rate-limited (:func:`~behaviours.improved.geometry.shape`).
+    lesser of the free travel along ``h`` and straight ahead (a disc of ``clearance``; each return grown by the
+    scan's skew for the latter, as improved avoid's), slowed to ``distance_gain * distance`` near the goal; then
+    limited and rate-limited (:func:`~behaviours.improved.geometry.shape`).
 
     Guarantees: ``0 <= linear_x <= max_speed``, ``|angular_z| <= max_turn_rate``; no forward command when a return
     lies within ``clearance`` straight ahead; a zero twist at the goal. ``params`` ``None`` means the defaults;

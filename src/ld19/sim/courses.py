@@ -269,7 +269,8 @@ FAMILIES: Final[Mapping[str, int]] = MappingProxyType(
 
 
 def course(family: str, seed: int) -> Course:
-    """Course ``seed`` of ``family`` (one of :data:`FAMILIES`); the same arguments give the same course."""
+    """Course ``seed`` of ``family`` (one of :data:`FAMILIES`): world in m, poses in m and rad, the time limit
+    in s; the same arguments give the same course."""
     if family == "poles":
         return poles(seed)
     if family not in _LAYOUTS:

@@ -185,7 +185,7 @@ def evaluate(
 ) -> tuple[list[GoalRun], list[dict[str, Any]]]:
     """Drive ``family``'s goto on every course (``chosen``, default all of :func:`ld19.sim.courses.courses`), one
     after the other in this process, sensor seed 0; ``progress`` is called with each run. Returns the runs and
-    their :func:`table`."""
+    their :func:`table` (times in s, lengths in m)."""
     runs = []
     for c in courses.courses() if chosen is None else chosen:
         run = drive_to(c, family=family)
