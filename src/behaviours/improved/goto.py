@@ -36,8 +36,11 @@ DEAD_END: Final = 0.05
 following at once."""
 PROGRESS: Final = 0.25
 """m: how much nearer the goal counts as progress."""
-FOLLOW_MAX: Final = 30.0
+FOLLOW_MAX: Final = 15.0
 """s: boundary following that has not ended by then gives up; the next one goes round the other way."""
+FOLLOW_AWAY: Final = 2.5
+"""m: boundary following that takes the robot this much farther from the goal than it was before gives up too
+(in a field of obstacles the boundary it follows can lead back the way it came)."""
 LEAVE: Final = 0.3
 """m: boundary following ends when the robot is this much nearer the goal than it was before it began
 (``GotoState.best``)."""
@@ -49,6 +52,9 @@ HOLD_BAND: Final = math.radians(6.0)
 HUG: Final = 0.35
 """m: boundary following takes the first heading, from the wanted one round away from the obstacle, with this
 much free travel."""
+WALL_WINDOW: Final = math.radians(60.0)
+"""rad: boundary following keeps to the obstacle it follows: the nearest return within this of the last one's
+bearing (the side of the robot is no guide while it turns on the spot)."""
 HUG_GAP: Final = 0.1
 """m: boundary following keeps the nearest return this far beyond ``clearance``."""
 HUG_GAIN: Final = 3.0
@@ -97,6 +103,8 @@ class GotoState:
         the least distance to the goal since the last progress (m).
     since
         ``now`` of the last progress (s; see :data:`PROGRESS`), or when following began.
+    wall
+        while following, the bearing of the return followed at the last call (rad, robot frame at ``time``).
     distance
         the goal's distance at the last call (m).
     reached
@@ -113,6 +121,7 @@ class GotoState:
     best: float = math.inf
     closest: float = math.inf
     since: float | None = None
+    wall: float | None = None
     distance: float = math.inf
     reached: bool = False
     unreachable: bool = False
@@ -133,8 +142,8 @@ def goto(
     across the way), it follows the boundary, round the side it was turning to: along the tangent of the nearest
     return on that side at ``clearance + HUG_GAP``, or the first heading from there away from the obstacle with
     :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than it had been before
-    (as Bug2 leaves an obstacle), or after :data:`FOLLOW_MAX` s without progress (the next time round the other
-    way).
+    (as Bug2 leaves an obstacle), or gives up after :data:`FOLLOW_MAX` s without progress or
+    :data:`FOLLOW_AWAY` m farther (the next time round the other way).
 
     Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (hidden
     behind returns within ``clearance + GOAL_DEPTH`` of it, or within ``clearance`` of one) is approached until
@@ -170,9 +179,14 @@ def goto(
     value = _estimates(free, d, b)
     seeking = _seek(free, value, held, params)
     new = _mode(st, now, d, b, seeking, not np.any((free > MOVING) & (value < d - DEAD_END)))
-    heading = seeking if new.mode == "seek" else _hug(c, free, new.side, params)
+    wall = None
+    if new.mode == "seek":
+        heading = seeking
+    else:
+        carried = None if st.wall is None or st.mode != "follow" else _wrap(st.wall - st.command.angular_z * dt)
+        heading, wall = _hug(c, free, new.side, carried, params)
     twist = shape(st.command, _command(c, tight, heading, d, st.command, params), dt, params)
-    return twist, replace(new, heading=heading, command=twist, time=now, distance=d)
+    return twist, replace(new, heading=heading, command=twist, time=now, distance=d, wall=wall)
 
 
 def _estimates(free: F64, d: float, b: float) -> F64:
@@ -193,7 +207,7 @@ def _mode(st: GotoState, now: float, d: float, b: float, seeking: float, dead: b
     if st.mode == "follow":
         if d < st.best - LEAVE:
             return replace(st, mode="seek", side=0, closest=d, since=now)
-        if now - since > FOLLOW_MAX or now < since:  # the next one goes round the other way
+        if now - since > FOLLOW_MAX or now < since or d > st.best + FOLLOW_AWAY:  # the next goes the other way
             return replace(st, mode="seek", side=-st.side, closest=d, since=now)
         return replace(st, closest=closest, since=since)
     if dead or now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
@@ -212,20 +226,23 @@ def _seek(free: F64, value: F64, held: float, params: Params) -> float:
     return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
 
 
-def _hug(c: Cloud, free: F64, side: int, params: Params) -> float:
-    """Boundary following's heading (rad), going round with the obstacle on the right (``side`` +1; mirrored for
-    -1): along the tangent of the nearest return on the right (anywhere when none is), turned toward it when it is
-    farther than ``clearance + HUG_GAP`` and away when nearer (:data:`HUG_GAIN`); if that heading has less than
-    :data:`HUG` m of free travel, the first heading counter-clockwise from it that has; the freest when none."""
-    on_side = c.angle * side <= 0.0
-    ranges = np.where(on_side, c.range, np.inf) if on_side.any() else c.range
-    k = int(np.argmin(ranges))
+def _hug(c: Cloud, free: F64, side: int, wall: float | None, params: Params) -> tuple[float, float]:
+    """Boundary following's heading (rad) and the bearing of the return it follows (rad), going round with the
+    obstacle on the right (``side`` +1; mirrored for -1). The followed return is the nearest within
+    :data:`WALL_WINDOW` of ``wall`` (the last one's bearing, carried into this frame), else the nearest on the
+    right (anywhere when none is). The heading is along its tangent, turned toward it when it is farther than
+    ``clearance + HUG_GAP`` and away when nearer (:data:`HUG_GAIN`); if that heading has less than :data:`HUG` m
+    of free travel, the first heading counter-clockwise from it that has; the freest when none."""
+    near = np.zeros(c.x.size, dtype=bool) if wall is None else np.abs(_wrap_all(c.angle - wall)) <= WALL_WINDOW
+    if not near.any():
+        near = c.angle * side <= 0.0
+    k = int(np.argmin(np.where(near, c.range, np.inf))) if near.any() else int(np.argmin(c.range))
     error = min(max(HUG_GAIN * (float(c.range[k]) - params.clearance - HUG_GAP), -math.pi / 4), math.pi / 4)
     want = float(c.angle[k]) + side * (math.pi / 2 - error)
     order = np.where(free >= HUG, np.mod(side * (HEADINGS - want) + math.pi / 120, 2 * math.pi), math.inf)
     if not np.isfinite(order).any():
-        return float(HEADINGS[int(np.argmax(free))])
-    return float(HEADINGS[int(np.argmin(order))])
+        return float(HEADINGS[int(np.argmax(free))]), float(c.angle[k])
+    return float(HEADINGS[int(np.argmin(order))]), float(c.angle[k])
 
 
 def _command(c: Cloud, free: F64, heading: float, d: float, last: Twist, params: Params) -> Twist:

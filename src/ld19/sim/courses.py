@@ -39,7 +39,7 @@ POLE_RADIUS: Final = 0.075
 PASS_RADIUS: Final = 0.23
 """m: every reachable goal is reachable by a disc of this radius (a 0.2 m footprint with 3 cm to spare)."""
 TIME_FACTOR: Final = 4.0
-"""A course's time limit is this many times the straight-line time at :data:`SPEED`, and at least 30 s."""
+"""A course's time limit is 30 s plus this many times the straight-line time at :data:`SPEED`."""
 SPEED: Final = 0.3
 """m/s: the speed the time limits are computed for."""
 DRAWS: Final = 50
@@ -71,7 +71,7 @@ class Course:
 
 def _limit(distance: float) -> float:
     """The time limit (s) of a course whose goal is ``distance`` m from its start."""
-    return max(30.0, TIME_FACTOR * distance / SPEED)
+    return 30.0 + TIME_FACTOR * distance / SPEED
 
 
 def passable(world: World, start: tuple[float, float], goal: tuple[float, float], radius: float) -> bool:
