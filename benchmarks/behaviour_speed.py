@@ -10,8 +10,10 @@ Times are this thread's CPU time (``time.thread_time``), so the waits of a busy 
 1. per call (us) on a 450-point ``ld19.Scan`` (LD19) and a 2000-beam LaserScan (STL-27L size): the original node's
    callback restated in plain numpy (``OriginalNode``, on the same ranges as a Python list), the seed family and
    ``behaviours.improved``, each behaviour with the ratio to the original's same mode;
-2. the improved family on a LaserScan of ``--big`` ranges (ms per call; target: under 50 ms for 100,000);
-3. the robot's step: the bytes of one revolution -> ``Stream.feed`` -> behaviour -> twist, for each behaviour of
+2. goto of both families (``behaviours.goto``, ``behaviours.improved.goto``, the goal 2 m ahead and 0.5 m to the
+   left) on the same scans, with the ratio to the original node's avoid (issue 27's target: improved at most 10x);
+3. the improved family on a LaserScan of ``--big`` ranges (ms per call; target: under 50 ms for 100,000);
+4. the robot's step: the bytes of one revolution -> ``Stream.feed`` -> behaviour -> twist, for each behaviour of
    both families, for an LD19 (450 points) and an STL-27L (2160 points) at 10 Hz, per step (us) and as a share of
    the scan period (0.1 s).
 
@@ -101,8 +103,40 @@ def per_call(rounds: int) -> None:
             print(f"  {family:15} " + "  ".join(cells))
 
 
+GOTO_GOAL = (2.0, 0.5)
+"""m, robot frame: goto's goal in the benchmark (ahead and to the left, beyond the room's post)."""
+
+
+def goto_stepper(family: str, scan: Any) -> Callable[[], object]:
+    """A call of ``family``'s goto on ``scan`` toward :data:`GOTO_GOAL` from the state its last call returned."""
+    fn = behaviours.improved.goto if family == "improved" else behaviours.goto
+    params = PARAMS[family]()
+    box: dict[str, Any] = {"t": 0.0, "state": None}
+
+    def call() -> object:
+        box["t"] += 0.1
+        twist, box["state"] = fn(scan, box["state"], now=box["t"], goal=GOTO_GOAL, params=params)
+        return twist
+
+    call()
+    return call
+
+
+def per_call_goto(rounds: int) -> None:
+    """Section 2: goto's per-call cost and its ratio to the original node's avoid on the same scan."""
+    scans = {"450-point ld19.Scan (LD19)": bs.ld19_scan("LD19"), "2000-beam LaserScan (STL-27L)": bs.laserscan()}
+    print("\ngoto: us per call (ratio to the original node's avoid on the same scan)")
+    for label, scan in scans.items():
+        base = best_us(original("avoid", scan), rounds)
+        cells = []
+        for family in FAMILIES:
+            us = best_us(goto_stepper(family, scan), rounds)
+            cells.append(f"{family} {us:8.1f} ({us / base:4.2f}x)")
+        print(f"  {label:30} original avoid {base:8.1f}   " + "  ".join(cells))
+
+
 def big(rounds: int, n: int) -> None:
-    """Section 2: the improved family on ``n`` ranges (the room, finely sampled)."""
+    """Section 3: the improved family on ``n`` ranges (the room, finely sampled)."""
     lasers = bs.laserscan(2000)
     angle = -math.pi + 2 * math.pi * np.arange(n) / n
     idx = np.round((angle + math.pi) / lasers.angle_increment).astype(int) % 2000
@@ -114,7 +148,7 @@ def big(rounds: int, n: int) -> None:
 
 
 def robot_step(rounds: int, turns: int = 50) -> None:
-    """Section 3: bytes of a revolution -> Stream.feed -> behaviour -> twist, ``turns`` revolutions a round."""
+    """Section 4: bytes of a revolution -> Stream.feed -> behaviour -> twist, ``turns`` revolutions a round."""
     print("\nrobot step, bytes of one revolution -> Stream.feed -> behaviour -> twist: us per step (% of 0.1 s)")
     for model in ("LD19", "STL-27L"):
         warm, revs = bs.turns(model, turns)
@@ -153,12 +187,16 @@ def _step_us(model: str, warm: bytes, revs: list[bytes], which: tuple[str, str] 
 
 
 def main() -> int:
-    """Run the three sections and print their tables."""
+    """Run the four sections and print their tables (``--only goto``: the goto section alone)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--big", type=int, default=100_000)
+    parser.add_argument("--only", choices=["goto"], default=None)
     args = parser.parse_args()
     print(f"behaviours {behaviours.__file__}, numpy {np.__version__}, {time.strftime('%Y-%m-%d %H:%M UTC')}")
+    per_call_goto(args.rounds)
+    if args.only == "goto":
+        return 0
     per_call(args.rounds)
     big(args.rounds, args.big)
     robot_step(args.rounds)

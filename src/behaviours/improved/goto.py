@@ -6,7 +6,7 @@ Frames and units: robot frame REP-103 (x forward, y left, rad CCW; the goal too)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Final, Literal
 
 import numpy as np
@@ -25,6 +25,7 @@ F64 = npt.NDArray[np.float64]
 
 HEADINGS: Final = np.linspace(-math.pi, math.pi, 120, endpoint=False)
 """The candidate headings (rad, robot frame): every 3 degrees around the whole circle."""
+_COS, _SIN, _ABS = np.cos(HEADINGS), np.sin(HEADINGS), np.abs(HEADINGS)
 
 HORIZON: Final = 4.0
 """m: the path estimates look this far along each heading (a third of the LD19's range)."""
@@ -169,15 +170,15 @@ def goto(
     c = cloud(scan)
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
-        return twist, replace(st, heading=0.0, command=twist, time=now, distance=d)
+        return twist, _state(st, 0.0, twist, now, d, st.wall)
     held = _wrap(st.heading - st.command.angular_z * dt)
     wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
     if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
-        return STOP, replace(st, heading=b, command=STOP, time=now, distance=d, unreachable=True)
-    passing = st.command.linear_x >= params.max_speed / 2
-    free = np.where((np.abs(_wrap_all(HEADINGS - held)) <= HOLD_BAND) & passing, tight, wide)
+        return STOP, _state(st, b, STOP, now, d, st.wall, unreachable=True)
+    off = np.abs(np.mod(HEADINGS - held + math.pi, 2.0 * math.pi) - math.pi)  # from the held heading (rad)
+    free = np.where(off <= HOLD_BAND, tight, wide) if st.command.linear_x >= params.max_speed / 2 else wide
     value = _estimates(free, d, b)
-    seeking = _seek(free, value, held, params)
+    seeking = _seek(free, value, off, params)
     new = _mode(st, now, d, b, seeking, not np.any((free > MOVING) & (value < d - DEAD_END)))
     wall = None
     if new.mode == "seek":
@@ -186,43 +187,54 @@ def goto(
         carried = None if st.wall is None or st.mode != "follow" else _wrap(st.wall - st.command.angular_z * dt)
         heading, wall = _hug(c, free, new.side, carried, params)
     twist = shape(st.command, _command(c, tight, heading, d, st.command, params), dt, params)
-    return twist, replace(new, heading=heading, command=twist, time=now, distance=d, wall=wall)
+    return twist, _state(new, heading, twist, now, d, wall)
+
+
+def _state(
+    st: GotoState, heading: float, command: Twist, now: float, d: float, wall: float | None, unreachable: bool = False
+) -> GotoState:
+    """``st`` with this call's heading (rad), command, time (s), distance (m) and followed return's bearing (rad)
+    (not :func:`dataclasses.replace`, which costs more than the rest of the state's handling)."""
+    return GotoState(
+        heading, command, now, st.mode, st.side, st.best, st.closest, st.since, wall, d, False, unreachable
+    )
 
 
 def _estimates(free: F64, d: float, b: float) -> F64:
     """Per heading: how far from the goal (m; ``d`` m away at bearing ``b`` rad) the robot would get along it,
     at the point of its free travel (at most :data:`HORIZON`) nearest the goal."""
-    along = d * np.cos(HEADINGS - b)
+    along = d * (_COS * math.cos(b) + _SIN * math.sin(b))
     reach = np.minimum(np.minimum(free, HORIZON), np.maximum(along, 0.0))
     out: F64 = np.sqrt(np.maximum(d * d - 2.0 * reach * along + reach * reach, 0.0))
     return out
 
 
 def _mode(st: GotoState, now: float, d: float, b: float, seeking: float, dead: bool) -> GotoState:
-    """The state with this call's mode, side, best, closest and since (see :class:`GotoState`), for a goal ``d`` m
-    away at bearing ``b`` rad, ``seeking`` being the heading seeking would take (rad), ``dead`` whether no heading
-    leads :data:`DEAD_END` nearer the goal."""
+    """A state with this call's mode, side, best, closest and since (:class:`GotoState`; :func:`_state` fills in
+    the rest), for a goal ``d`` m away at bearing ``b`` rad, ``seeking`` being the heading seeking would take
+    (rad), ``dead`` whether no heading leads :data:`DEAD_END` nearer the goal."""
     since = now if st.since is None or d < st.closest - PROGRESS else st.since
     closest = d if since == now else st.closest
     if st.mode == "follow":
         if d < st.best - LEAVE:
-            return replace(st, mode="seek", side=0, closest=d, since=now)
+            return GotoState(mode="seek", side=0, best=st.best, closest=d, since=now)
         if now - since > FOLLOW_MAX or now < since or d > st.best + FOLLOW_AWAY:  # the next goes the other way
-            return replace(st, mode="seek", side=-st.side, closest=d, since=now)
-        return replace(st, closest=closest, since=since)
+            return GotoState(mode="seek", side=-st.side, best=st.best, closest=d, since=now)
+        return GotoState(mode="follow", side=st.side, best=st.best, closest=closest, since=since)
     if dead or now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
         side = st.side or (1 if _wrap(seeking - b) >= 0 else -1)
-        return replace(st, mode="follow", side=side, best=min(st.closest, d), closest=d, since=now)
-    return replace(st, closest=closest, since=since)
+        return GotoState(mode="follow", side=side, best=min(st.closest, d), closest=d, since=now)
+    return GotoState(mode="seek", side=st.side, best=st.best, closest=closest, since=since)
 
 
-def _seek(free: F64, value: F64, held: float, params: Params) -> float:
-    """The seeking heading (rad): the least path estimate plus the turn and hold costs among the headings with
-    more than :data:`MOVING` of free travel; the freest heading when none has."""
+def _seek(free: F64, value: F64, off: F64, params: Params) -> float:
+    """The seeking heading (rad): the least path estimate plus ``turn_cost`` per rad of turn and ``hold_cost`` per
+    rad ``off`` the held heading, among the headings with more than :data:`MOVING` of free travel; the freest
+    heading when none has."""
     moving = free > MOVING
     if not moving.any():
         return float(HEADINGS[int(np.argmax(free))])
-    score = value + params.turn_cost * np.abs(HEADINGS) + params.hold_cost * np.abs(_wrap_all(HEADINGS - held))
+    score = value + params.turn_cost * _ABS + params.hold_cost * off
     return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
 
 
