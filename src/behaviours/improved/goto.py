@@ -140,7 +140,7 @@ def goto(
     along it): the robot turns to the heading of least worth plus ``turn_cost * |h|`` and
     ``hold_cost`` per rad from the last choice. When no heading leads :data:`DEAD_END` nearer the goal, or it
     has not come :data:`PROGRESS` nearer for :data:`STALL` s (a local minimum: a dead end, a U-trap, a wall
-    across the way), it follows the boundary, round the side it was turning to: along the tangent of the nearest
+    across the way), it follows the boundary, round the side nearer an open heading: along the tangent of the nearest
     return on that side at ``clearance + HUG_GAP``, or the first heading from there away from the obstacle with
     :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than it had been before
     (as Bug2 leaves an obstacle), or gives up after :data:`FOLLOW_MAX` s without progress or
@@ -179,7 +179,7 @@ def goto(
     free = np.where(off <= HOLD_BAND, tight, wide) if st.command.linear_x >= params.max_speed / 2 else wide
     value = _estimates(free, d, b)
     seeking = _seek(free, value, off, params)
-    new = _mode(st, now, d, b, seeking, not np.any((free > MOVING) & (value < d - DEAD_END)))
+    new = _mode(st, now, d, b, _side(free, d, b, seeking), not np.any((free > MOVING) & (value < d - DEAD_END)))
     wall = None
     if new.mode == "seek":
         heading = seeking
@@ -209,10 +209,10 @@ def _estimates(free: F64, d: float, b: float) -> F64:
     return out
 
 
-def _mode(st: GotoState, now: float, d: float, b: float, seeking: float, dead: bool) -> GotoState:
+def _mode(st: GotoState, now: float, d: float, b: float, way: int, dead: bool) -> GotoState:
     """A state with this call's mode, side, best, closest and since (:class:`GotoState`; :func:`_state` fills in
-    the rest), for a goal ``d`` m away at bearing ``b`` rad, ``seeking`` being the heading seeking would take
-    (rad), ``dead`` whether no heading leads :data:`DEAD_END` nearer the goal."""
+    the rest), for a goal ``d`` m away at bearing ``b`` rad, ``way`` the side a boundary following begun now
+    would take (:func:`_side`), ``dead`` whether no heading leads :data:`DEAD_END` nearer the goal."""
     since = now if st.since is None or d < st.closest - PROGRESS else st.since
     closest = d if since == now else st.closest
     if st.mode == "follow":
@@ -221,10 +221,24 @@ def _mode(st: GotoState, now: float, d: float, b: float, seeking: float, dead: b
         if now - since > FOLLOW_MAX or now < since or d > st.best + FOLLOW_AWAY:  # the next goes the other way
             return GotoState(mode="seek", side=-st.side, best=st.best, closest=d, since=now)
         return GotoState(mode="follow", side=st.side, best=st.best, closest=closest, since=since)
-    if dead or now - since > STALL or now < since:  # round the side it was turning to, the obstacle on the other
-        side = st.side or (1 if _wrap(seeking - b) >= 0 else -1)
+    if dead or now - since > STALL or now < since:
+        side = st.side or way
         return GotoState(mode="follow", side=side, best=min(st.closest, d), closest=d, since=now)
     return GotoState(mode="seek", side=st.side, best=st.best, closest=closest, since=since)
+
+
+def _side(free: F64, d: float, b: float, seeking: float) -> int:
+    """The way round an obstacle between the robot and a goal ``d`` m away at bearing ``b`` rad: +1
+    (counter-clockwise, the obstacle on the right) when the nearest heading to the goal's left that is open (free
+    travel of ``min(HORIZON, d)``) is nearer the goal's bearing than the nearest to its right, else -1; with no
+    open heading, the side of the ``seeking`` heading (rad)."""
+    rel = np.mod(HEADINGS - b + math.pi, 2.0 * math.pi) - math.pi
+    open_ = free >= min(HORIZON, d)
+    if not open_.any():
+        return 1 if _wrap(seeking - b) >= 0 else -1
+    left = float(np.min(np.where(open_ & (rel >= 0), rel, math.inf)))
+    right = float(np.min(np.where(open_ & (rel <= 0), -rel, math.inf)))
+    return 1 if left <= right else -1
 
 
 def _seek(free: F64, value: F64, off: F64, params: Params) -> float:
