@@ -22,7 +22,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 
@@ -156,7 +156,9 @@ def poles(seed: int) -> Course:
     raise LD19ValueError(f"pole course {seed}: no passable layout in {DRAWS} draws")
 
 
-def _free_spot(w: World, rng: np.random.Generator, box: tuple[float, float, float, float], clear: float) -> tuple:
+def _free_spot(
+    w: World, rng: np.random.Generator, box: tuple[float, float, float, float], clear: float
+) -> tuple[float, float] | None:
     """A point (x, y m) drawn uniformly in ``box`` (x0, y0, x1, y1 m) at least ``clear`` m from every surface, or
     ``None`` after 50 draws."""
     for _ in range(50):
@@ -181,7 +183,8 @@ def _office(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float]]
     for k in range(n):
         for _ in range(int(rng.integers(1, 4))):
             cx, cy = float(rng.uniform(edges[k] + 0.6, edges[k + 1] - 0.6)), float(rng.uniform(0.5, depth - 0.5))
-            w.add_box(cx, cy, *(float(v) for v in rng.uniform(0.3, 1.0, 2)), yaw=float(rng.uniform(0, math.pi)))
+            bw, bd = (float(v) for v in rng.uniform(0.3, 1.0, 2))
+            w.add_box(cx, cy, bw, bd, yaw=float(rng.uniform(0, math.pi)))
     start = _free_spot(w, rng, (0.4, 0.4, edges[1] - 0.4, depth - 0.4), 0.5)
     goal = _free_spot(w, rng, (edges[-2] + 0.4, 0.4, edges[-1] - 0.4, depth - 0.4), 0.7)
     if start is None or goal is None:
@@ -250,7 +253,7 @@ def _inside(rng: np.random.Generator) -> tuple[World, Pose, tuple[float, float],
     return w, (1.0, float(rng.uniform(1.5, 4.5)), float(rng.uniform(-math.pi, math.pi))), (gx, gy), nearest
 
 
-_Layout = Callable[[np.random.Generator, int], tuple | None]
+_Layout = Callable[[np.random.Generator, int], tuple[Any, ...] | None]
 
 _LAYOUTS: Final[Mapping[str, _Layout]] = MappingProxyType(
     {

@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, Final
 
 import numpy as np
@@ -41,7 +42,9 @@ ROBOT: Final = RobotConfig(footprint_radius=0.2, max_linear=0.3)
 """The base of the goal courses: a 0.2 m footprint radius, 0.3 m/s top speed."""
 NEAREST_TOLERANCE: Final = 0.3
 """m: a goal inside an obstacle is handled when the robot stops within this of the nearest safe point."""
-GOTO: Final = {"seed": behaviours.goto, "improved": behaviours.improved.goto}
+GOTO: Final[Mapping[str, Callable[..., tuple[Any, Any]]]] = MappingProxyType(
+    {"seed": behaviours.goto, "improved": behaviours.improved.goto}
+)
 """The goal-seeking behaviours by family."""
 
 
@@ -95,7 +98,7 @@ def drive_to(
 ) -> GoalRun:
     """Drive ``family``'s goto (:data:`GOTO`) on ``course`` from its start until it reports the goal reached (or
     unreachable) or the time limit; ``seed`` seeds the sensor's noise; ``step`` is the loop's period (s)."""
-    policy = GOTO[family]
+    policy: Callable[..., tuple[Any, Any]] = GOTO[family]
     params = goal_params(family, robot) if params is None else params
     world = course.world.copy()
     base = Robot(world, course.start, robot)
@@ -146,7 +149,7 @@ def _measure(
         course.straight / base.config.max_linear,
         base.distance,
         clearance,
-        trapped_seconds(times, path),
+        trapped_seconds(times.astype(np.float64), path.astype(np.float64)),
         final,
         success,
     )
