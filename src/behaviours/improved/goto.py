@@ -1,4 +1,4 @@
-"""Improved go-to-goal: a tangent-bug method over a footprint-aware free-travel histogram, with boundary following.
+"""Improved go-to-goal: a bug algorithm over a footprint-aware free-travel histogram, with boundary following.
 
 Frames and units: robot frame REP-103 (x forward, y left, rad CCW; the goal too); m, m/s, rad/s, s.
 """
@@ -146,9 +146,11 @@ def goto(
     (as Bug2 leaves an obstacle), or gives up after :data:`FOLLOW_MAX` s without progress or
     :data:`FOLLOW_AWAY` m farther (the next time round the other way).
 
-    Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (hidden
-    behind returns within ``clearance + GOAL_DEPTH`` of it, or within ``clearance`` of one) is approached until
-    the free travel toward it is :data:`STOP_NEAR` or less; then the twist is zero and ``unreachable`` set.
+    Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (judged
+    from :data:`INSIDE_RANGE` m: hidden behind returns within ``clearance + GOAL_DEPTH`` of it, or within
+    ``clearance`` of one) is approached until the free travel toward it is :data:`STOP_NEAR` or less; then the
+    twist is zero and ``unreachable`` set (a goal judged so at the end of a wall it could have gone round is given
+    up too: the judgement is a reactive one).
 
     The command turns at ``heading_gain * h`` and drives at ``max_speed * ramp(f) * max(0, cos h)``, ``f`` the
     lesser of the free travel along ``h`` and straight ahead (a disc of ``clearance``; each return grown by the
