@@ -237,7 +237,7 @@ def test_a_library_behaviour_needs_only_its_line_in_the_families(tmp_path: Path)
 
     families = {"seed": {**behaviours.FAMILIES["seed"], "spin": _spin}}
     registry = Registry(entries(families))
-    assert registry.names == ("avoid", "follow", "guard", "spin") == registry.library
+    assert registry.names == ("avoid", "follow", "guard", "goto", "spin") == registry.library
     spin = registry.get("spin")
     assert (spin.params, spin.trials.seconds, spin.metrics, spin.report.table, spin.window) == (
         behaviours.Params,

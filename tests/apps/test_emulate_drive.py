@@ -93,5 +93,5 @@ def test_a_path_file_is_followed_exactly(tmp_path: Path) -> None:
     file.write_text("0 0 0 0\n0 1 1 1\n")
     with pytest.raises(ValueError, match=r"path.txt:2: times must be finite and strictly increasing"):
         parse_drive(f"path:{file}")
-    with pytest.raises(ValueError, match="expected one of avoid, follow, guard or path:FILE"):
+    with pytest.raises(ValueError, match="expected one of avoid, follow, guard, goto or path:FILE"):
         parse_drive("wander")

@@ -5,6 +5,7 @@ what was expected. Each finding of issues 23 and 24 (item 7) is here; all of the
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from types import SimpleNamespace
@@ -15,10 +16,15 @@ import pytest
 
 import behaviours
 from behaviours import improved
-from behaviours.registry import FAMILIES, PARAMS
+from behaviours.registry import FAMILIES, GOAL_NAMES, PARAMS
 
 Behaviour = Callable[..., tuple[behaviours.Twist, Any]]
-ALL = [(family, name, fn) for family, table in FAMILIES.items() for name, fn in table.items()]
+GOAL = (2.0, 0.5)  # m, robot frame: the goal of the behaviours that take one (goto), beyond the room's post
+ALL = [
+    (family, name, functools.partial(fn, goal=GOAL) if name in GOAL_NAMES else fn)
+    for family, table in FAMILIES.items()
+    for name, fn in table.items()
+]
 IDS = [f"{family}-{name}" for family, name, _ in ALL]
 
 

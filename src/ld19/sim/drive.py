@@ -22,7 +22,7 @@ from typing import Any
 from ..errors import LD19ValueError
 from ..scan_config import ScanConfig
 from ..stream import Stream
-from .registry import BehaviourEntry, behaviour_registry, resolve
+from .registry import BehaviourEntry, behaviour_registry, goal_point, resolve, robot_frame
 from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
@@ -99,7 +99,9 @@ class DrivenLD19(VirtualLD19):
     :class:`~ld19.errors.LD19TypeError`), ``robot`` (a
     :class:`~ld19.sim.RobotConfig`) the base's limits and the lidar's mount (m, m, rad; robot frame). ``config``
     (a :class:`~ld19.sim.SensorConfig`), or its fields as keywords, is the sensor's, as for
-    :class:`~ld19.sim.VirtualLD19`. :attr:`robot_pose` is where the robot is now.
+    :class:`~ld19.sim.VirtualLD19`. :attr:`robot_pose` is where the robot is now. ``goal`` (x, y m, world frame)
+    is the goal of a behaviour that steers to one (goto: required; refused for the others), handed to it in the
+    robot frame from the pose at each scan; once it says the goal is reached or unreachable the robot stands.
     """
 
     def __init__(
@@ -110,6 +112,7 @@ class DrivenLD19(VirtualLD19):
         params: Any = None,
         robot: RobotConfig | None = None,
         config: SensorConfig | None = None,
+        goal: tuple[float, float] | None = None,
         **options: Any,
     ) -> None:
         base = RobotConfig() if robot is None else robot
@@ -117,11 +120,21 @@ class DrivenLD19(VirtualLD19):
         super().__init__(world, start, mount=base.mount, config=config, **options)
         self.entry = None if isinstance(drive, Path) else resolve(drive)  #: the behaviour driving, if any
         self.drive: str | Path = drive if isinstance(drive, Path) else resolve(drive).name
+        self.goal = None if goal is None else goal_point(goal)  #: the goal (x, y m, world frame), if any
+        if self.entry is not None:
+            self.entry.needs(self.goal)
+        elif self.goal is not None:
+            raise LD19ValueError(f"goal={goal!r} needs a behaviour that steers to a goal, not a path")
         self.params = None if self.entry is None else self.entry.checked(params)
         self.base = Robot(world, start, base)
         self.stream = Stream(self.model, ScanConfig(yaw_offset=base.mount[2]))
         self._state: Any = None if self.entry is None else self.entry.initial_state
         self.scans_seen = 0  #: complete scans the behaviour has reacted to
+
+    @property
+    def state(self) -> Any:
+        """The behaviour's state after the last scan it reacted to (its initial state before the first)."""
+        return self._state
 
     @property
     def robot_pose(self) -> Pose:
@@ -141,6 +154,10 @@ class DrivenLD19(VirtualLD19):
     def _react(self, entry: BehaviourEntry, data: bytes) -> None:
         """Feed the bytes sent to the robot's own Stream; each complete scan sets the base's next command."""
         for scan in self.stream.feed(data):
-            twist, self._state = entry.step(scan.to_laserscan(), self._state, float(self.time), self.params)
+            if entry.done(self._state):
+                self.base.command(0.0, 0.0)
+                continue
+            goal = None if self.goal is None else robot_frame(self.goal, self.base.pose)
+            twist, self._state = entry.step(scan.to_laserscan(), self._state, float(self.time), self.params, goal)
             self.base.command(float(twist.linear_x), float(twist.angular_z))
             self.scans_seen += 1

@@ -32,6 +32,7 @@ from ..stream import Stream
 from . import courses
 from .courses import Course
 from .metrics import trapped_seconds
+from .registry import robot_frame
 from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
@@ -95,10 +96,12 @@ def drive_to(
     seed: int = 0,
     sensor: SensorConfig | None = None,
     step: float = 0.05,
+    policy: Callable[..., tuple[Any, Any]] | None = None,
 ) -> GoalRun:
-    """Drive ``family``'s goto (:data:`GOTO`) on ``course`` from its start until it reports the goal reached (or
+    """Drive ``family``'s goto (:data:`GOTO`; or ``policy``, a step ``(scan, state, *, now, goal, params)`` of that
+    family, such as a registry entry's) on ``course`` from its start until it reports the goal reached (or
     unreachable) or the time limit; ``seed`` seeds the sensor's noise; ``step`` is the loop's period (s)."""
-    policy: Callable[..., tuple[Any, Any]] = GOTO[family]
+    policy = GOTO[family] if policy is None else policy
     params = goal_params(family, robot) if params is None else params
     world = course.world.copy()
     base = Robot(world, course.start, robot)
@@ -119,11 +122,9 @@ def drive_to(
     return _measure(course, family, state, base, np.array(path), t, clearance, step)
 
 
-def _local(goal: tuple[float, float], pose: tuple[float, float, float]) -> tuple[float, float]:
-    """The world-frame ``goal`` (x, y m) in the frame of a robot at ``pose`` (x forward, y left, m)."""
-    dx, dy = goal[0] - pose[0], goal[1] - pose[1]
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    return (c * dx + s * dy, -s * dx + c * dy)
+_local = robot_frame
+"""The world-frame goal (x, y m) in the frame of a robot at a pose (x forward, y left, m):
+:func:`ld19.sim.registry.robot_frame`."""
 
 
 def _measure(
@@ -185,13 +186,15 @@ def evaluate(
     *,
     family: str = "improved",
     progress: Callable[[GoalRun], None] | None = None,
+    policy: Callable[..., tuple[Any, Any]] | None = None,
+    params: Any = None,
 ) -> tuple[list[GoalRun], list[dict[str, Any]]]:
-    """Drive ``family``'s goto on every course (``chosen``, default all of :func:`ld19.sim.courses.courses`), one
-    after the other in this process, sensor seed 0; ``progress`` is called with each run. Returns the runs and
-    their :func:`table` (times in s, lengths in m)."""
+    """Drive ``family``'s goto (or ``policy`` with ``params``, as :func:`drive_to`) on every course (``chosen``,
+    default all of :func:`ld19.sim.courses.courses`), one after the other in this process, sensor seed 0;
+    ``progress`` is called with each run. Returns the runs and their :func:`table` (times in s, lengths in m)."""
     runs = []
     for c in courses.courses() if chosen is None else chosen:
-        run = drive_to(c, family=family)
+        run = drive_to(c, family=family, params=params, policy=policy)
         runs.append(run)
         if progress is not None:
             progress(run)

@@ -3,7 +3,9 @@
 
 A behaviour added to ``behaviours.registry.FAMILIES`` is in every command at once, with the generic evaluation
 (contacts, distance; 20 s per random room, no target); a line in :data:`TOOLS` gives it its own runs, metrics,
-report, demo target or view window. World frame REP-103 (m, rad); simulated seconds.
+report, demo target or view window. A behaviour of :data:`behaviours.registry.GOAL_NAMES` (goto) is an entry with
+``goal`` set: it is handed a goal at every step and evaluated on the goal courses (:mod:`ld19.sim.goals`). World
+frame REP-103 (m, rad); simulated seconds.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def _ahead(gap: float, bearing: float) -> Callable[[World], TargetMotion]:
 
 
 #: Per behaviour name: its random-room runs, metrics, report, the demo's target (follow: 0.4 m ahead; guard:
-#: 0.3 m away at 30 deg left) and the view's window.
+#: 0.3 m away at 30 deg left) and the view's window (goto: the seed's, where its avoid takes over).
 TOOLS: Final[Mapping[str, Tools]] = {
     "avoid": Tools(
         Trials(60.0, (0.10, 0.30, 0.45), None, poles=True),
@@ -70,6 +72,7 @@ TOOLS: Final[Mapping[str, Tools]] = {
         _ahead(0.3, math.radians(30)),
         _window,
     ),
+    "goto": Tools(window=_window),
 }
 
 _STATES: Final = {
@@ -79,6 +82,8 @@ _STATES: Final = {
     improved.avoid: improved.AvoidState,
     improved.follow: improved.FollowState,
     improved.guard: improved.GuardState,
+    behaviours.goto: behaviours.GotoState,
+    improved.goto: improved.GotoState,
 }
 
 
@@ -87,7 +92,7 @@ def _entry(family: str, name: str, policy: Any, params: type) -> BehaviourEntry:
     window = tools.window if tools.window is not _window or hasattr(params(), "scan_angle") else None
     return BehaviourEntry(
         name, family, policy, params, _STATES.get(policy), None, tools.trials, tools.metrics, tools.report,
-        tools.demo_target, window,
+        tools.demo_target, window, name in behaviours.registry.GOAL_NAMES,
     )  # fmt: skip
 
 

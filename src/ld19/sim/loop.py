@@ -27,7 +27,7 @@ from ..scan import Scan
 from ..scan_config import ScanConfig
 from ..stream import Stream
 from ..validation import real
-from .registry import BehaviourEntry, resolve
+from .registry import BehaviourEntry, goal_point, resolve, robot_frame
 from .robot import Collision, Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
@@ -80,6 +80,8 @@ class RunResult:
     rad/s) from each boundary on; ``target_distance`` / ``target_bearing`` (N,) the target's nearest surface from
     the sensor (m) and its centre's bearing in the sensor frame (rad, + = left), ``None`` without a target;
     ``collisions`` each contact's start; ``last_scan_xy`` (M, 2) the last complete scan's valid points (world frame).
+    ``goal`` (x, y m, world frame) the goal of a behaviour that takes one (else ``None``); ``state`` the behaviour's
+    state after the last scan.
     """
 
     behaviour: str
@@ -106,6 +108,8 @@ class RunResult:
     target_xy: F64 | None = None
     target_distance: F64 | None = None
     target_bearing: F64 | None = None
+    goal: tuple[float, float] | None = None
+    state: Any = None
 
     @property
     def collision_count(self) -> int:
@@ -153,6 +157,12 @@ class RunResult:
             out["target_xy_final"] = [round(float(v), 4) for v in self.target_xy[-1]]
             out["target_distance_final_m"] = round(float(self.target_distance[-1]), 4)
             out["target_bearing_final_deg"] = round(math.degrees(float(self.target_bearing[-1])), 2)
+        if self.goal is not None:
+            out["goal_xy"] = [round(v, 4) for v in self.goal]
+            x, y = self.path[-1, :2]
+            out["goal_distance_final_m"] = round(math.hypot(self.goal[0] - x, self.goal[1] - y), 4)
+            out["goal_reached"] = bool(getattr(self.state, "reached", False))
+            out["goal_unreachable"] = bool(getattr(self.state, "unreachable", False))
         return out
 
 
@@ -170,6 +180,7 @@ def run(
     sensor: SensorConfig | None = None,
     step: float = 0.05,
     progress: Progress | None = None,
+    goal: tuple[float, float] | None = None,
 ) -> RunResult:
     """Run ``behaviour`` in closed loop for ``seconds`` of simulated time.
 
@@ -181,9 +192,14 @@ def run(
     base's kinematics and lidar mount, ``step`` the loop's period (s; the base integrates at ``robot.dt`` within
     it). ``sensor`` (a :class:`~ld19.sim.SensorConfig`, default ``SensorConfig()``: the LD19 at 10 Hz) is the
     lidar's model, rate (Hz), noise (m) and link faults; ``seed`` seeds its noise (it replaces ``sensor.seed``, so
-    that one seed names the run). ``progress`` is called about once a simulated second.
+    that one seed names the run). ``progress`` is called about once a simulated second. ``goal`` (x, y m, world
+    frame) is the goal of an entry that takes one (goto; required for it, refused for the others): it is handed to
+    the behaviour in the robot frame from the pose at each scan, and the run ends early once the state says
+    ``reached`` or ``unreachable``.
     """
     entry = resolve(behaviour, family)
+    goal = None if goal is None else goal_point(goal)
+    entry.needs(goal)
     real("seconds", seconds, 0, 1e9, "simulated seconds", lo_open=True)
     real("step", step, 0, 3600, "seconds", lo_open=True)
     wall0 = _time.perf_counter()
@@ -199,14 +215,17 @@ def run(
     stream = Stream(lidar.model, ScanConfig(yaw_offset=robot_cfg.mount[2]))
 
     def act(scan: Scan, now: float, state: Any) -> tuple[tuple[float, float], Any]:
-        twist, state = entry.step(scan.to_laserscan(), state, now, params)
+        here = None if goal is None else robot_frame(goal, base.pose)
+        twist, state = entry.step(scan.to_laserscan(), state, now, params, here)
         return (float(twist.linear_x), float(twist.angular_z)), state
 
     n_steps = max(1, round(seconds / step))
     trace = _drive(
-        base, lidar, stream, (act, entry.initial_state), _Moving(target, tgt), n_steps, step, progress, entry.name
-    )
+        base, lidar, stream, (act, entry.initial_state, entry.done), _Moving(target, tgt), n_steps, step, progress,
+        entry.name,
+    )  # fmt: skip
     run_of = {"behaviour": entry.name, "world": world, "seed": seed, "step": step, "params": params, "target": target}
+    run_of |= {"goal": goal, "state": trace.state}
     return _result(run_of, robot_cfg, trace, base, stream, wall0)
 
 
@@ -270,6 +289,7 @@ class _Trace:
     scans: int
     published: int
     last_scan: Scan | None
+    state: Any = None
 
 
 _Act = Callable[[Scan, float, Any], tuple[tuple[float, float], Any]]
@@ -279,7 +299,7 @@ def _drive(
     base: Robot,
     sensor: VirtualLD19,
     stream: Stream,
-    act: tuple[_Act, Any],
+    act: tuple[_Act, Any, Callable[[Any], bool]],
     target: _Moving,
     n_steps: int,
     step: float,
@@ -288,7 +308,7 @@ def _drive(
 ) -> _Trace:
     """Step the loop ``n_steps`` times of ``step`` s: move the target, drive the base, measure along the motion,
     and give each complete scan to ``act[0]`` (``now`` = the step's end, s; the state first ``act[1]``), whose
-    command drives the base."""
+    command drives the base; it ends sooner, at the step's end, once ``act[2](state)`` is true."""
     times = np.arange(n_steps + 1, dtype=np.float64) * step
     path = np.empty((n_steps + 1, 3))
     commands = np.zeros((n_steps + 1, 2))
@@ -299,8 +319,10 @@ def _drive(
     scans = published = 0
     last_scan: Scan | None = None
     report_every = max(1, round(1.0 / step))
-    (act_on, state), cmd = act, (0.0, 0.0)
-    for k in range(1, n_steps + 1):
+    (act_on, state, done), cmd = act, (0.0, 0.0)
+    k = 0
+    while k < n_steps and not (k and done(state)):
+        k += 1
         t_end = float(times[k])
         target.move(float(times[k - 1]))
         data = sensor.advance(step, to_pose=base.step(step))
@@ -316,7 +338,9 @@ def _drive(
             target_xy[k] = target.xy()
         if progress is not None and (k % report_every == 0 or k == n_steps):
             progress(t_end, float(times[-1]), label)
-    return _Trace(times, path, commands, target_xy, scans, published, last_scan)
+    end = k + 1
+    xy = None if target_xy is None else target_xy[:end]
+    return _Trace(times[:end], path[:end], commands[:end], xy, scans, published, last_scan, state)
 
 
 def target_geometry(path: F64, target_xy: F64, radius: float, robot: RobotConfig) -> tuple[F64, F64]:

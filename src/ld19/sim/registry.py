@@ -3,7 +3,11 @@
 An entry (:class:`BehaviourEntry`) per behaviour and family carries the policy (a pure function ``(scan, state,
 *, now, params) -> (twist, new state)``), its ``Params`` class, its state, and what the toolchain needs besides:
 the random-room runs of ``ld19 evaluate`` (:class:`Trials`), the metrics of a closed-loop run, how the report shows
-them (:class:`Report`), the demo's target and the window ``ld19 view`` draws.
+them (:class:`Report`), the demo's target and the window ``ld19 view`` draws. An entry whose ``goal`` is true (goto)
+steers to a goal: its policy also takes ``goal=(x, y)`` (m, robot frame), which every closed loop hands it at each
+scan from a goal in the world frame and the robot's pose (:func:`robot_frame`), ending the run when its state says
+``reached`` or ``unreachable`` (:meth:`BehaviourEntry.done`); ``ld19 evaluate`` judges it on the goal courses of
+:mod:`ld19.sim.goals` instead of the random rooms.
 
 The library's entries are :mod:`ld19.sim.library` (each family of :data:`behaviours.FAMILIES`). A user's behaviour
 joins by one Python entry point in the group :data:`GROUP` (its name the behaviour's, its object a
@@ -15,18 +19,30 @@ that changes: the table is the library's entries and the installed entry points,
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields, is_dataclass
 from importlib.metadata import EntryPoint, entry_points
 from typing import TYPE_CHECKING, Any, Final
 
 from ..errors import LD19TypeError, LD19ValueError
+from ..validation import real
 
 if TYPE_CHECKING:
     from .loop import RunResult, TargetMotion
     from .world import World
 
-__all__ = ["GROUP", "BehaviourEntry", "Registry", "Report", "Trials", "behaviour_registry", "resolve"]
+__all__ = [
+    "GROUP",
+    "BehaviourEntry",
+    "Registry",
+    "Report",
+    "Trials",
+    "behaviour_registry",
+    "goal_point",
+    "resolve",
+    "robot_frame",
+]
 
 GROUP: Final = "ld19.behaviours"  #: the entry-point group of users' behaviours
 
@@ -71,7 +87,8 @@ class BehaviourEntry:
     the first call gets. ``metrics(result)`` adds its own measures of a closed-loop :class:`~ld19.sim.RunResult`
     (a dict, keys ending in their unit) to the common ones; ``demo_target(world)`` is the demo's target
     (``None``: none); ``window(params)`` the sector ``ld19 view`` draws (``threshold`` m, ``scan_angle`` and
-    ``half_angle`` rad), ``None`` for none.
+    ``half_angle`` rad), ``None`` for none. ``goal``: the policy is ``policy(scan, state, *, now, goal, params)``,
+    ``goal`` (x, y) m in the robot frame at this scan (see the module docstring).
     """
 
     name: str
@@ -85,6 +102,7 @@ class BehaviourEntry:
     report: Report = field(default_factory=Report)
     demo_target: Callable[[World], TargetMotion | None] | None = None
     window: Callable[[Any], Mapping[str, float]] | None = None
+    goal: bool = False
 
     def __post_init__(self) -> None:
         for name in ("name", "family"):
@@ -98,6 +116,8 @@ class BehaviourEntry:
         _class("params", self.params)
         if self.state is not None:
             _class("state", self.state)
+        if not isinstance(self.goal, bool):
+            raise LD19TypeError(f"goal must be a bool (the policy takes goal=), got {self.goal!r}")
         for name, cls in (("trials", Trials), ("report", Report)):
             if not isinstance(getattr(self, name), cls):
                 raise LD19TypeError(f"{name} must be a {cls.__qualname__}, got {getattr(self, name)!r}")
@@ -123,14 +143,51 @@ class BehaviourEntry:
         names = {f.name for f in fields(self.params)} if is_dataclass(self.params) else set()
         return self.params(footprint_radius=footprint_radius) if "footprint_radius" in names else self.params()
 
-    def step(self, scan: Any, state: Any, now: float, params: Any) -> tuple[Any, Any]:
-        """One call of the policy; a state of the wrong class raises :class:`~ld19.errors.LD19TypeError`."""
-        twist, new = self.policy(scan, state, now=now, params=params)
+    def needs(self, goal: object) -> None:
+        """:class:`~ld19.errors.LD19ValueError` unless ``goal`` is given exactly when the policy takes one."""
+        if self.goal and goal is None:
+            raise LD19ValueError(f"behaviour {self.name!r} steers to a goal: give goal=(x, y) in m")
+        if not self.goal and goal is not None:
+            raise LD19ValueError(f"behaviour {self.name!r} takes no goal, got goal={goal!r}")
+
+    def step(self, scan: Any, state: Any, now: float, params: Any, goal: Any = None) -> tuple[Any, Any]:
+        """One call of the policy (``goal``: x, y m in the robot frame, for an entry that takes one: see
+        :meth:`needs`); a state of the wrong class raises :class:`~ld19.errors.LD19TypeError`."""
+        self.needs(goal)
+        if self.goal:
+            twist, new = self.policy(scan, state, now=now, goal=goal, params=params)
+        else:
+            twist, new = self.policy(scan, state, now=now, params=params)
         if self.state is not None and not isinstance(new, self.state):
             raise LD19TypeError(
                 f"behaviour {self.name!r} returned a {type(new).__qualname__} state, expected {self.state.__qualname__}"
             )
         return twist, new
+
+    def done(self, state: Any) -> bool:
+        """Whether a closed loop ends here: an entry with a goal whose ``state`` says ``reached`` or
+        ``unreachable``; never for the others."""
+        return self.goal and bool(getattr(state, "reached", False) or getattr(state, "unreachable", False))
+
+
+def goal_point(value: object, name: str = "goal") -> tuple[float, float]:
+    """``value`` as a goal ``(x, y)``, two finite floats (m): :class:`~ld19.errors.LD19TypeError` unless it is two
+    real numbers (a string is not), :class:`~ld19.errors.LD19ValueError` naming ``name`` if one is not finite."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise LD19TypeError(f"{name} must be two real numbers (x, y in m), got {type(value).__name__} {value!r}")
+    items = list(value)
+    if len(items) != 2:
+        raise LD19TypeError(f"{name} must be two real numbers (x, y in m), got {len(items)}: {value!r}")
+    x, y = (real(f"{name}[{k}]", v, what="m") for k, v in enumerate(items))
+    return (x, y)
+
+
+def robot_frame(point: tuple[float, float], pose: tuple[float, float, float]) -> tuple[float, float]:
+    """The world-frame ``point`` (x, y m) in the frame of a robot at ``pose`` (x m, y m, yaw rad): x forward,
+    y left, m (REP-103)."""
+    dx, dy = point[0] - pose[0], point[1] - pose[1]
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return (c * dx + s * dy, -s * dx + c * dy)
 
 
 def _plugin_error(point: EntryPoint, what: str) -> str:
