@@ -18,8 +18,9 @@ from ruamel.yaml import YAML
 
 import ld19
 import ld19.io
-from behaviours import Twist, avoid, follow, guard
+from behaviours import Twist, avoid, follow, goto, guard
 from ld19.apps.cli import main
+from ld19.errors import LD19ValueError
 from ld19.io.logs import LogWriter, read_log
 from ld19.sim import VirtualLD19, room
 
@@ -157,6 +158,30 @@ def test_cmd_vel_is_the_behaviours_command(logs: dict[str, Path], tmp_path: Path
         assert got[0] == (0.2, 0.0)
 
 
+def test_cmd_vel_of_goto_is_its_command_toward_a_goal_held_in_the_robot_frame(
+    logs: dict[str, Path], tmp_path: Path
+) -> None:
+    from ld19.io.ros import export_log
+
+    goal = (1.5, 0.5)  # m, the frame of the robot at the log's start; a log has no odometry: held there
+    stats = export_log(logs["log"], tmp_path / "bag", storage="mcap", behaviour="goto", goal=goal)
+    ours = reference(logs["log"])
+    state, expected = None, []
+    for ls in ours:
+        twist, state = goto(ls, state, now=ls.stamp, goal=goal)
+        expected.append((twist.linear_x, twist.angular_z))
+    got = [(m.linear.x, m.angular.z) for _, m in read_bag(tmp_path / "bag")["/cmd_vel"]]
+    assert stats.twists == len(ours) and got == expected
+    assert any(z > 0 for _, z in got)  # the goal is to the left: goto turns toward it
+    with pytest.raises(LD19ValueError, match=r"^behaviour 'goto' steers to a goal"):
+        export_log(logs["log"], tmp_path / "none", storage="mcap", behaviour="goto")
+    with pytest.raises(LD19ValueError, match=r"^behaviour 'avoid' takes no goal"):
+        export_log(logs["log"], tmp_path / "avoid", storage="mcap", behaviour="avoid", goal=goal)
+    with pytest.raises(LD19ValueError, match=r"^goal\[0\]=inf must be a finite number"):
+        export_log(logs["log"], tmp_path / "inf", storage="mcap", behaviour="goto", goal=(math.inf, 0.0))
+    assert not any((tmp_path / name).exists() for name in ("none", "avoid", "inf"))
+
+
 def test_mcap_opens_in_foxglove_readers(logs: dict[str, Path], tmp_path: Path) -> None:
     """The .mcap file through Foxglove's own MCAP reader and ROS 2 decoder (what Foxglove does when opening it)."""
     from mcap.reader import make_reader
@@ -263,3 +288,24 @@ def test_import_ld19_does_not_import_the_extras() -> None:
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_cli_export_of_goto_takes_a_goal(
+    logs: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "goto-bag"
+    args = ["export", str(logs["raw"]), str(out), "--format", "mcap", "--behaviour", "goto"]
+    assert main([*args, "--goal", "1.5,0.5"]) == 0
+    ours = reference(logs["raw"])
+    assert f"{len(ours)} Twist on /cmd_vel" in capsys.readouterr().out
+    assert len(read_bag(out)["/cmd_vel"]) == len(ours)
+    assert main([*args[:-2], "--behaviour", "goto", "--force"]) == 2  # no goal: one line, nothing written
+    assert capsys.readouterr().err == "ld19: --behaviour goto steers to a goal: give --goal X,Y (m)\n"
+    assert main([*args[:-2], "--behaviour", "guard", "--goal", "1,2", "--force"]) == 2
+    assert capsys.readouterr().err == "ld19: --goal 1,2: --behaviour guard takes no goal\n"
+    assert main([*args[:-2], "--goal", "1,2", "--force"]) == 2
+    assert capsys.readouterr().err == "ld19: --goal 1,2: it needs --behaviour goto\n"
+    assert len(read_bag(out)["/cmd_vel"]) == len(ours)  # the first bag stands
+    with pytest.raises(SystemExit) as stop:
+        main([*args, "--goal", "1,2,3"])
+    assert stop.value.code == 2 and "expected X,Y, two finite numbers in m" in capsys.readouterr().err

@@ -29,6 +29,7 @@ from websockets.sync.client import ClientConnection, connect
 import ld19
 from behaviours import Twist
 from ld19.apps.cli import build_parser
+from ld19.errors import LD19ValueError
 from ld19.io.view import HEADER, BehaviourRunner, ViewServer, encode_scan
 from ld19.scan import Scan
 from ld19.sim import VirtualLD19, room
@@ -312,6 +313,34 @@ def test_view_of_a_log_counts_crc_failures(tmp_path: Path) -> None:
     assert all(m["flags"] & 1 and not math.isnan(m["twist"][1]) for m in got)  # type: ignore[index, operator]
 
 
+def test_view_of_goto_in_the_virtual_room_steers_to_the_goal() -> None:
+    with view_process("--virtual", "--behaviour", "goto", "--goal", "1.5,0.5") as url:
+        hello, got = _scans_from(url, 3)
+    assert hello["behaviour"] == {
+        "name": "goto",
+        "threshold": 0.6,
+        "scan_angle": math.pi / 2,
+        "half_angle": 2 * math.pi / 3,
+        "goal": [1.5, 0.5],  # the robot frame of the robot standing at the default room's start, (0, 0) facing +x
+    }  # type: ignore[comparison-overlap]
+    for m in got:  # the goal is ahead and to the left, nothing within 0.6 m ahead: goto turns left toward it
+        assert m["flags"] & 1 and m["twist"][1] > 0  # type: ignore[index, operator]
+
+
+@pytest.mark.parametrize(
+    ("args", "error"),
+    [
+        (["--behaviour", "goto"], "ld19: --behaviour goto steers to a goal: give --goal X,Y (m)"),
+        (["--behaviour", "guard", "--goal", "1,2"], "ld19: --goal 1,2: --behaviour guard takes no goal"),
+        (["--goal", "1,2"], "ld19: --goal 1,2: it needs --behaviour goto"),
+    ],
+)
+def test_view_refuses_a_goal_that_does_not_fit_its_behaviour(args: list[str], error: str) -> None:
+    cmd = [sys.executable, "-m", "ld19", "view", "--virtual", "--http-port", "0", "--seconds", "30", *args]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert (done.returncode, done.stdout, done.stderr) == (2, "", error + "\n")
+
+
 def test_open_hands_the_url_to_the_browser(tmp_path: Path) -> None:
     opened, browser = tmp_path / "opened", tmp_path / "browser.py"
     browser.write_text(f"import sys\nopen({str(opened)!r}, 'w').write(sys.argv[1])\n")
@@ -332,3 +361,11 @@ def test_behaviour_runner_steps_each_behaviour(stl_scans: list[Scan]) -> None:
     assert BehaviourRunner("avoid").step(stl_scans[0]) == (Twist(0.2, 0.0), True)  # nothing within 0.6 m: straight on
     with pytest.raises(ValueError, match="expected one of avoid, follow, guard"):
         BehaviourRunner("wander")
+    goto = BehaviourRunner("goto", (1.5, 0.5))
+    assert goto.window["goal"] == [1.5, 0.5]
+    twist, published = goto.step(stl_scans[0])
+    assert published and twist.angular_z > 0  # toward the goal, on the left
+    with pytest.raises(LD19ValueError, match=r"^behaviour 'goto' steers to a goal"):
+        BehaviourRunner("goto")
+    with pytest.raises(LD19ValueError, match=r"^behaviour 'avoid' takes no goal"):
+        BehaviourRunner("avoid", (1.5, 0.5))

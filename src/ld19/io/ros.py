@@ -245,15 +245,18 @@ class ExportStats:
 _Step = Callable[[Any, Any, float], tuple["Twist", Any]]
 
 
-def _behaviour(behaviour: str | BehaviourEntry) -> _Step:
-    """The registry's entry of ``behaviour`` (:func:`ld19.sim.registry.resolve`) as a step with its defaults."""
-    from ..sim.registry import resolve
+def _behaviour(behaviour: str | BehaviourEntry, goal: tuple[float, float] | None = None) -> _Step:
+    """The registry's entry of ``behaviour`` (:func:`ld19.sim.registry.resolve`) as a step with its defaults and,
+    for one that takes a goal, ``goal`` (x, y m, robot frame), the same at every scan."""
+    from ..sim.registry import goal_point, resolve
 
     entry = resolve(behaviour)
+    goal = None if goal is None else goal_point(goal)
+    entry.needs(goal)
     params = entry.defaults()
 
     def step(ls: Any, state: Any, now: float) -> tuple[Twist, Any]:
-        return entry.step(ls, entry.initial_state if state is None else state, now, params)
+        return entry.step(ls, entry.initial_state if state is None else state, now, params, goal)
 
     return step
 
@@ -315,6 +318,7 @@ def export_log(
     progress: Callable[[int, int], None] | None = None,
     strict: bool = True,
     config: ScanConfig | None = None,
+    goal: tuple[float, float] | None = None,
 ) -> ExportStats:
     """Export the complete scans of a log (ld19 log or raw capture) to a new bag at ``out``; see the module doc.
 
@@ -322,14 +326,18 @@ def export_log(
     and ``start_time`` (s since the epoch) choose the stamps. ``model`` decodes the log (``None``: the model an ld19 log
     names, else LD19); ``config`` (a :class:`ld19.ScanConfig`) shapes the scans. A ``behaviour`` (a name of the
     registry, :mod:`ld19.sim.registry`, or an entry; default parameters) writes its command for each scan (``now`` = its
-    stamp, s) to ``/cmd_vel``. ``progress(bytes_done, bytes_total)`` is called now and then. The log is streamed (memory
-    does not grow with it). No complete scan raises ``ValueError`` and leaves no bag. A damaged log is exported up to
-    the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete and closed), else the
-    returned ``log.damage`` holds it.
+    stamp, s) to ``/cmd_vel``; one that steers to a goal (goto) needs ``goal``, x and y in m in the frame of the
+    robot at the log's start, held there (a log has no odometry: the goal does not move as the robot does), and
+    ``goal`` is refused for the others. ``progress(bytes_done, bytes_total)`` is called now and then. The log is
+    streamed (memory does not grow with it). No complete scan raises ``ValueError`` and leaves no bag. A damaged log
+    is exported up to the damage; then ``strict`` raises its :class:`~ld19.io.logs.LogFormatError` (the bag complete
+    and closed), else the returned ``log.damage`` holds it.
     """
     from .logs import no_lidar_data
 
-    step = _behaviour(behaviour) if behaviour is not None else None
+    if behaviour is None and goal is not None:
+        raise LD19ValueError(f"goal={goal!r} needs a behaviour that steers to a goal")
+    step = _behaviour(behaviour, goal) if behaviour is not None else None
     stream = _log_stream(Path(log), model, config)
     stamper = _Stamper(clock, start_time, Path(log))
     started = time.perf_counter()

@@ -131,12 +131,16 @@ def encode_scan(
 class BehaviourRunner:
     """A behaviour (a name of the registry, :mod:`ld19.sim.registry`: the seed family's for the library's, or a
     plug-in's; or an entry) with its default parameters, stepped on each scan, its state kept here; ``window``
-    describes it for the page (its name, and the sector it looks at when its entry has one: m, rad)."""
+    describes it for the page (its name, and the sector it looks at when its entry has one: m, rad). ``goal`` (x, y
+    m, robot frame; the same at every scan: the view does not move the robot) is the goal of a behaviour that steers
+    to one (goto: required; refused for the others)."""
 
-    def __init__(self, behaviour: str | BehaviourEntry) -> None:
-        from ..sim.registry import resolve
+    def __init__(self, behaviour: str | BehaviourEntry, goal: tuple[float, float] | None = None) -> None:
+        from ..sim.registry import goal_point, resolve
 
         self.entry = resolve(behaviour)
+        self.goal = None if goal is None else goal_point(goal)
+        self.entry.needs(self.goal)
         self.name = self.entry.name
         self.params = self.entry.defaults()
         self._state: Any = self.entry.initial_state
@@ -146,12 +150,13 @@ class BehaviourRunner:
         """The behaviour's name and, if its entry draws one, ``threshold`` (m), ``scan_angle`` and ``half_angle``
         (rad), as the page reads them."""
         sector = {} if self.entry.window is None else dict(self.entry.window(self.params))
-        return {"name": self.name, **sector}
+        goal = {} if self.goal is None else {"goal": list(self.goal)}
+        return {"name": self.name, **sector, **goal}
 
     def step(self, scan: Scan) -> tuple[Twist, bool]:
         """The behaviour's twist for ``scan`` (binned to 360 bins, ``now`` = its stamp) and whether it published
         (``state.published``; a state without that field: always)."""
-        twist, self._state = self.entry.step(scan.to_laserscan(), self._state, scan.stamp, self.params)
+        twist, self._state = self.entry.step(scan.to_laserscan(), self._state, scan.stamp, self.params, self.goal)
         return twist, bool(getattr(self._state, "published", True))
 
 

@@ -16,9 +16,11 @@ from .options import (
     add_behaviour,
     add_config_options,
     add_frame_id,
+    add_goal,
     add_layout_options,
     add_port,
     add_source_options,
+    goal_for,
     layout,
     number,
     requested_model,
@@ -152,6 +154,11 @@ def _view_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--open", action="store_true", help="open the page in the default web browser")
     add_behaviour(p, "also draw this behaviour's window and the twist it computes from each scan")
+    add_goal(
+        p,
+        "with --virtual in the world frame of the virtual room (--room; the robot stands at its start pose), "
+        "else in the sensor's frame (x forward, y left); the same at every scan: the view does not move the robot",
+    )
     add_source_options(p, serial="PORT")
 
 
@@ -160,9 +167,10 @@ def _view(args: argparse.Namespace) -> int:
 
     from ...io.view import BehaviourRunner, ViewServer
 
+    goal = _view_goal(args)
     streams: list[Stream] = []  # the source's stream, for its counters (a serial source renews it on reconnecting)
     source, what = _source(args, args.port, streams.append)
-    behaviour = BehaviourRunner(args.behaviour) if args.behaviour else None
+    behaviour = BehaviourRunner(args.behaviour, goal) if args.behaviour else None
     hello = {"source": what, "behaviour": None if behaviour is None else behaviour.window}
     with ViewServer(args.http_port, hello=hello) as server:
         print(server.url, flush=True)
@@ -176,6 +184,18 @@ def _view(args: argparse.Namespace) -> int:
             pass
         print(f"published {server.published} scans, sent {server.sent} to pages", file=sys.stderr)
     return 0
+
+
+def _view_goal(args: argparse.Namespace) -> tuple[float, float] | None:
+    """``--goal`` checked against ``--behaviour``, in the robot frame (x, y m): with ``--virtual`` moved from the
+    room's world frame to that of the robot standing at its start pose."""
+    goal = goal_for(args.behaviour, args.goal)
+    if goal is None or not args.virtual:
+        return goal
+    from ...sim import room
+    from ...sim.registry import robot_frame
+
+    return robot_frame(goal, room(args.room).start_pose)
 
 
 #: ``ld19 view``: live scans on a radar page in a local browser.

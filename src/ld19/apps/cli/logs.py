@@ -21,10 +21,12 @@ from .options import (
     add_config_options,
     add_force,
     add_frame_id,
+    add_goal,
     add_layout_options,
     add_model,
     add_strict,
     epoch,
+    goal_for,
     layout,
     number,
     requested_model,
@@ -204,6 +206,11 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     add_layout_options(p)
     add_config_options(p)
     add_behaviour(p, "also write the behaviour's command for each scan to /cmd_vel (geometry_msgs/Twist)")
+    add_goal(
+        p,
+        "in the frame of the robot at the log's start (x forward, y left), held there: a log has no odometry, so "
+        "the goal does not move as the robot did",
+    )
     add_model(p)
     add_force(p)
     add_strict(p)
@@ -212,6 +219,7 @@ def _export_options(p: argparse.ArgumentParser) -> None:
 def _export(args: argparse.Namespace) -> int:
     from ...io.ros import export_log
 
+    goal = goal_for(args.behaviour, args.goal)
     bar = ProgressBar()
     bins, angle_min, direction = layout(args)
     warn_empty_bins(bins, args.model)
@@ -232,6 +240,7 @@ def _export(args: argparse.Namespace) -> int:
             progress=lambda done, total: bar(done, total, "export"),
             config=scan_config(args),
             strict=False,
+            goal=goal,
         )
     topics = f"{stats.scans} LaserScan on {args.topic_name}" + (
         f", {stats.twists} Twist on /cmd_vel" if args.behaviour else ""

@@ -46,6 +46,7 @@ __all__ = [
     "add_config_options",
     "add_force",
     "add_frame_id",
+    "add_goal",
     "add_hz",
     "add_layout_options",
     "add_model",
@@ -57,6 +58,7 @@ __all__ = [
     "add_source_options",
     "add_strict",
     "epoch",
+    "goal_for",
     "layout",
     "number",
     "requested_model",
@@ -271,6 +273,48 @@ def add_behaviour(p: Container, help: str, default: str | None = None) -> None:
     from ...sim.registry import behaviour_registry
 
     p.add_argument("--behaviour", "--behavior", default=default, choices=list(behaviour_registry().names), help=help)
+
+
+def _goal(text: str) -> tuple[float, float]:
+    """``--goal X,Y``: two finite numbers (m), separated by a comma."""
+    expected = f"{text!r}: expected X,Y, two finite numbers in m (a negative X: --goal=-1,2)"
+    parts = text.split(",")
+    try:
+        x, y = (float(part) for part in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(expected) from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(expected)
+    return (x, y)
+
+
+def add_goal(p: Container, frame: str) -> None:
+    """``--goal X,Y``: the goal of a behaviour that steers to one (goto), x and y in m in ``frame`` (said in the
+    help); :func:`goal_for` checks it against ``--behaviour``."""
+    p.add_argument(
+        "--goal",
+        type=_goal,
+        default=None,
+        metavar="X,Y",
+        help=f"the goal of a behaviour that steers to one (goto: required with it, refused with the others): x and y "
+        f"in m, {frame} (a negative X: --goal=-1,2)",
+    )
+
+
+def goal_for(
+    behaviour: str | None, goal: tuple[float, float] | None, option: str = "--behaviour"
+) -> tuple[float, float] | None:
+    """``goal`` (``--goal``) when ``behaviour`` (the value of ``option``) steers to a goal and it is given, ``None``
+    when neither; otherwise :class:`~ld19.errors.LD19ValueError`, one line naming both options."""
+    from ...sim.registry import behaviour_registry, resolve
+
+    steers = behaviour in behaviour_registry().names and resolve(behaviour).goal
+    if steers and goal is None:
+        raise LD19ValueError(f"{option} {behaviour} steers to a goal: give --goal X,Y (m)")
+    if goal is not None and not steers:
+        what = f"{option} {behaviour} takes no goal" if behaviour is not None else f"it needs {option} goto"
+        raise LD19ValueError(f"--goal {goal[0]:g},{goal[1]:g}: {what}")
+    return goal
 
 
 def add_source_options(p: Container, serial: str) -> None:
