@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -80,6 +81,46 @@ def test_demo_writes_png_and_json(tmp_path: Path, capsys: pytest.CaptureFixture[
     out = capsys.readouterr().out
     assert "collisions 0" in out and "scans " in out
     assert png.read_bytes()[:4] == b"\x89PNG" and js.stat().st_size > 0
+
+
+def test_demo_drives_goto_to_its_goal_and_stops(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    png, js = tmp_path / "goto.png", tmp_path / "goto.json"
+    assert main(["demo", "--behaviour", "goto", "--goal", "1.5,0.5", "--out", str(png), "--json", str(js)]) == 0
+    out = capsys.readouterr().out
+    assert "collisions 0" in out and "goal (1.5, 0.5) m: reached at " in out
+    summary = json.loads(js.read_text())
+    assert summary["behaviour"] == "goto" and summary["goal_xy"] == [1.5, 0.5] and summary["goal_reached"]
+    assert summary["seconds"] < 60 and summary["goal_distance_final_m"] <= 0.2  # ended there, not at --seconds
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    ("argv", "error"),
+    [
+        (["demo", "--behaviour", "goto"], "--behaviour goto steers to a goal: give --goal X,Y (m)"),
+        (["demo", "--goal", "1,2"], "--goal 1,2: --behaviour avoid takes no goal"),
+        (["demo", "--behaviour", "follow", "--goal=-1,0.5"], "--goal -1,0.5: --behaviour follow takes no goal"),
+        (["emulate", "--drive", "goto"], "--drive goto steers to a goal: give --goal X,Y (m)"),
+        (["emulate", "--goal", "1,2"], "--goal 1,2: it needs --drive goto"),
+        (["emulate", "--drive", "path:p.txt", "--goal", "1,2"], "--goal 1,2: --drive path:p.txt takes no goal"),
+    ],
+)
+def test_a_goal_that_does_not_fit_the_behaviour_is_one_line(
+    argv: list[str], error: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main([*argv, "--out" if argv[0] == "demo" else "--link", str(tmp_path / "x")]) == 2
+    assert capsys.readouterr() == ("", f"ld19: {error}\n")
+    assert not list(tmp_path.iterdir())  # refused before anything is written or opened
+
+
+@pytest.mark.parametrize("text", ["1", "1,2,3", "a,b", "1,nan", "inf,0", "1;2", ""])
+def test_goal_is_two_finite_numbers(text: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        main(["demo", "--behaviour", "goto", f"--goal={text}"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.count("\n") == 1
+    assert f"argument --goal: {text!r}: expected X,Y, two finite numbers in m" in err
+    assert build_parser().parse_args(["demo", "--goal=-1.5,2e-1"]).goal == (-1.5, 0.2)
 
 
 def test_evaluate_takes_a_family() -> None:

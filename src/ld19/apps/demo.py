@@ -43,7 +43,17 @@ def format_summary(result: RunResult, wall_time: float) -> str:
     if result.target_distance is not None and result.target_bearing is not None:
         d, b = float(result.target_distance[-1]), math.degrees(float(result.target_bearing[-1]))
         lines.append(f"target: final distance {d:.3f} m (nearest surface), bearing {b:+.1f} deg")
+    if result.goal is not None:
+        lines.append(_goal_line(result))
     return "\n".join(lines)
+
+
+def _goal_line(result: RunResult) -> str:
+    """The goal's line: where it was (world frame, m), what the behaviour said of it, and the final distance (m)."""
+    summary = result.summary()
+    said = "reached" if summary["goal_reached"] else "unreachable" if summary["goal_unreachable"] else "not reached"
+    (x, y), final = summary["goal_xy"], summary["goal_distance_final_m"]
+    return f"goal ({x:g}, {y:g}) m: {said} at {result.seconds:g} s, final distance {final:.3f} m"
 
 
 def run_demo(
@@ -55,6 +65,7 @@ def run_demo(
     out_json: Path | None,
     progress: Progress | None = None,
     force: bool = False,
+    goal: tuple[float, float] | None = None,
 ) -> int:
     """Run ``behaviour`` for ``seconds`` simulated s in built-in room ``room_name``, the sensor's noise drawn from
     random seed ``seed``.
@@ -63,17 +74,21 @@ def run_demo(
     ``out_json`` (:meth:`RunResult.summary` plus the wall time). ``progress(done_s, total_s, label)`` is called about
     once a simulated second. Returns 0, or 2 when matplotlib is missing (the summary and JSON are still produced).
     Both files are written by the command line's output rule: an existing one is refused, before the run, unless
-    ``force``; each is published whole.
+    ``force``; each is published whole. ``goal`` (x, y m, the room's world frame) is the goal of a behaviour that
+    takes one (goto: required; refused for the others); the run ends when the behaviour says it is reached or
+    unreachable.
     """
     from .cli.safety import refuse_existing, safe_output
 
     entry = resolve(behaviour)
+    entry.needs(goal)
     for path in (out_png, out_json):
         if path is not None:
             refuse_existing(path, force=force)
     wall0 = time.perf_counter()
     world = room(room_name)
-    result = run(world, entry, seconds=seconds, seed=seed, target=demo_target(entry, world), progress=progress)
+    target = demo_target(entry, world)
+    result = run(world, entry, seconds=seconds, seed=seed, target=target, progress=progress, goal=goal)
     text = format_summary(result, time.perf_counter() - wall0)
     summary: dict[str, Any] = result.summary()
     status = 0
@@ -112,4 +127,5 @@ def _plot(result: RunResult, path: Path, entry: BehaviourEntry, room_name: str, 
         title=f"ld19 closed loop: {entry.name} in {room_name!r} (noise seed {seed}, the {entry.family} family's "
         "defaults)",
         summary=text,
+        goal=result.goal,
     )

@@ -76,13 +76,15 @@ def plot_run(
     targets: Sequence[tuple[float, float, float]] = (),
     title: str = "",
     summary: str = "",
+    goal: tuple[float, float] | None = None,
 ) -> Path:
     """Draw a simulated run: the room, the robot's path, its final footprint and the last scan (world frame, m).
 
     ``path`` is an (N, 3) array of poses (x m, y m, yaw rad); ``last_scan_xy`` an (M, 2) array of the last scan's
     points already in the world frame (m); ``collisions`` an (K, 2) array of where the footprint touched something
     (m); ``targets`` (x m, y m, radius m) circles drawn as the targets; ``footprint_radius`` in m; ``summary`` a
-    text box below the picture. Writes ``out`` (PNG) and returns it.
+    text box below the picture; ``goal`` (x, y m) a star, a go-to-goal run's goal. Writes ``out`` (PNG) and
+    returns it.
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 7.5), dpi=110)
@@ -93,6 +95,8 @@ def plot_run(
         _draw_path(ax, path, footprint_radius)
     if collisions is not None and len(collisions):
         ax.scatter(collisions[:, 0], collisions[:, 1], marker="x", color="k", s=30, label="collision", zorder=5)
+    if goal is not None:
+        ax.scatter([goal[0]], [goal[1]], marker="*", color="tab:purple", s=160, label="goal", zorder=6)
     _frame(ax, world.segments)
     if summary:  # below the axes, where it hides no wall
         ax.text(

@@ -14,7 +14,18 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .options import add_behaviour, add_force, add_hz, add_model, add_noise_seed, add_room, add_seconds, number
+from .options import (
+    add_behaviour,
+    add_force,
+    add_goal,
+    add_hz,
+    add_model,
+    add_noise_seed,
+    add_room,
+    add_seconds,
+    goal_for,
+    number,
+)
 from .parser import Command
 from .progress import ProgressBar
 
@@ -28,10 +39,11 @@ __all__ = ["DEMO", "EMULATE", "EVALUATE"]
 def _demo_options(p: argparse.ArgumentParser) -> None:
     add_behaviour(
         p,
-        "the behaviour driving the robot: avoid obstacles, follow the nearest object, or guard (turn to face it) "
-        "(default: avoid)",
+        "the behaviour driving the robot: avoid obstacles, follow the nearest object, guard (turn to face it), or "
+        "goto (drive to --goal; the run ends there) (default: avoid)",
         default="avoid",
     )
+    add_goal(p, "in the world frame of the virtual room (--room), where the robot starts at its start pose")
     add_room(p)
     p.add_argument("--seconds", type=number("--seconds"), default=60.0, help="simulated seconds (default: 60)")
     add_noise_seed(p)
@@ -43,6 +55,7 @@ def _demo_options(p: argparse.ArgumentParser) -> None:
 def _demo(args: argparse.Namespace) -> int:
     from ..demo import run_demo
 
+    goal = goal_for(args.behaviour, args.goal)
     out = Path(args.out)
     out = out if out.suffix else out.with_name(out.name + ".png")  # what matplotlib would write
     return run_demo(
@@ -54,6 +67,7 @@ def _demo(args: argparse.Namespace) -> int:
         out_json=Path(args.json) if args.json else None,
         progress=ProgressBar(),
         force=args.force,
+        goal=goal,
     )
 
 
@@ -183,6 +197,7 @@ def _emulate_options(p: argparse.ArgumentParser) -> None:
         "from the scans the sensor sends), or path:FILE, lines of 'time_s x_m y_m yaw_rad' (world frame) followed "
         "exactly; the pose is printed on stderr each second (default: the robot stands still)",
     )
+    add_goal(p, "in the world frame of the virtual room (--room), for --drive goto")
     p.add_argument("--link", default=None, help="path of the symlink to create (default: a temporary ttyLD19)")
     add_seconds(p)
 
@@ -191,6 +206,7 @@ def _emulate(args: argparse.Namespace) -> int:
     from ...io.pty import PtyLidar
     from ...protocol import get_model
 
+    goal_for(args.drive, args.goal, "--drive")  # before the port opens
     # The port first, its path printed at once; the simulator is built and warmed up after (a reader that opens
     # the port meanwhile waits for its first bytes), so a program started right after this line finds the port.
     pty = PtyLidar(lambda: _emulated_sensor(args), link=args.link, baud=get_model(args.model).baud)
@@ -232,7 +248,7 @@ def _emulated_sensor(args: argparse.Namespace) -> VirtualLD19:
     world = room(args.room)
     options = {"model": args.model, "scan_hz": args.hz, "seed": args.seed, "keep_truth": False}
     drive = None if args.drive is None else parse_drive(args.drive)
-    return VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, **options)
+    return VirtualLD19(world, **options) if drive is None else DrivenLD19(world, drive, goal=args.goal, **options)
 
 
 def _emulate_until(pty: PtyLidar, seconds: float | None, report: bool) -> None:
