@@ -16,6 +16,10 @@ s) with a 0.1 m target at a gap of 0.1-0.6 m and a bearing within +-120 deg; gua
 from a generator seeded by ``(seed, room index)`` and redrawn when they would overlap an obstacle; every family meets
 the same rooms and targets. The nearest thing may be a wall or a leg rather than the target: that is what the behaviours
 really meet, and it shows in the results.
+
+A behaviour that steers to a goal (an entry with ``goal`` set: goto) has no random-room runs: it is evaluated on the
+seeded goal courses instead (:mod:`ld19.apps.goal_evaluation`), and only when named (``behaviour_names``), so the
+default evaluation is the three behaviours' alone.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from ..sim.robot import RobotConfig
 from ..sim.rooms import pole_room, random_room
 from ..sim.scenarios import SCENARIOS, TARGET_RADIUS, Scenario, world_named
 from ..sim.world import World
+from .goal_evaluation import chosen_courses, goal_report
 from .report import render_tables
 
 __all__ = [
@@ -69,11 +74,13 @@ def _families(family: str) -> tuple[str, ...]:
 
 
 def evaluated(chosen: Sequence[str | BehaviourEntry] | None, families: Sequence[str]) -> list[BehaviourEntry]:
-    """The entries an evaluation runs: for each of ``chosen`` (default: the library's behaviours) given by name, its
-    entries in ``families`` (all its own when it has none there: a plug-in's family); an entry as it is."""
+    """The entries an evaluation runs: for each of ``chosen`` (default: the library's behaviours that take no goal)
+    given by name, its entries in ``families`` (all its own when it has none there: a plug-in's family); an entry as
+    it is."""
     registry = behaviour_registry()
     out: list[BehaviourEntry] = []
-    for item in registry.library if chosen is None else chosen:
+    default = [n for n in registry.library if not registry.get(n).goal]
+    for item in default if chosen is None else chosen:
         if isinstance(item, BehaviourEntry):
             out.append(item)
             continue
@@ -101,9 +108,9 @@ def _place(world: World, rng: np.random.Generator, gap: tuple[float, float], bea
 
 
 def _by_name(entries: Sequence[BehaviourEntry]) -> dict[str, Trials]:
-    """Each behaviour's trials, from its first entry, in order."""
+    """Each behaviour's trials, from its first entry, in order (none for a behaviour that steers to a goal)."""
     out: dict[str, Trials] = {}
-    for entry in entries:
+    for entry in (e for e in entries if not e.goal):
         out.setdefault(entry.name, entry.trials)
     return out
 
@@ -119,7 +126,8 @@ def _room_runs(
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), i, 0xE7A1]))
     targets = {n: _place(world, rng, *t.target) for n, t in _by_name(entries).items() if t.target is not None}
     for family in dict.fromkeys(e.family for e in entries):
-        for entry in (e for e in entries if e.family == family and (kind == "random" or e.trials.poles)):
+        mine = (e for e in entries if e.family == family and not e.goal)
+        for entry in (e for e in mine if kind == "random" or e.trials.poles):
             secs, target = entry.trials.seconds * scale, targets.get(entry.name)
             for fp in entry.trials.footprints:
                 res = _run(world, entry, secs, room_seed, target=target, robot=RobotConfig(footprint_radius=fp))
@@ -154,6 +162,7 @@ def pole_rooms(rooms: int) -> int:
 
 def _total(entries: Sequence[BehaviourEntry], rooms: int, scenarios: Sequence[Scenario], scale: float) -> float:
     """The simulated seconds of the whole evaluation."""
+    entries = [e for e in entries if not e.goal]
     per_room = sum(len(e.trials.footprints) * e.trials.seconds for e in entries)
     per_pole_room = sum(len(e.trials.footprints) * e.trials.seconds for e in entries if e.trials.poles)
     named = sum(s.seconds for s in scenarios for e in entries if e.name == s.behaviour)
@@ -189,6 +198,7 @@ def run_evaluation(
     force: bool = False,
     seconds_scale: float = 1.0,
     behaviour_names: Sequence[str | BehaviourEntry] | None = None,
+    course_names: Sequence[str] | None = None,
 ) -> int:
     """Evaluate ``family`` (``seed``, ``improved`` or ``both``) in ``rooms`` random rooms, :func:`pole_rooms` thin-pole
     rooms and the named :data:`~ld19.sim.scenarios.SCENARIOS` of the behaviours evaluated (only those in
@@ -197,7 +207,8 @@ def run_evaluation(
     as its entry's ``trials`` say. ``progress(done_s, total_s, label)`` receives simulated seconds done and in total.
     ``seconds_scale`` (> 0) multiplies every run's simulated seconds (``--quick``: :data:`QUICK_SCALE`). An existing
     ``out_json`` is refused before the run unless ``force``; the file is published whole (the command line's output
-    rule).
+    rule). A behaviour that steers to a goal runs on the goal courses ``course_names`` (``FAMILY-SEED``; ``None``:
+    all), at their full time limits, listed under the report's ``goals``.
     """
     from .cli.safety import refuse_existing, safe_output
 
@@ -213,8 +224,11 @@ def run_evaluation(
             f"scenario_names {unknown} are not scenarios, or seconds_scale={seconds_scale!r} is not > 0"
         )
     scenarios = [s for s in SCENARIOS if scenario_names is None or s.name in scenario_names]
+    steering = [e for e in entries if e.goal]
+    chosen = chosen_courses(course_names) if steering else []
     wall0 = time.perf_counter()
-    total, done = _total(entries, rooms, scenarios, seconds_scale), 0.0
+    total = _total(entries, rooms, scenarios, seconds_scale) + len(steering) * sum(c.seconds for c in chosen)
+    done = 0.0
 
     def tick(res: RunResult | None, secs: float, label: str) -> None:
         nonlocal done
@@ -222,16 +236,18 @@ def run_evaluation(
         if progress is not None:
             progress(done, total, label)
 
+    in_rooms = rooms if len(steering) < len(entries) else 0  # no room is built for goto alone
     records = [
         r
-        for i in range(rooms)
+        for i in range(in_rooms)
         for r in _room_runs("random", random_room(seed + i), i, seed, entries, tick, seconds_scale)
     ]
-    for i in range(pole_rooms(rooms)):
+    for i in range(pole_rooms(in_rooms)):
         records += _room_runs("poles", pole_room(seed + i), i, seed, entries, tick, seconds_scale)
     scenario_records = _scenario_runs(scenarios, entries, tick, seed, seconds_scale)
+    goal_part = goal_report(steering, chosen, lambda secs, label: tick(None, secs, label)) if steering else None
     head = _header(entries, families, seconds_scale)
-    report = {"families": head.pop("families"), "rooms": rooms, "pole_rooms": pole_rooms(rooms), "seed": seed}
+    report = {"families": head.pop("families"), "rooms": in_rooms, "pole_rooms": pole_rooms(in_rooms), "seed": seed}
     report |= head | {
         "follow_goal_m": FOLLOW_GOAL,
         "follow_tolerance": {"distance_m": FOLLOW_TOL, "bearing_deg": math.degrees(FOLLOW_BEARING_TOL)},
@@ -240,6 +256,8 @@ def run_evaluation(
         "random": records,
         "scenarios": scenario_records,
     }
+    if goal_part is not None:
+        report["goals"] = goal_part
     print(render_tables(report, entries))
     if out_json is not None:
         with safe_output(out_json, force=force) as tmp:

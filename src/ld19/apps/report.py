@@ -53,18 +53,18 @@ def render_tables(report: Record, entries: Sequence[BehaviourEntry] = ()) -> str
     """The report as markdown: each behaviour's section over the random rooms (in the report's order), the named
     scenarios, the timing. ``entries`` are the entries that ran (others are looked up in the registry by name)."""
     families: list[str] = report["families"]
-    parts = [
-        f"#### Random rooms: {report['rooms']} rooms (random_room seeds {report['seed']}.."
-        f"{report['seed'] + report['rooms'] - 1}) and {report['pole_rooms']} thin-pole rooms (pole_room seeds "
-        f"{report['seed']}..{report['seed'] + report['pole_rooms'] - 1}); each family's default parameters",
-    ]
-    for name in report["seconds_per_room"]:
-        parts += ["", _section(name, report, entries)]
-    parts += [
-        "",
-        "#### Named scenarios (each family's defaults)",
-        _scenarios(report["scenarios"], families, entries),
-        "",
-        f"Wall time {report['wall_time_s']:.1f} s for {report['simulated_s']:.0f} simulated s.",
-    ]
-    return "\n".join(parts)
+    parts = []
+    if report["seconds_per_room"]:  # a behaviour with random-room runs (goto alone has none)
+        parts += [
+            f"#### Random rooms: {report['rooms']} rooms (random_room seeds {report['seed']}.."
+            f"{report['seed'] + report['rooms'] - 1}) and {report['pole_rooms']} thin-pole rooms (pole_room seeds "
+            f"{report['seed']}..{report['seed'] + report['pole_rooms'] - 1}); each family's default parameters",
+        ]
+        for name in report["seconds_per_room"]:
+            parts += ["", _section(name, report, entries)]
+        named = _scenarios(report["scenarios"], families, entries)
+        parts += ["", "#### Named scenarios (each family's defaults)", named]
+    if "goals" in report:
+        parts += ["", tables.goal_tables(report["goals"])]
+    parts += ["", f"Wall time {report['wall_time_s']:.1f} s for {report['simulated_s']:.0f} simulated s."]
+    return "\n".join(parts[1:] if parts[0] == "" else parts)

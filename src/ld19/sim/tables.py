@@ -23,6 +23,7 @@ __all__ = [
     "follow_table",
     "generic_outcome",
     "generic_table",
+    "goal_tables",
     "guard_outcome",
     "guard_table",
     "table",
@@ -238,3 +239,28 @@ def generic_outcome(r: Record) -> str:
     driven (m), contacts."""
     text = f"{r['distance_m']:.1f} m driven"
     return (_end(r) + "; " + text if "final_distance_m" in r else text) + _contacts_tail(r)
+
+
+def goal_tables(goals: Record) -> str:
+    """The goal courses' section (the report's ``goals``, :mod:`ld19.apps.goal_evaluation`): per behaviour family
+    and course family, the runs, successes, contacts, the median time over the straight-line time at top speed, the
+    median path (m), the least clearance (m) and the worst stretch inside one 0.5 m circle (s)."""
+    robot = goals["robot"]
+    head = (
+        f"#### Goal courses: {len(goals['courses'])} courses, footprint {robot['footprint_radius_m']:g} m, top speed "
+        f"{robot['max_speed_m_s']:g} m/s; success = reached within the time limit with no contact (a goal inside an "
+        "obstacle: stopped near the nearest safe point and said unreachable)"
+    )
+    header = ["family", "courses", "runs", "success", "contacts", "median time / straight", "median path (m)"]
+    header += ["least clearance (m)", "worst oscillation (s)"]
+    rows = [_goal_row(family, r) for family, rows in goals["tables"].items() for r in rows]
+    return head + "\n" + table(header, rows)
+
+
+def _goal_row(family: str, r: Record) -> list[str]:
+    """One row of :func:`goal_tables`: a behaviour family's line of :func:`ld19.sim.goals.table` (m, s)."""
+    return [
+        family, r["family"], str(r["runs"]), f"{r['success_pct']:g}%", str(r["contacts"]),
+        _fmt(r["median_time_ratio"], 2), f"{r['median_path_m']:.2f}", f"{r['min_clearance_m']:.3f}",
+        f"{r['worst_oscillation_s']:.1f}",
+    ]  # fmt: skip

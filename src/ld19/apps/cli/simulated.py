@@ -93,7 +93,8 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         "--quick",
         action="store_true",
         help="a quick look (well under a minute): 1 random room and one named scenario per behaviour, each run a "
-        "quarter as long (--rooms and --scenarios still apply)",
+        "quarter as long (--rooms and --scenarios still apply); goto: one goal course of each kind, at its full time "
+        "limit",
     )
     p.add_argument(
         "--seed",
@@ -112,8 +113,9 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         type=_behaviour_names,
         default=None,
         metavar="NAME[,NAME...]",
-        help="the behaviours to evaluate, separated by commas: the library's (the default: avoid, follow, guard) or "
-        "an installed plug-in's (run in its own family when it has none of --family)",
+        help="the behaviours to evaluate, separated by commas: the library's (the default: avoid, follow, guard; "
+        "goto, which steers to a goal, runs on the seeded goal courses instead of the rooms: about 120 courses, "
+        "minutes) or an installed plug-in's (run in its own family when it has none of --family)",
     )
     p.add_argument(
         "--family",
@@ -154,6 +156,7 @@ def _behaviour_names(text: str) -> tuple[str, ...]:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from ..evaluate import QUICK_ROOMS, QUICK_SCALE, QUICK_SCENARIOS, run_evaluation
+    from ..goal_evaluation import QUICK_COURSES
 
     rooms = args.rooms if args.rooms is not None else QUICK_ROOMS if args.quick else 100
     scenarios = args.scenarios if args.scenarios is not None or not args.quick else QUICK_SCENARIOS
@@ -167,6 +170,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         scenario_names=scenarios,
         seconds_scale=QUICK_SCALE if args.quick else 1.0,
         behaviour_names=args.behaviours,
+        course_names=QUICK_COURSES if args.quick else None,
     )
 
 
