@@ -30,6 +30,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from ld19.apps.cli import build_parser, main
 from ld19.io.logs import LogWriter
@@ -185,6 +186,22 @@ def _script_parser(path: str) -> argparse.ArgumentParser:
     return parser
 
 
+def _environment(command: list[str]) -> list[str]:
+    """The command after its leading ``NAME=value`` assignments, each checked: the variables the project reads."""
+    while command and re.fullmatch(r"[A-Z_][A-Z0-9_]*=.*", command[0]):
+        name, _, value = command.pop(0).partition("=")
+        assert name == "HYPOTHESIS_PROFILE", f"{name}: not a variable the suite reads"
+        settings.get_profile(value)  # a profile tests/conftest.py registers, or hypothesis refuses it
+    return command
+
+
+def _pytest_options(args: list[str]) -> None:
+    """A ``python -m pytest`` line's options, parsed by pytest with the project's plugins (a wrong option raises)."""
+    from _pytest.config import _prepareconfig  # pytest parses and refuses options here without running anything
+
+    _prepareconfig(list(args))._ensure_unconfigure()
+
+
 def _shell(block: Block, cwd: Path) -> None:
     context = block.context[0] if block.context else "files"
     device = PtyLidar(VirtualLD19(room("default"))).start() if context == "port" else None
@@ -199,8 +216,13 @@ def _shell(block: Block, cwd: Path) -> None:
                 if SETUP.match(part):
                     _well_formed(command)
                     continue
+                if context == "parse":
+                    command = _environment(command)
                 if context == "parse" and re.fullmatch(r"python3?", command[0]) and command[1].startswith("tests/"):
                     _script_parser(command[1]).parse_args(command[2:])  # a project script's line: its options
+                    continue
+                if context == "parse" and command[:3] == ["python", "-m", "pytest"]:
+                    _pytest_options(command[3:])
                     continue
                 assert Path(command[0]).name == "ld19", f"{block.name}: {part!r} is neither an ld19 command nor setup"
                 if context == "parse" or command[0] != "ld19":  # .venv/bin/ld19: the one a setup line installed
