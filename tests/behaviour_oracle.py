@@ -81,3 +81,21 @@ def point_window(angle: F64, ranges: F64, half_angle: float, scan_angle: float) 
     swept = in_left | in_right
     bearing = angle[swept] + (n * inc - scan_angle / 2.0)
     return ranges[in_left], ranges[in_right][::-1], ranges[swept], bearing, inc
+
+
+def laser_window(view: F64, increment: float, half_angle: float, scan_angle: float) -> tuple[Any, ...]:
+    """The seed's window of a LaserScan from its whole seed view (``view``: ranges in m, ``increment`` its bin
+    width in rad): ``(left, right, sweep, bearing)``, slicing the view as the seed slices its array."""
+    half = int(half_angle / increment)
+    a = int((scan_angle / 2.0) / increment + 0.5)
+    left = view[:half][:a]
+    right = view[::-1][:half][:a]
+    sweep = np.concatenate((right[::-1], left))
+    bearing = -scan_angle / 2.0 + increment * np.arange(sweep.size, dtype=np.float64)
+    return left, right, sweep, bearing
+
+
+def valid_figures(values: F64) -> tuple[int, float]:
+    """How many readings are valid (positive and finite) and the least of them (m; inf when none)."""
+    ok = values[(values > 0.0) & np.isfinite(values)]
+    return ok.size, float(ok.min()) if ok.size else math.inf

@@ -13,9 +13,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import behaviour_oracle as oracle
-from behaviours import Params
+from behaviours import Params, seed_view
 from behaviours.inputs import points, wrap
-from behaviours.window import nominal_increment, window
+from behaviours.window import halves, nearest, nearest_of, nominal_increment, sweep, window
 
 geometry = importlib.import_module("behaviours.improved.geometry")
 avoid_module = importlib.import_module("behaviours.improved.avoid")
@@ -125,3 +125,42 @@ def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.Mon
         pairs.append(max(sizes))
     assert pairs[1] <= 10.5 * pairs[0]
     assert pairs[1] < 0.1 * 10_000 * HEADINGS.size
+
+
+@st.composite
+def laser_scans(draw: st.DrawFn) -> SimpleNamespace:
+    """LaserScans of 1-800 bins of any width (a full circle or less or more), either direction, any angle_min,
+    float32 or float64, with invalid readings of every kind (NaN, 0, negative, inf)."""
+    n = draw(st.integers(1, 800))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    bins = draw(st.sampled_from([n, n, n + 1, max(1, n - 3), 2 * n, 90]))
+    inc = 2 * math.pi / bins * draw(st.sampled_from([1.0, -1.0]))
+    r = rng.uniform(0.05, 3.0, n)
+    bad = rng.random(n) < draw(st.sampled_from([0.0, 0.1, 0.9]))
+    r[bad] = rng.choice([np.nan, 0.0, -0.4, np.inf, -np.inf], int(bad.sum()))
+    dtype = draw(st.sampled_from([np.float32, np.float64]))
+    return SimpleNamespace(ranges=r.astype(dtype), angle_increment=inc, angle_min=draw(st.floats(-7.0, 7.0)))
+
+
+@given(laser_scans(), st.floats(0.0, math.pi / 2), st.floats(0.1, math.pi))
+def test_the_laser_window_is_the_seed_views_slices(scan: SimpleNamespace, scan_angle: float, half: float) -> None:
+    p = Params(scan_angle=scan_angle, half_angle=half)
+    view = seed_view(scan)
+    got = window(scan, p)
+    want = oracle.laser_window(view.ranges, view.angle_increment, half, scan_angle)
+    for a, b in zip(got[:4], want, strict=True):
+        assert a.dtype == np.float64 and np.array_equal(a, b, equal_nan=True)
+    assert got.angle_increment == view.angle_increment
+
+
+@given(st.one_of(laser_scans(), point_scans()), st.floats(0.0, math.pi / 2), st.floats(0.1, math.pi))
+def test_the_sweeps_figures_are_the_windows(scan: SimpleNamespace, scan_angle: float, half: float) -> None:
+    """What avoid reads of a window (each half's valid count and least reading) and what follow and guard read
+    (the nearest valid reading, with one or at least two) are those of :func:`window` by its plain definition."""
+    p = Params(scan_angle=scan_angle, half_angle=half)
+    win, sw = window(scan, p), sweep(scan, p)
+    assert halves(sw) == (*oracle.valid_figures(win.left), *oracle.valid_figures(win.right))
+    near = nearest(win, p)
+    for least in (1, 2):
+        want = None if near is None or near.valid_count < least else (near.dist, near.bearing)
+        assert nearest_of(sw, least) == want

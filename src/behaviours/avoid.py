@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 from .inputs import check_now
 from .params import Params, checked_params, checked_state
 from .twist import STOP, Twist
-from .window import ScanLike, valid, window
+from .window import ScanLike, halves, sweep
 
 __all__ = ["BOTH_BLOCKED", "CLEAR", "LEFT_BLOCKED", "RIGHT_BLOCKED", "AvoidState", "avoid"]
 
@@ -77,13 +77,9 @@ def avoid(
     state = AvoidState() if state is None else checked_state(state, AvoidState)
     if not now >= state.turn_until:
         return _keep(state)
-    win = window(scan, params)
-    vl = valid(win.left)
-    vr = valid(win.right)
-    if not (vl.size > 1 and vr.size > 1):
+    nl, dl, nr, dr = halves(sweep(scan, params))
+    if not (nl > 1 and nr > 1):
         return _keep(state)
-    dl = float(vl.min())
-    dr = float(vr.min())
     t = params.threshold
     w = params.turn_rate
     turn_x = params.speed / params.turn_speed_divisor

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable
-from typing import NamedTuple, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +27,7 @@ __all__ = [
     "increment",
     "instance",
     "one_d",
+    "one_d_numbers",
     "real",
     "state",
     "three_reals",
@@ -39,6 +40,8 @@ def real(name: str, value: object) -> float:
     """``value`` as a float if it is a real number (Python or numpy; not a bool, not a string), else a
     ``TypeError`` naming ``name``. The value keeps the units of its field; the range is the caller's to check (a
     ``ValueError``)."""
+    if type(value) is float:  # the common case, ahead of the slower checks of the numeric tower
+        return value
     if type(value).__name__ in ("bool", "bool_") or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
     return float(value)
@@ -132,9 +135,16 @@ def increment(value: object) -> float:
 def one_d(name: str, value: object) -> npt.NDArray[np.float64]:
     """A scan's array field (``ranges``, ``angle``, ``range``; m or rad) as a 1-D float64 array (no copy when it
     is one): a ``TypeError`` unless numbers (``None``, strings, objects are not), a ``ValueError`` unless 1-D."""
+    return one_d_numbers(name, value).astype(np.float64, copy=False)
+
+
+def one_d_numbers(name: str, value: object) -> npt.NDArray[Any]:
+    """:func:`one_d`'s check, the array in its own dtype of real numbers (m or rad): for a caller that reads only a
+    part of a long array and converts just that part to float64 (exactly: every such dtype widens exactly, but
+    64-bit integers beyond 2**53, which ``astype`` rounds the same way)."""
     arr = np.asarray(value)
     if arr.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be an array of real numbers, got {type(value).__name__} of {arr.dtype}")
     if arr.ndim != 1:
         raise ValueError(f"{name} must be 1-D (one reading per sample), got shape {arr.shape}")
-    return arr.astype(np.float64, copy=False)
+    return arr

@@ -14,7 +14,7 @@ from .inputs import check_now
 from .params import Params, checked_params, checked_state
 from .pid import FRESH, PIDState
 from .twist import STOP, Twist
-from .window import ScanLike, nearest, window
+from .window import ScanLike, nearest_of, sweep
 
 __all__ = ["FollowState", "follow"]
 
@@ -68,16 +68,15 @@ def follow(
     now = check_now(now)
     params = checked_params(params)
     state = FollowState(pid.start(now), pid.start(now)) if state is None else checked_state(state, FollowState)
-    target = nearest(window(scan, params), params)
+    target = nearest_of(sweep(scan, params))
     if target is None:
         new = state if not state.published else replace(state, published=False)
         return new.command, new
-    within = target.dist < params.threshold
-    yaw, z = _yaw(state.yaw, target.bearing, within, now, params)
-    if within and abs(params.dist_setpoint - target.dist) > params.dist_band:
-        dist_pid = pid.update(
-            state.dist, params.threshold / 2.0 - target.dist, now, params.dist_gains, params.integral_limit
-        )
+    dist, bearing = target
+    within = dist < params.threshold
+    yaw, z = _yaw(state.yaw, bearing, within, now, params)
+    if within and abs(params.dist_setpoint - dist) > params.dist_band:
+        dist_pid = pid.update(state.dist, params.threshold / 2.0 - dist, now, params.dist_gains, params.integral_limit)
         x = pid.clamp(dist_pid.output, -params.speed, params.speed)
     else:
         dist_pid = pid.clear(state.dist)

@@ -14,7 +14,7 @@ from .inputs import check_now
 from .params import Params, checked_params, checked_state
 from .pid import FRESH, PIDState
 from .twist import STOP, Twist
-from .window import ScanLike, nearest, window
+from .window import ScanLike, nearest_of, sweep
 
 __all__ = ["GuardState", "guard"]
 
@@ -59,10 +59,11 @@ def guard(
     now = check_now(now)
     params = checked_params(params)
     state = GuardState(pid.start(now)) if state is None else checked_state(state, GuardState)
-    target = nearest(window(scan, params), params)
-    if target is None or target.valid_count <= 1:
+    target = nearest_of(sweep(scan, params), 2)
+    if target is None:
         new = state if not state.published else replace(state, published=False)
         return new.command, new
-    yaw, z = _yaw(state.yaw, target.bearing, target.dist < params.threshold, now, params)
+    dist, bearing = target
+    yaw, z = _yaw(state.yaw, bearing, dist < params.threshold, now, params)
     twist = Twist(0.0, z)
     return twist, GuardState(yaw, twist, True)

@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from .checks import finite_now, increment, one_d, real
 
-__all__ = ["Points", "angle_min", "check_now", "is_point_scan", "points", "usable"]
+__all__ = ["Points", "Sorted", "angle_min", "check_now", "is_point_scan", "points", "sorted_points", "usable"]
 
 F64 = npt.NDArray[np.float64]
 _LASER = ("ranges", "angle_increment")
@@ -45,9 +45,9 @@ def check_now(now: object) -> float:
 def is_point_scan(scan: object) -> bool:
     """True for a point-shaped scan (``angle`` in rad and ``range`` in m), False for a LaserScan-shaped one
     (``angle_min``/``angle_increment`` in rad, ``ranges`` in m); else TypeError."""
-    if all(hasattr(scan, a) for a in _LASER):
+    if hasattr(scan, "ranges") and hasattr(scan, "angle_increment"):  # _LASER, spelt out: called every step
         return False
-    if all(hasattr(scan, a) for a in _POINTS):
+    if hasattr(scan, "angle") and hasattr(scan, "range"):  # _POINTS
         return True
     missing_laser = [a for a in _LASER if not hasattr(scan, a)]
     missing_points = [a for a in _POINTS if not hasattr(scan, a)]
@@ -91,9 +91,53 @@ def points(scan: Any, point_scan: bool | None = None) -> Points:
         angle = start + inc * np.arange(rng.size, dtype=np.float64)
     if not np.isfinite(angle).all():
         raise ValueError("scan angles must be finite")
+    lo, hi = _range_limits(scan)
+    return Points(wrap(angle), rng, lo, hi)
+
+
+class Sorted(NamedTuple):
+    """A scan's points in increasing angle: ``angle`` (rad, wrapped to ``[-pi, pi)``, sorted; ties in the scan's
+    order), ``order`` (each one's position in the scan's arrays), ``range`` (m, float64, **in the scan's own
+    order**: ``range[order]`` follows ``angle``; a caller takes only the part it needs) and the scan's
+    ``range_min`` / ``range_max`` (m), as :class:`Points` has them."""
+
+    angle: F64
+    order: npt.NDArray[np.intp]
+    range: F64
+    range_min: float
+    range_max: float
+
+
+def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
+    """:func:`points` with the points sorted by angle (a stable sort, so ties keep the scan's order): the same
+    angles (rad) and ranges (m), checked by the same rule.
+
+    A point scan whose wrapped angles all lie strictly inside ``(-pi, pi)`` (an ld19 ``Scan``) is wrapped and
+    checked in one pass with the sort: ``angle + pi - pi`` is what :func:`wrap` gives when every ``angle + pi`` is
+    in ``[0, 2 pi)``, and the sorted ends alone show that they are (the rounding is monotonic: ``angle + pi <= 0``
+    would give a wrapped ``<= -pi``, ``>= 2 pi`` one ``>= pi``; a NaN sorts last), and that all are finite.
+    """
+    point_scan = is_point_scan(scan) if point_scan is None else point_scan
+    if point_scan:
+        angle, rng = one_d("angle", scan.angle), one_d("range", scan.range)
+        if angle.shape == rng.shape and angle.size:
+            wrapped: F64 = np.add(angle, math.pi)
+            np.subtract(wrapped, math.pi, out=wrapped)
+            order = np.argsort(wrapped, kind="stable")
+            first, last = float(wrapped[order[0]]), float(wrapped[order[-1]])
+            if -math.pi < first and last < math.pi:
+                lo, hi = _range_limits(scan)
+                return Sorted(wrapped[order], order, rng, lo, hi)
+    p = points(scan, point_scan)
+    order = np.argsort(p.angle, kind="stable")
+    return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)
+
+
+def _range_limits(scan: object) -> tuple[float, float]:
+    """The scan's ``range_min`` / ``range_max`` (m) as :class:`Points` has them (0 and inf when it has none)."""
     lo = real("range_min", getattr(scan, "range_min", 0.0))
     hi = real("range_max", getattr(scan, "range_max", math.inf))
-    return Points(wrap(angle), rng, lo if math.isfinite(lo) else 0.0, hi if not math.isnan(hi) else math.inf)
+    return lo if math.isfinite(lo) else 0.0, hi if not math.isnan(hi) else math.inf
 
 
 def angle_min(scan: object) -> float:

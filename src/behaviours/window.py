@@ -52,8 +52,8 @@ from typing import NamedTuple, Protocol, cast
 import numpy as np
 import numpy.typing as npt
 
-from .checks import increment, one_d
-from .inputs import angle_min, is_point_scan, points
+from .checks import increment, one_d, one_d_numbers
+from .inputs import angle_min, is_point_scan, sorted_points
 from .params import Params
 
 __all__ = [
@@ -62,9 +62,13 @@ __all__ = [
     "PointScanLike",
     "ScanLike",
     "SeedScan",
+    "Sweep",
     "Window",
+    "halves",
     "nearest",
+    "nearest_of",
     "seed_view",
+    "sweep",
     "valid",
     "window",
 ]
@@ -158,33 +162,92 @@ def window(scan: ScanLike, params: Params) -> Window:
     ``half = int(params.half_angle / inc)``; ``left = ranges[:half]``; ``right = ranges[::-1][:half]``;
     ``a = int((params.scan_angle / 2) / inc + 0.5)``; the window is ``left[:a]``, ``right[:a]``. A point scan is
     windowed by angle instead (see the module docstring). Angles (``half_angle``, ``scan_angle``, ``inc``) are
-    in rad, ranges in m.
+    in rad, ranges in m. The same window as :func:`sweep`'s, laid out in full.
+    """
+    sw = sweep(scan, params)
+    values = sw.ranges
+    if sw.angle is None:
+        bearing = sw.offset + sw.angle_increment * np.arange(values.size, dtype=np.float64)
+    else:
+        bearing = sw.angle + sw.offset
+    return Window(values[sw.split :], values[: sw.split][::-1], values, bearing, sw.angle_increment)
+
+
+class Sweep(NamedTuple):
+    """The seed's window as its behaviours read it: ``ranges`` (m, float64) is the sweep ``reverse(right) + left``
+    of :class:`Window` (so ``right`` is ``ranges[:split]`` reversed, ``left`` is ``ranges[split:]``); the bearing
+    (rad, + = left) of entry ``i`` is ``offset + angle_increment * i`` for a LaserScan (``angle`` None) and
+    ``angle[i] + offset`` for a point scan (``angle``: the entries' true angles, rad)."""
+
+    ranges: npt.NDArray[np.float64]
+    split: int
+    angle: npt.NDArray[np.float64] | None
+    offset: float
+    angle_increment: float
+
+    def bearing(self, i: int) -> float:
+        """The seed's bearing (rad, + = left) of sweep entry ``i``: the value :class:`Window` holds for it."""
+        if self.angle is None:
+            return float(self.offset + self.angle_increment * float(i))
+        return float(self.angle[i] + self.offset)
+
+
+def sweep(scan: ScanLike, params: Params) -> Sweep:
+    """The window of :func:`window` as one array (:class:`Sweep`), computed from only the samples it holds.
+
+    A LaserScan covering the whole circle counter-clockwise (ld19's, the seed's own) is read straight from its
+    ``ranges``: the sweep is the ``2a`` samples around the one nearest straight ahead, a cyclic slice, converted
+    to float64 alone (exactly), without the seed view's copy and rotation of the whole array. Any other LaserScan
+    goes through :func:`seed_view`; a point scan is windowed by angle (the module docstring).
     """
     if is_point_scan(scan):
-        return _point_window(scan, params)
-    view = seed_view(cast(LaserScanLike, scan))
-    inc = view.angle_increment
-    half = int(params.half_angle / inc)
-    a = int((params.scan_angle / 2.0) / inc + 0.5)
-    left = view.ranges[:half][:a]
-    right = view.ranges[::-1][:half][:a]
-    sweep = np.concatenate((right[::-1], left))
-    bearing = -params.scan_angle / 2.0 + inc * np.arange(sweep.size, dtype=np.float64)
-    return Window(left, right, sweep, bearing, inc)
+        return _point_sweep(scan, params)
+    inc = increment(scan.angle_increment)  # type: ignore[union-attr]
+    start = angle_min(scan)
+    ranges = one_d_numbers("ranges", scan.ranges)  # type: ignore[union-attr]
+    step, n = abs(inc), ranges.size
+    half, a = int(params.half_angle / step), int((params.scan_angle / 2.0) / step + 0.5)
+    k = min(half, a, n)
+    if n and inc > 0 and round(2.0 * math.pi / step) <= n and 2 * k <= n:  # the view is the array, rotated
+        first = (n - k - round(start / step)) % n  # view bin n - k, i.e. right[k - 1]
+        end = first + 2 * k
+        if end <= n:
+            values = np.array(ranges[first:end], dtype=np.float64)
+        else:
+            values = np.concatenate((ranges[first:], ranges[: end - n]), dtype=np.float64)
+        return Sweep(values, k, None, -params.scan_angle / 2.0, step)
+    view = seed_view(cast(LaserScanLike, scan)).ranges
+    left, right = view[:half][:a], view[::-1][:half][:a]
+    return Sweep(np.concatenate((right[::-1], left)), right.size, None, -params.scan_angle / 2.0, step)
 
 
 def nominal_increment(angle: npt.NDArray[np.float64]) -> float:
     """The seed's bin width for points at ``angle`` (rad, wrapped, sorted in increasing order): ``2*pi /
     round(2*pi / g)`` (see the module).
 
-    The distinct angles' gaps are the non-zero steps of the sorted angles, and their median is taken from one
-    partition: the same values as ``np.unique`` and ``np.median``, without their sorts.
+    The distinct angles' gaps are the non-zero steps of the sorted angles (and the one across pi). When none
+    exceeds 1.5 times the smallest, none is a hole and ``g`` is their mean: they add up to the whole circle (to
+    a few rounding errors of 2 pi each), so ``round(2*pi / g)`` is their count, got here without building them
+    (up to 2**20 of them, where those errors are still far below a half). Otherwise the holes are found with
+    the median of one partition: the same values as ``np.unique`` and ``np.median``, without their sorts.
     """
-    steps = angle[1:] - angle[:-1]
-    moved = steps != 0.0
-    if angle.size < 2 or not moved.any():
+    if angle.size < 2:
         return 2.0 * math.pi
-    gaps = np.concatenate((steps if moved.all() else steps[moved], [(angle[0] + 2.0 * math.pi) - angle[-1]]))
+    steps = angle[1:] - angle[:-1]
+    top = float(steps.max())
+    if top == 0.0:  # a single distinct angle
+        return 2.0 * math.pi
+    across = float((angle[0] + 2.0 * math.pi) - angle[-1])
+    least = float(steps.min())
+    repeats = least == 0.0
+    if repeats:
+        least = float(np.min(steps, where=steps > 0.0, initial=np.inf))
+    if max(top, across) <= 1.5 * min(least, across):
+        count = (int(np.count_nonzero(steps)) if repeats else steps.size) + 1
+        if count <= _MAX_BINS:
+            return 2.0 * math.pi / count
+    moved = steps != 0.0
+    gaps = np.concatenate((steps if moved.all() else steps[moved], [across]))
     if gaps.max() > 1.5 * gaps.min():  # else every gap is within 1.5 times the median: none is a hole
         gaps = gaps[gaps <= 1.5 * _median(gaps)]  # holes (missing points, a partial turn) left out
     mean = float(gaps.sum()) / gaps.size  # np.mean's sum and division
@@ -200,16 +263,14 @@ def _median(values: npt.NDArray[np.float64]) -> float:
     return float(part[n // 2]) if n % 2 else float((part[n // 2 - 1] + part[n // 2]) / 2.0)
 
 
-def _point_window(scan: object, params: Params) -> Window:
-    p = points(scan, point_scan=True)
-    order = np.argsort(p.angle, kind="stable")
-    angle, ranges = p.angle[order], p.range[order]
+def _point_sweep(scan: object, params: Params) -> Sweep:
+    p = sorted_points(scan, point_scan=True)
+    angle = p.angle
     inc = nominal_increment(angle)
     n = min(int(params.half_angle / inc), int((params.scan_angle / 2.0) / inc + 0.5))
     # The halves are runs of the sorted angles: the right half is -n - 1/2 <= k < -1/2, the left -1/2 <= k < n - 1/2.
     r0, l0, l1 = (angle / inc).searchsorted(np.array((-n - 0.5, -0.5, n - 0.5))).tolist()
-    bearing = angle[r0:l1] + (n * inc - params.scan_angle / 2.0)
-    return Window(ranges[l0:l1], ranges[r0:l0][::-1], ranges[r0:l1], bearing, inc)
+    return Sweep(p.range[p.order[r0:l1]], l0 - r0, angle[r0:l1], n * inc - params.scan_angle / 2.0, inc)
 
 
 class Nearest(NamedTuple):
@@ -238,3 +299,43 @@ def nearest(win: Window, params: Params) -> Nearest | None:
         return None
     idx = int(np.where(ok, win.sweep, np.inf).argmin())  # the first index of the minimum
     return Nearest(float(win.sweep[idx]), float(win.bearing[idx]), count)
+
+
+def nearest_of(sw: Sweep, least: int = 1) -> tuple[float, float] | None:
+    """:func:`nearest` of the :class:`Sweep` ``sw``: ``(dist, bearing)`` (m, rad) of its nearest valid reading
+    (the first on ties), or None when it holds fewer than ``least`` (1 or 2) valid readings."""
+    r = sw.ranges
+    if r.size == 0:
+        return None
+    found = float(np.fmin.reduce(r))  # the least reading that is not NaN
+    if 0.0 < found < math.inf:  # then no reading is <= 0, and every valid one is >= found: its first is argmin's
+        idx = int((r == found).argmax())
+        if least > 1 and np.count_nonzero(r < math.inf) < least:
+            return None
+        return found, sw.bearing(idx)
+    dist = np.where(r > 0.0, r, np.inf)  # inf exactly where a reading is not valid (NaN compares false)
+    idx = int(dist.argmin())
+    found = float(dist[idx])
+    if found == math.inf or (least > 1 and np.count_nonzero(dist < math.inf) < least):
+        return None
+    return found, sw.bearing(idx)
+
+
+def halves(sw: Sweep) -> tuple[int, float, int, float]:
+    """``(count, nearest)`` of the valid readings of each half of the :class:`Sweep` ``sw``, left then right: the
+    sizes and minima (m; inf when empty) of ``valid(window.left)`` and ``valid(window.right)``.
+
+    The minima of the readings that are not NaN come first, in one reduction: when both are positive and finite
+    no reading is <= 0, so they are the valid ones' minima and the valid ones are those below inf."""
+    r, k = sw.ranges, sw.split
+    if k == 0 or k == r.size:  # a half is empty: both its figures are known
+        side = valid(r)
+        figures = (side.size, float(side.min()) if side.size else math.inf)
+        return (*figures, 0, math.inf) if k == 0 else (0, math.inf, *figures)
+    right, left = np.fmin.reduceat(r, (0, k)).tolist()
+    if not (0.0 < left < math.inf and 0.0 < right < math.inf):
+        dist = np.where(r > 0.0, r, np.inf)
+        right, left = np.minimum.reduceat(dist, (0, k)).tolist()
+        r = dist
+    ok = r < math.inf
+    return int(np.count_nonzero(ok[k:])), left, int(np.count_nonzero(ok[:k])), right
