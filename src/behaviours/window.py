@@ -193,7 +193,8 @@ class Sweep(NamedTuple):
 
 
 def sweep(scan: ScanLike, params: Params) -> Sweep:
-    """The window of :func:`window` as one array (:class:`Sweep`), computed from only the samples it holds.
+    """The window of :func:`window` as one array (:class:`Sweep`: ranges in m, angles in rad), computed from only
+    the samples it holds.
 
     A LaserScan covering the whole circle counter-clockwise (ld19's, the seed's own) is read straight from its
     ``ranges``: the sweep is the ``2a`` samples around the one nearest straight ahead, a cyclic slice, converted
