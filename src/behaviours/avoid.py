@@ -74,7 +74,7 @@ def avoid(
     """
     now = check_now(now)
     params = checked_params(params)
-    state = AvoidState() if state is None else checked_state(state, AvoidState)
+    state = _ENTERED if state is None else checked_state(state, AvoidState)
     if not now >= state.turn_until:
         return _keep(state)
     nl, dl, nr, dr = halves(sweep(scan, params))
@@ -99,6 +99,9 @@ def avoid(
         return new.command, new
     new = AvoidState(act, now + duration, twist, True)
     return twist, new
+
+
+_ENTERED = AvoidState()  # frozen: the one state on entering, shared
 
 
 def _keep(state: AvoidState) -> tuple[Twist, AvoidState]:

@@ -123,13 +123,13 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
         if angle.shape == rng.shape and angle.size:
             wrapped: F64 = np.add(angle, math.pi)
             np.subtract(wrapped, math.pi, out=wrapped)
-            order = np.argsort(wrapped, kind="stable")
+            order = wrapped.argsort(kind="stable")
             first, last = float(wrapped[order[0]]), float(wrapped[order[-1]])
             if -math.pi < first and last < math.pi:
                 lo, hi = _range_limits(scan)
                 return Sorted(wrapped[order], order, rng, lo, hi)
     p = points(scan, point_scan)
-    order = np.argsort(p.angle, kind="stable")
+    order = p.angle.argsort(kind="stable")
     return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)
 
 

@@ -19,7 +19,7 @@ Units are the caller's: ``now`` in seconds on any monotonic clock; the output ha
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import NamedTuple
 
 __all__ = ["FRESH", "INTEGRAL_LIMIT", "Gains", "PIDState", "clamp", "clear", "start", "update"]
@@ -113,7 +113,7 @@ def update(
 
 def clear(state: PIDState) -> PIDState:
     """Zero the integral, the terms, ``last_error`` and ``output``; keep ``last_time`` (s, the seed's quirk)."""
-    return replace(FRESH, last_time=state.last_time)
+    return PIDState(last_time=state.last_time)  # FRESH but the clock (dataclasses.replace, spelt out)
 
 
 def clamp(x: float, lo: float, hi: float) -> float:
