@@ -99,3 +99,12 @@ def valid_figures(values: F64) -> tuple[int, float]:
     """How many readings are valid (positive and finite) and the least of them (m; inf when none)."""
     ok = values[(values > 0.0) & np.isfinite(values)]
     return ok.size, float(ok.min()) if ok.size else math.inf
+
+
+def cloud(angle: F64, ranges: F64, range_min: float, range_max: float) -> tuple[F64, F64, F64, F64]:
+    """The improved family's cloud of a scan's wrapped angles (rad) and ranges (m): the returns (finite, > 0,
+    within the limits), sorted by angle, as ``(angle, range, x, y)``."""
+    ok = np.isfinite(ranges) & (ranges > 0.0) & (ranges >= range_min) & (ranges <= range_max)
+    order = np.argsort(angle[ok], kind="stable")
+    a, r = angle[ok][order], ranges[ok][order]
+    return a, r, r * np.cos(a), r * np.sin(a)

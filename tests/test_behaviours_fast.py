@@ -56,6 +56,8 @@ def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: fl
     keep = rng.random(c.x.size) < 0.7
     want = oracle.free_travel(c.x[keep], c.y[keep], np.zeros(1), w)[0]
     assert geometry.free_travel_ahead(c, w, keep) == want
+    every = oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
+    assert geometry.free_travel_ahead_of(c, w, np.flatnonzero(~keep)) == (every, want)
     ahead_behind = np.array([0.0, math.pi])
     cs, sn = np.cos(ahead_behind)[1], np.sin(ahead_behind)[1]
     behind = geometry.free_travel_along(c, float(cs), float(sn), w)
@@ -164,3 +166,18 @@ def test_the_sweeps_figures_are_the_windows(scan: SimpleNamespace, scan_angle: f
     for least in (1, 2):
         want = None if near is None or near.valid_count < least else (near.dist, near.bearing)
         assert nearest_of(sw, least) == want
+
+
+@given(
+    st.one_of(laser_scans(), point_scans()),
+    st.sampled_from([-1.0, 0.0, 0.2, math.nan]),
+    st.sampled_from([2.5, 0.1, -1.0, math.inf, math.nan]),
+)
+def test_the_cloud_is_the_returns_sorted(scan: SimpleNamespace, range_min: float, range_max: float) -> None:
+    """The improved family's cloud: the usable returns of either shape, sorted by angle, with their x and y."""
+    scan.range_min, scan.range_max = range_min, range_max
+    p = points(scan)
+    got = geometry.cloud(scan)
+    want = oracle.cloud(p.angle, p.range, p.range_min, p.range_max)
+    for a, b in zip(got[:4], want, strict=True):
+        assert np.array_equal(a, b)

@@ -25,7 +25,17 @@ import numpy.typing as npt
 
 from .checks import finite_now, increment, one_d, real
 
-__all__ = ["Points", "Sorted", "angle_min", "check_now", "is_point_scan", "points", "sorted_points", "usable"]
+__all__ = [
+    "Points",
+    "Sorted",
+    "angle_min",
+    "check_now",
+    "is_point_scan",
+    "points",
+    "sorted_points",
+    "usable",
+    "usable_ranges",
+]
 
 F64 = npt.NDArray[np.float64]
 _LASER = ("ranges", "angle_increment")
@@ -151,6 +161,13 @@ def angle_min(scan: object) -> float:
 def usable(p: Points) -> npt.NDArray[np.bool_]:
     """Where a point is a return: its range (m) finite, > 0 and within ``[range_min, range_max]`` (m); a negative
     range is no return."""
-    r = p.range
-    ok: npt.NDArray[np.bool_] = np.isfinite(r) & (r > 0.0) & (r >= p.range_min) & (r <= p.range_max)
+    return usable_ranges(p.range, p.range_min, p.range_max)
+
+
+def usable_ranges(r: F64, range_min: float, range_max: float) -> npt.NDArray[np.bool_]:
+    """:func:`usable` of the ranges ``r`` (m) of a scan whose limits are ``range_min`` (finite) and ``range_max``
+    (m, as :class:`Points` has them): in two comparisons, the larger of ``> 0`` and ``>= range_min`` (which also
+    fails NaN) and the smaller of ``<= range_max`` and ``< inf``."""
+    low = r >= range_min if range_min > 0.0 else r > 0.0
+    ok: npt.NDArray[np.bool_] = np.logical_and(low, r <= range_max if range_max < math.inf else r < math.inf, out=low)
     return ok

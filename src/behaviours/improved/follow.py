@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..twist import STOP, Twist
-from .geometry import free_travel_ahead, free_travel_along, ramp, shape
+from .geometry import free_travel_ahead_of, free_travel_along, ramp, shape
 from .params import Params
 from .track import TargetState, face, observe
 
@@ -54,10 +54,8 @@ def follow(
     c = obs.cloud
     radius = params.clearance
     if x > 0:
-        others = np.ones(c.x.size, dtype=bool)
-        others[obs.target] = False
-        clear = free_travel_ahead(c, radius, others)
-        x = 0.0 if free_travel_ahead(c, radius) <= 0 else x * ramp(clear, params)
+        ahead, clear = free_travel_ahead_of(c, radius, obs.target)  # everything, and all but the target
+        x = 0.0 if ahead <= 0 else x * ramp(clear, params)
     elif x < 0:
         cos_h, sin_h = np.cos(_AHEAD_BEHIND)[1], np.sin(_AHEAD_BEHIND)[1]  # straight behind, as free_travel has it
         x *= ramp(free_travel_along(c, float(cos_h), float(sin_h), radius), params)

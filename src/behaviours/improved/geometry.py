@@ -6,26 +6,30 @@ Frame: the robot frame at the time of the scan, REP-103 (x forward, y left, angl
 from __future__ import annotations
 
 import math
+import operator
 from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from ..inputs import points, usable
+from ..inputs import sorted_points, usable_ranges
 from ..twist import Twist
 from .params import Params
 
 __all__ = [
     "Cloud",
     "Cluster",
+    "Runs",
     "cloud",
     "clusters",
     "ego",
     "free_travel",
     "free_travel_ahead",
+    "free_travel_ahead_of",
     "free_travel_along",
     "free_travel_around",
     "ramp",
+    "runs",
     "shape",
     "step_time",
     "wrap_angle",
@@ -41,24 +45,31 @@ def wrap_angle(a: float) -> float:
 
 class Cloud(NamedTuple):
     """The scan's returns, in increasing angle: ``angle`` (rad), ``range`` (m), ``x``, ``y`` (m); ``scan_time`` is
-    the scan's duration (s; its ``scan_time`` attribute, else 0), which bounds how skewed the points are."""
+    the scan's duration (s; its ``scan_time`` attribute, else 0), which bounds how skewed the points are.
+    ``rows`` is ``range``, ``x`` and ``y`` as the rows of one ``(3, n)`` array (their storage: :func:`cloud` makes
+    the three as its rows, so one reduction covers them), or None."""
 
     angle: F64
     range: F64
     x: F64
     y: F64
     scan_time: float
+    rows: F64 | None = None
 
 
 def cloud(scan: Any) -> Cloud:
     """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
     in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
-    p = points(scan)
-    ok = usable(p)
-    order = np.argsort(p.angle[ok], kind="stable")
-    a, r = p.angle[ok][order], p.range[ok][order]
+    p = sorted_points(scan)  # sorted first, then the returns kept: the same order (the sort is stable)
+    r = p.range[p.order]
+    ok = usable_ranges(r, p.range_min, p.range_max)
+    a = p.angle[ok]
+    rows = np.empty((3, a.size))
+    r = np.compress(ok, r, out=rows[0])
+    x = np.multiply(r, np.cos(a), out=rows[1])
+    y = np.multiply(r, np.sin(a), out=rows[2])
     t = float(getattr(scan, "scan_time", 0.0) or 0.0)
-    return Cloud(a, r, r * np.cos(a), r * np.sin(a), t if math.isfinite(t) and t > 0 else 0.0)
+    return Cloud(a, r, x, y, t if math.isfinite(t) and t > 0 else 0.0, rows)
 
 
 def free_travel(c: Cloud, headings: F64, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> F64:
@@ -121,9 +132,35 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
 
 def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> float:
     """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point,
-    of the points ``mask`` keeps (all by default): the same value (along is ``x``, across is ``y`` exactly at
-    heading 0), without the headings' axis."""
-    return free_travel_along(c, 1.0, 0.0, half_width, mask)
+    of the points ``mask`` keeps (all by default): the same value (m; along is ``x``, across is ``y`` exactly at
+    heading 0, where ``x cos h + y sin h`` is ``x`` and ``-x sin h + y cos h`` is ``y`` but for the sign of a
+    zero), without the headings' axis."""
+    x, y = (c.x, c.y) if mask is None else (c.x[mask], c.y[mask])
+    w = np.asarray(half_width, dtype=np.float64)
+    if mask is not None and w.ndim:
+        w = w[mask]
+    return _least(x, w * w - y * y)
+
+
+def free_travel_ahead_of(c: Cloud, half_width: float, without: npt.NDArray[np.intp]) -> tuple[float, float]:
+    """:func:`free_travel_ahead` of a disc of ``half_width`` (m) among all the points and among all but those at
+    positions ``without``: both values (m), from one computation of every point's."""
+    depth2 = half_width * half_width - c.y * c.y
+    hit = depth2 > 0.0
+    hit &= c.x > 0.0
+    travel = np.where(hit, c.x - np.sqrt(np.maximum(depth2, 0.0)), np.inf)
+    every = float(travel.min()) if travel.size else math.inf
+    travel[without] = np.inf
+    return every, float(travel.min()) if travel.size else math.inf
+
+
+def _least(s: F64, depth2: F64) -> float:
+    """The least ``s - sqrt(depth2)`` (m) where ``depth2 > 0`` and ``s > 0`` (the free travel's hits), inf if none."""
+    hit = depth2 > 0.0
+    hit &= s > 0.0
+    if not hit.any():
+        return math.inf
+    return float((s[hit] - np.sqrt(depth2[hit])).min())
 
 
 def free_travel_along(
@@ -132,16 +169,11 @@ def free_travel_along(
     """:func:`free_travel` along the one heading whose cosine and sine are ``cos_h``, ``sin_h`` (as ``np.cos`` and
     ``np.sin`` give them), for a disc of ``half_width`` (m, one or one per point) among the points ``mask`` keeps:
     the same value (m), computed over the points alone."""
-    w2 = np.broadcast_to(np.asarray(half_width, dtype=np.float64) ** 2, c.x.shape)
     x, y = (c.x, c.y) if mask is None else (c.x[mask], c.y[mask])
-    if mask is not None:
-        w2 = w2[mask]
-    s = x * cos_h + y * sin_h
-    depth2 = w2 - (-x * sin_h + y * cos_h) ** 2
-    hit = (depth2 > 0.0) & (s > 0.0)
-    if not hit.any():
-        return math.inf
-    return float((s[hit] - np.sqrt(depth2[hit])).min())
+    w = np.asarray(half_width, dtype=np.float64)
+    if mask is not None and w.ndim:
+        w = w[mask]
+    return _least(x * cos_h + y * sin_h, w * w - (-x * sin_h + y * cos_h) ** 2)
 
 
 _MARGIN = 1e-3
@@ -162,37 +194,79 @@ class Cluster(NamedTuple):
 
 def clusters(c: Cloud, gap: float) -> list[Cluster]:
     """The cloud cut wherever consecutive points (in angle, around the whole circle, so an object straddling the
-    bearing pi stays whole) are more than ``gap`` m apart. The runs' figures come from one pass over the cloud
-    (``reduceat`` over the runs, but for the means), so the cost is linear in the points."""
+    bearing pi stays whole) are more than ``gap`` m apart: every run of :func:`runs` as a :class:`Cluster`."""
+    found = runs(c, gap)
+    return [found.cluster(c, i) for i in range(len(found.first))]
+
+
+class Runs(NamedTuple):
+    """The runs of a :class:`Cloud` cut at a gap (:func:`runs`), as per-run lists in :func:`clusters`' order:
+    ``first`` (the cloud position of its first point; a run may wrap past the last point to the first) and
+    ``size`` (points); ``nearest`` (m, the least range), ``width`` (m, the bounding box's diagonal) and the box
+    ``x0``, ``x1``, ``y0``, ``y1`` (m). A run's means and members are computed only for the runs asked for
+    (:meth:`cluster`)."""
+
+    first: list[int]
+    size: list[int]
+    nearest: list[float]
+    width: list[float]
+    x0: list[float]
+    x1: list[float]
+    y0: list[float]
+    y1: list[float]
+
+    def members(self, n: int, i: int) -> npt.NDArray[np.intp]:
+        """Run ``i``'s positions in a cloud of ``n`` points, in order."""
+        a, b = self.first[i], self.first[i] + self.size[i]
+        if b <= n:
+            return np.arange(a, b)
+        return np.concatenate((np.arange(a, n), np.arange(b - n)))
+
+    def cluster(self, c: Cloud, i: int) -> Cluster:
+        """Run ``i`` as a :class:`Cluster`: its means (m) as ``mean`` sums them, one run at a time."""
+        a, b, n = self.first[i], self.first[i] + self.size[i], c.x.size
+        x, y = (
+            (c.x[a:b], c.y[a:b])
+            if b <= n
+            else (np.concatenate((c.x[a:], c.x[: b - n])), np.concatenate((c.y[a:], c.y[: b - n])))
+        )
+        size = self.size[i]
+        return Cluster(
+            float(np.add.reduce(x)) / size,
+            float(np.add.reduce(y)) / size,
+            self.nearest[i],
+            self.width[i],
+            self.members(n, i),
+        )
+
+
+def runs(c: Cloud, gap: float) -> Runs:
+    """The runs of :func:`clusters` (cut where consecutive points are more than ``gap`` m apart), their figures (m)
+    from one pass over the cloud (``reduceat`` over the segments
+    between cuts, the segment that wraps past the last point joined to the first one), so the cost is linear in
+    the points and the means wait until a run is asked for."""
     n = c.x.size
     if n == 0:
-        return []
-    step = np.hypot(_to_next(c.x), _to_next(c.y))  # from point i to point i+1 (mod n)
-    cuts = np.flatnonzero(step > gap)
-    if cuts.size == 0:
-        order, starts = np.arange(n), np.zeros(1, dtype=np.intp)
-    else:
-        after = int(cuts[0]) + 1  # start right after a cut
-        order = np.concatenate((np.arange(after, n), np.arange(after)))
-        starts = np.concatenate(([0], np.flatnonzero(step[order] > gap)[:-1] + 1))
-    x, y, r = c.x[order], c.y[order], c.range[order]
-    near = np.minimum.reduceat(r, starts)
-    wx = np.maximum.reduceat(x, starts) - np.minimum.reduceat(x, starts)
-    wy = np.maximum.reduceat(y, starts) - np.minimum.reduceat(y, starts)
-    wx, wy = wx.tolist(), wy.tolist()
-    ends = np.append(starts[1:], n)
-    return [  # the means as ``mean`` sums (reduceat rounds differently): the same bits as one run at a time
-        Cluster(float(x[a:b].mean()), float(y[a:b].mean()), float(near[i]), math.hypot(wx[i], wy[i]), order[a:b])
-        for i, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True))
-    ]
-
-
-def _to_next(v: F64) -> F64:
-    """``v[i + 1] - v[i]`` for each ``i``, the last one to ``v[0]`` (``np.roll(v, -1) - v``)."""
-    out = np.empty_like(v)
-    np.subtract(v[1:], v[:-1], out=out[:-1])
-    out[-1] = v[0] - v[-1]
-    return out
+        return Runs([], [], [], [], [], [], [], [])
+    rows = np.stack((c.range, c.x, c.y)) if c.rows is None else c.rows
+    to_next = np.empty((2, n))  # from point i to point i+1 (mod n), in x and in y
+    np.subtract(rows[1:, 1:], rows[1:, :-1], out=to_next[:, :-1])
+    np.subtract(rows[1:, 0], rows[1:, -1], out=to_next[:, -1])
+    cuts = np.flatnonzero(np.hypot(to_next[0], to_next[1]) > gap)
+    bounds = cuts[:-1] + 1 if cuts.size and cuts[-1] == n - 1 else cuts + 1  # a cut after the last: none wraps
+    bounds = np.concatenate(([0], bounds))
+    near, x0, y0 = np.minimum.reduceat(rows, bounds, axis=1).tolist()
+    x1, y1 = np.maximum.reduceat(rows[1:], bounds, axis=1).tolist()
+    first = bounds.tolist()
+    size = [b - a for a, b in zip(first, [*first[1:], n], strict=True)]
+    if first[-1] != first[0] and cuts[-1] != n - 1:  # the last segment runs on into the first: one run
+        first[0], size[0] = first.pop(), size.pop() + size[0]
+        near[0], x0[0], y0[0] = min(near[0], near.pop()), min(x0[0], x0.pop()), min(y0[0], y0.pop())
+        x1[0], y1[0] = max(x1[0], x1.pop()), max(y1[0], y1.pop())
+    figures = [v[1:] + v[:1] for v in (first, size, near, x0, x1, y0, y1)]  # from the run after the first cut
+    first, size, near, x0, x1, y0, y1 = figures
+    width = list(map(math.hypot, map(operator.sub, x1, x0), map(operator.sub, y1, y0)))
+    return Runs(first, size, near, width, x0, x1, y0, y1)
 
 
 def step_time(last: float | None, now: float, params: Params) -> float:

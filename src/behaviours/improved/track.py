@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import Cloud, Cluster, cloud, clusters, ego, step_time, wrap_angle
+from .geometry import Cloud, Cluster, Runs, cloud, ego, runs, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["Observation", "TargetState", "Track", "face", "observe"]
@@ -141,24 +141,51 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
     st = checked_state(state, TargetState)
     dt = step_time(st.time, now, params)
     c = cloud(scan)
-    candidates = [k for k in clusters(c, params.cluster_gap) if k.width <= params.target_max_width]
+    found = runs(c, params.cluster_gap)
+    candidates = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
     none = np.empty(0, dtype=np.intp)
     track = None if st.track is None else _predict(st.track, dt, st.command)
     if track is None:
-        near = [k for k in candidates if k.nearest <= params.threshold]
+        near = [i for i in candidates if found.nearest[i] <= params.threshold]
         if not near:
             return st, Observation(c, None, none, dt, now)
-        best = min(near, key=lambda k: k.nearest)
+        best = found.cluster(c, min(near, key=lambda i: found.nearest[i]))
         return st, Observation(c, _measure(None, best, dt, now, params.latency, st.command), best.members, dt, now)
-    seen = [_measure(None, k, dt, now, params.latency, st.command) for k in candidates]  # where each cluster is now
-    gated = [(math.hypot(m.x - track.x, m.y - track.y), i) for i, m in enumerate(seen)]
-    gated = [g for g in gated if g[0] <= params.track_gate]
+    gated = _gated(c, found, candidates, track, st.command, dt, now, params)
     if gated:
-        k = candidates[min(gated)[1]]
+        k = found.cluster(c, candidates[min(gated)[1]])
         return st, Observation(c, _measure(track, k, dt, now, params.latency, st.command), k.members, dt, now)
     if now - track.seen > params.track_timeout:
         return st, Observation(c, None, none, dt, now)
     return st, Observation(c, track, none, dt, now)
+
+
+def _gated(
+    c: Cloud, found: Runs, candidates: list[int], track: Track, command: Twist, dt: float, now: float, params: Params
+) -> list[tuple[float, int]]:
+    """``(distance, j)`` (m) of each candidate run ``candidates[j]`` whose position now (its mean carried over the
+    returns' age, as :func:`_measure` does) lies within ``track_gate`` of the track.
+
+    A run's mean lies in its bounding box, so a run whose box is further than the gate (and a micrometre, far
+    beyond the rounding) from the track, carried back to the returns' time, is not one; the means of the others
+    only are computed."""
+    age = params.latency
+    turn, ahead = command.angular_z * age, command.linear_x * age
+    co, si = math.cos(turn), math.sin(turn)
+    qx = co * track.x - si * track.y + ahead * math.cos(turn / 2)  # the inverse of ego()
+    qy = si * track.x + co * track.y + ahead * math.sin(turn / 2)
+    reach = params.track_gate + 1e-6
+    gated = []
+    for j, i in enumerate(candidates):
+        dx = max(found.x0[i] - qx, 0.0, qx - found.x1[i])
+        dy = max(found.y0[i] - qy, 0.0, qy - found.y1[i])
+        if dx * dx + dy * dy > reach * reach:
+            continue
+        m = _measure(None, found.cluster(c, i), dt, now, age, command)  # where the cluster is now
+        gap = math.hypot(m.x - track.x, m.y - track.y)
+        if gap <= params.track_gate:
+            gated.append((gap, j))
+    return gated
 
 
 def face(track: Track, command: Twist, params: Params) -> float:
