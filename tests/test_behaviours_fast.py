@@ -13,12 +13,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import behaviour_oracle as oracle
-from behaviours import Params, seed_view
+from behaviours import Params, Twist, seed_view
+from behaviours.improved import Params as ImprovedParams
 from behaviours.inputs import points, wrap
 from behaviours.window import halves, nearest, nearest_of, nominal_increment, sweep, window
 
 geometry = importlib.import_module("behaviours.improved.geometry")
 avoid_module = importlib.import_module("behaviours.improved.avoid")
+track_module = importlib.import_module("behaviours.improved.track")
 HEADINGS = avoid_module.HEADINGS
 
 
@@ -181,3 +183,21 @@ def test_the_cloud_is_the_returns_sorted(scan: SimpleNamespace, range_min: float
     want = oracle.cloud(p.angle, p.range, p.range_min, p.range_max)
     for a, b in zip(got[:4], want, strict=True):
         assert np.array_equal(a, b)
+
+
+@given(clouds(), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-0.35, 0.35), st.floats(-2.0, 2.0))
+def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx: float, wz: float) -> None:
+    """The tracker's gate, which computes the means of the runs whose box is near the track only, finds the
+    candidates that measuring every one of them finds."""
+    params = ImprovedParams(cluster_gap=0.05, target_max_width=1.0, track_gate=0.3)
+    found = geometry.runs(c, params.cluster_gap)
+    candidates = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
+    track = track_module.Track(tx, ty, 0.0, 0.0, 0.5, 0.0)
+    command = Twist(vx, wz)
+    want = []
+    for j, i in enumerate(candidates):
+        m = track_module._measure(None, found.cluster(c, i), 0.1, 0.1, params.latency, command)
+        gap = math.hypot(m.x - track.x, m.y - track.y)
+        if gap <= params.track_gate:
+            want.append((gap, j))
+    assert track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params) == want
