@@ -110,25 +110,30 @@ def test_wrap_is_the_modulo_whatever_the_angles() -> None:
 
 def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.MonkeyPatch) -> None:
     """The pairs computed per point are bounded by the headings a disc can reach, not by the whole circle: ten
-    times the points in the same room costs ten times the pairs, and far fewer than points x headings."""
+    times the points in the same room costs ten times the pairs (the values whose square roots are taken), and
+    far fewer than points x headings; a room with returns near the origin too (paired with many headings)."""
     sizes: list[int] = []
-    repeat = np.repeat
+    sqrt = np.sqrt
 
-    def counting_repeat(a: object, repeats: object) -> object:
-        out = repeat(a, repeats)
+    def counting_sqrt(a: object, *args: object) -> object:
+        out = sqrt(a, *args)
         sizes.append(out.size)
         return out
 
-    monkeypatch.setattr(geometry.np, "repeat", counting_repeat)
-    pairs = []
-    for n in (1_000, 10_000):
-        angle = np.linspace(-math.pi, math.pi, n, endpoint=False)
-        c = geometry.cloud(SimpleNamespace(angle=angle, range=1.5 + 0.3 * np.sin(5 * angle)))
-        sizes.clear()
-        geometry.free_travel_around(c, HEADINGS, 0.18)
-        pairs.append(max(sizes))
-    assert pairs[1] <= 10.5 * pairs[0]
-    assert pairs[1] < 0.1 * 10_000 * HEADINGS.size
+    monkeypatch.setattr(geometry.np, "sqrt", counting_sqrt)
+    for near in (False, True):
+        pairs = []
+        for n in (1_000, 10_000):
+            angle = np.linspace(-math.pi, math.pi, n, endpoint=False)
+            r = 1.5 + 0.3 * np.sin(5 * angle)
+            if near:
+                r[: n // 10] = 0.2  # a tenth of the points within a few widths of the origin
+            c = geometry.cloud(SimpleNamespace(angle=angle, range=r))
+            sizes.clear()
+            geometry.free_travel_around(c, HEADINGS, 0.18)
+            pairs.append(sum(sizes))
+        assert pairs[1] <= 10.5 * pairs[0]
+        assert pairs[1] < 0.15 * 10_000 * HEADINGS.size
 
 
 @st.composite

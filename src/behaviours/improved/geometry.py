@@ -118,14 +118,15 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     x, y = np.repeat(c.x, count), np.repeat(c.y, count)
     cs, sn = np.tile(np.cos(headings), 3)[h], np.tile(np.sin(headings), 3)[h]
     s = x * cs + y * sn
-    lat2 = (-x * sn + y * cs) ** 2
+    lat2 = (y * cs - x * sn) ** 2  # -x sin h + y cos h, the same sum
     ahead = s > 0.0
     out = []
     for w in half_widths:
-        depth2 = np.asarray(w, dtype=np.float64) ** 2 - lat2
-        hit = (depth2 > 0.0) & ahead
-        best = np.full(3 * m, np.inf)
-        np.minimum.at(best, h[hit], s[hit] - np.sqrt(depth2[hit]))
+        depth2 = w * w - lat2
+        hit = depth2 > 0.0
+        hit &= ahead
+        best = np.full(3 * m, np.inf)  # nearly every pair hits: inf for the others beats compressing them out
+        np.minimum.at(best, h, np.where(hit, s - np.sqrt(np.maximum(depth2, 0.0)), np.inf))
         out.append(best.reshape(3, m).min(axis=0))
     return out
 
