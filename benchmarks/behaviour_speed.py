@@ -46,10 +46,20 @@ MODES = {"avoid": 1, "follow": 2, "guard": 3}
 def best_us(fn: Callable[[], object], rounds: int) -> float:
     """The best of ``rounds`` rounds of ``fn``'s CPU time per call (us; this thread's, so time spent waiting for a
     busy machine's cores is not counted); each round is about 0.1 s of calls."""
-    timer = timeit.Timer(fn, timer=time.thread_time)
-    number, _ = timer.autorange()
-    number = max(1, number // 2)
-    return min(timer.repeat(repeat=rounds, number=number)) / number * 1e6
+    return race([fn], rounds)[0]
+
+
+def race(fns: list[Callable[[], object]], rounds: int) -> list[float]:
+    """The best round's CPU time per call (us, this thread's) of each of ``fns``, their rounds interleaved (one
+    round of each in turn, ``rounds`` times; about 0.05 s of calls a round), so that a load that comes and goes
+    on a shared machine falls on all of them alike and their ratios hold."""
+    timers = [timeit.Timer(fn, timer=time.thread_time) for fn in fns]
+    numbers = [max(1, t.autorange()[0] // 4) for t in timers]
+    best = [math.inf] * len(fns)
+    for _ in range(rounds):
+        for k, (t, number) in enumerate(zip(timers, numbers, strict=True)):
+            best[k] = min(best[k], t.timeit(number) / number * 1e6)
+    return best
 
 
 def stepper(family: str, name: str, scan: Any) -> Callable[[], object]:
@@ -87,17 +97,17 @@ def original(name: str, scan: Any) -> Callable[[], object]:
 
 
 def per_call(rounds: int) -> None:
-    """Section 1: per-call costs and ratios."""
+    """Section 1: per-call costs and ratios, each behaviour raced against the original's same mode."""
     scans = {"450-point ld19.Scan (LD19)": bs.ld19_scan("LD19"), "2000-beam LaserScan (STL-27L)": bs.laserscan()}
     for label, scan in scans.items():
-        print(f"\n{label}: us per call (ratio to the original node's same behaviour)")
-        base = {name: best_us(original(name, scan), rounds) for name in MODES}
-        print("  original node   " + "  ".join(f"{n} {base[n]:8.1f}       " for n in MODES))
-        for family in FAMILIES:
-            cells = []
-            for name in MODES:
-                us = best_us(stepper(family, name, scan), rounds)
-                cells.append(f"{name} {us:8.1f} ({us / base[name]:4.2f}x)")
+        print(f"\n{label}: us per call (ratio to the original node's same behaviour, measured beside it)")
+        rows: dict[str, list[str]] = {"original node": [], **{family: [] for family in FAMILIES}}
+        for name in MODES:
+            times = race([original(name, scan)] + [stepper(f, name, scan) for f in FAMILIES], rounds)
+            rows["original node"].append(f"{name} {times[0]:8.1f}        ")
+            for family, us in zip(FAMILIES, times[1:], strict=True):
+                rows[family].append(f"{name} {us:8.1f} ({us / times[0]:5.2f}x)")
+        for family, cells in rows.items():
             print(f"  {family:15} " + "  ".join(cells))
 
 

@@ -49,6 +49,8 @@ into the new frame) are judged without :data:`SLACK`, so a gap being driven thro
 comes within the slack."""
 
 _DEFAULT = Params()
+_TURN = np.abs(HEADINGS)
+_TURN.flags.writeable = False  # a constant: |each heading| (rad), the turn it asks for
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,21 +133,26 @@ def avoid(
     if escape is None and _confined(trail):
         escape = _escape(wide, np.array(trail).mean(axis=0), params)
         trail = trail[-1:]
-    if escape is not None and not np.any((_off(escape[0]) <= ESCAPE_CONE) & (wide > params.brake_distance)):
+    if escape is not None and not ((_off(escape[0]) <= ESCAPE_CONE) & (wide > params.brake_distance)).any():
         escape = _escape(wide, np.array(escape[1:]), params)
     last = wrap_angle(st.heading - st.command.angular_z * dt)
+    off_last = _off(last)
     passing = st.command.linear_x >= params.speed / 2  # driving on: a gap is being passed
-    free = np.where((_off(last) <= HOLD_BAND) & passing, tight, wide)
-    held, weight = (last, params.hold_cost) if escape is None else (escape[0], params.escape_cost)
-    score = np.minimum(free, params.lookahead) - params.turn_cost * np.abs(HEADINGS) - weight * _off(held)
-    if escape is not None:
-        score = np.where(_off(escape[0]) <= ESCAPE_CONE, score, -np.inf)
+    free = np.where(off_last <= HOLD_BAND, tight, wide) if passing else wide
+    if escape is None:
+        score = np.minimum(free, params.lookahead) - params.turn_cost * _TURN - params.hold_cost * off_last
+    else:
+        off_escape = _off(escape[0])
+        score = np.minimum(free, params.lookahead) - params.turn_cost * _TURN - params.escape_cost * off_escape
+        score = np.where(off_escape <= ESCAPE_CONE, score, -np.inf)
     for least in (params.brake_distance, 0.0):  # full speed after turning if possible, else any travel at all
-        if np.any((free > least) & np.isfinite(score)):
-            score = np.where(free > least, score, -np.inf)
+        allowed = free > least
+        if (allowed if escape is None else allowed & np.isfinite(score)).any():  # scores are finite but escaping
+            score = np.where(allowed, score, -np.inf)
             break
-    goal = float(HEADINGS[int(np.argmax(score))])
-    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
+    goal = float(HEADINGS[int(score.argmax())])
+    skewed = st.command.angular_z != 0.0 and c.scan_time != 0.0  # else each range x 0 is 0: the same widths
+    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time if skewed else params.clearance
     ahead = free_travel_ahead(c, grown)
     cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
     want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)

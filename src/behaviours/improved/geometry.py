@@ -114,9 +114,11 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     lo = np.ceil(where - reach).astype(np.intp)
     count = np.minimum(np.floor(where + reach).astype(np.intp) - lo + 1, m)
     # Pair k of a point is heading lo + k, stored at lo + k + m in three turns of headings (-m/4 <= lo < 5m/4).
-    h = np.arange(int(count.sum())) + np.repeat(lo + m - (np.cumsum(count) - count), count)
-    x, y = np.repeat(c.x, count), np.repeat(c.y, count)
-    cs, sn = np.tile(np.cos(headings), 3)[h], np.tile(np.sin(headings), 3)[h]
+    starts = count.cumsum()
+    h = np.arange(int(starts[-1])) + (lo + m - (starts - count)).repeat(count)
+    x, y = c.x.repeat(count), c.y.repeat(count)
+    cs, sn = np.cos(headings), np.sin(headings)
+    cs, sn = np.concatenate((cs, cs, cs))[h], np.concatenate((sn, sn, sn))[h]
     s = x * cs + y * sn
     lat2 = (y * cs - x * sn) ** 2  # -x sin h + y cos h, the same sum
     ahead = s > 0.0
