@@ -205,4 +205,4 @@ def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx:
         gap = math.hypot(m.x - track.x, m.y - track.y)
         if gap <= params.track_gate:
             want.append((gap, j))
-    assert track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params) == want
+    assert [g[:2] for g in track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params)] == want

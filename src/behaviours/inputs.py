@@ -108,11 +108,12 @@ def points(scan: Any, point_scan: bool | None = None) -> Points:
 class Sorted(NamedTuple):
     """A scan's points in increasing angle: ``angle`` (rad, wrapped to ``[-pi, pi)``, sorted; ties in the scan's
     order), ``order`` (each one's position in the scan's arrays), ``range`` (m, float64, **in the scan's own
-    order**: ``range[order]`` follows ``angle``; a caller takes only the part it needs) and the scan's
+    order**: ``range[order]`` follows ``angle``; a caller takes only the part it needs; ``order`` is None when
+    the scan's order is already the angles', a counter-clockwise LaserScan's) and the scan's
     ``range_min`` / ``range_max`` (m), as :class:`Points` has them."""
 
     angle: F64
-    order: npt.NDArray[np.intp]
+    order: npt.NDArray[np.intp] | None
     range: F64
     range_min: float
     range_max: float
@@ -125,7 +126,8 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
     A point scan whose wrapped angles all lie strictly inside ``(-pi, pi)`` (an ld19 ``Scan``) is wrapped and
     checked in one pass with the sort: ``angle + pi - pi`` is what :func:`wrap` gives when every ``angle + pi`` is
     in ``[0, 2 pi)``, and the sorted ends alone show that they are (the rounding is monotonic: ``angle + pi <= 0``
-    would give a wrapped ``<= -pi``, ``>= 2 pi`` one ``>= pi``; a NaN sorts last), and that all are finite.
+    would give a wrapped ``<= -pi``, ``>= 2 pi`` one ``>= pi``; a NaN sorts last), and that all are finite. A
+    counter-clockwise LaserScan whose angles need no wrapping is in order already (``order`` None).
     """
     point_scan = is_point_scan(scan) if point_scan is None else point_scan
     if point_scan:
@@ -138,6 +140,14 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
             if -math.pi < first and last < math.pi:
                 lo, hi = _range_limits(scan)
                 return Sorted(wrapped[order], order, rng, lo, hi)
+    else:
+        rng, inc, start = one_d("ranges", scan.ranges), increment(scan.angle_increment), angle_min(scan)
+        if inc > 0.0 and rng.size:  # counter-clockwise: the angles rise, so the ends bound them all
+            shifted: F64 = start + inc * np.arange(rng.size, dtype=np.float64)
+            shifted += math.pi
+            if shifted[0] >= 0.0 and shifted[-1] < 2.0 * math.pi:  # wrap() adds nothing: already in order
+                lo, hi = _range_limits(scan)
+                return Sorted(np.subtract(shifted, math.pi, out=shifted), None, rng, lo, hi)
     p = points(scan, point_scan)
     order = p.angle.argsort(kind="stable")
     return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)

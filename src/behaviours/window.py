@@ -266,12 +266,12 @@ def _median(values: npt.NDArray[np.float64]) -> float:
 
 def _point_sweep(scan: object, params: Params) -> Sweep:
     p = sorted_points(scan, point_scan=True)
-    angle = p.angle
+    angle, order = p.angle, np.arange(p.angle.size) if p.order is None else p.order
     inc = nominal_increment(angle)
     n = min(int(params.half_angle / inc), int((params.scan_angle / 2.0) / inc + 0.5))
     # The halves are runs of the sorted angles: the right half is -n - 1/2 <= k < -1/2, the left -1/2 <= k < n - 1/2.
     r0, l0, l1 = (angle / inc).searchsorted(np.array((-n - 0.5, -0.5, n - 0.5))).tolist()
-    return Sweep(p.range[p.order[r0:l1]], l0 - r0, angle[r0:l1], n * inc - params.scan_angle / 2.0, inc)
+    return Sweep(p.range[order[r0:l1]], l0 - r0, angle[r0:l1], n * inc - params.scan_angle / 2.0, inc)
 
 
 class Nearest(NamedTuple):

@@ -61,7 +61,7 @@ def cloud(scan: Any) -> Cloud:
     """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
     in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
     p = sorted_points(scan)  # sorted first, then the returns kept: the same order (the sort is stable)
-    r = p.range[p.order]
+    r = p.range if p.order is None else p.range[p.order]
     ok = usable_ranges(r, p.range_min, p.range_max)
     a = p.angle[ok]
     rows = np.empty((3, a.size))

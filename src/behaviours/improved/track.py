@@ -153,7 +153,7 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
         return st, Observation(c, _measure(None, best, dt, now, params.latency, st.command), best.members, dt, now)
     gated = _gated(c, found, candidates, track, st.command, dt, now, params)
     if gated:
-        k = found.cluster(c, candidates[min(gated)[1]])
+        k = min(gated)[2]
         return st, Observation(c, _measure(track, k, dt, now, params.latency, st.command), k.members, dt, now)
     if now - track.seen > params.track_timeout:
         return st, Observation(c, None, none, dt, now)
@@ -162,9 +162,9 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
 
 def _gated(
     c: Cloud, found: Runs, candidates: list[int], track: Track, command: Twist, dt: float, now: float, params: Params
-) -> list[tuple[float, int]]:
-    """``(distance, j)`` (m) of each candidate run ``candidates[j]`` whose position now (its mean carried over the
-    returns' age, as :func:`_measure` does) lies within ``track_gate`` of the track.
+) -> list[tuple[float, int, Cluster]]:
+    """``(distance, j, cluster)`` (m) of each candidate run ``candidates[j]`` whose position now (its mean carried
+    over the returns' age, as :func:`_measure` does) lies within ``track_gate`` of the track.
 
     A run's mean lies in its bounding box, so a run whose box is further than the gate (and a micrometre, far
     beyond the rounding) from the track, carried back to the returns' time, is not one; the means of the others
@@ -181,10 +181,11 @@ def _gated(
         dy = max(found.y0[i] - qy, 0.0, qy - found.y1[i])
         if dx * dx + dy * dy > reach * reach:
             continue
-        m = _measure(None, found.cluster(c, i), dt, now, age, command)  # where the cluster is now
+        k = found.cluster(c, i)
+        m = _measure(None, k, dt, now, age, command)  # where the cluster is now
         gap = math.hypot(m.x - track.x, m.y - track.y)
         if gap <= params.track_gate:
-            gated.append((gap, j))
+            gated.append((gap, j, k))  # (gap, j) are unique: the cluster is never compared
     return gated
 
 
