@@ -49,6 +49,18 @@ def test_free_travel_around_is_the_dense_computation(c: object, w1: float, w2: f
     assert np.array_equal(tight, oracle.free_travel(c.x, c.y, HEADINGS, w2))
 
 
+def test_free_travel_around_in_chunks_is_the_dense_computation() -> None:
+    """A cloud of several chunks of points (their pairs computed a chunk at a time): the same values."""
+    rng = np.random.default_rng(7)
+    n = 2 * geometry._CHUNK + 123
+    angle = rng.uniform(-math.pi, math.pi, n)
+    r = rng.uniform(0.05, 4.0, n)
+    c = geometry.cloud(SimpleNamespace(angle=angle, range=r))
+    wide, tight = geometry.free_travel_around(c, HEADINGS, 0.21, 0.15)
+    assert np.array_equal(wide, oracle.free_travel(c.x, c.y, HEADINGS, 0.21))
+    assert np.array_equal(tight, oracle.free_travel(c.x, c.y, HEADINGS, 0.15))
+
+
 @given(clouds(), widths, st.integers(0, 2**32 - 1))
 def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: float, seed: int) -> None:
     assert geometry.free_travel_ahead(c, w) == oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
@@ -206,3 +218,12 @@ def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx:
         if gap <= params.track_gate:
             want.append((gap, j))
     assert [g[:2] for g in track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params)] == want
+
+
+def test_a_cut_is_decided_as_hypot_decides_it_even_at_the_gap() -> None:
+    """Steps whose length is the gap to the last bit, or one bit either side, cut as ``np.hypot(dx, dy) > gap``."""
+    rng = np.random.default_rng(3)
+    dx, dy = rng.uniform(-0.1, 0.1, 2000), rng.uniform(-0.1, 0.1, 2000)
+    for gap in np.hypot(dx[:50], dy[:50]):
+        for g in (np.nextafter(gap, 0.0), gap, np.nextafter(gap, 1.0)):
+            assert np.array_equal(geometry._beyond(dx, dy, float(g)), np.hypot(dx, dy) > g)

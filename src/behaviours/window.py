@@ -235,11 +235,11 @@ def nominal_increment(angle: npt.NDArray[np.float64]) -> float:
     if angle.size < 2:
         return 2.0 * math.pi
     steps = angle[1:] - angle[:-1]
-    top = float(steps.max())
+    top = float(np.maximum.reduce(steps))
     if top == 0.0:  # a single distinct angle
         return 2.0 * math.pi
-    across = float((angle[0] + 2.0 * math.pi) - angle[-1])
-    least = float(steps.min())
+    across = (float(angle[0]) + 2.0 * math.pi) - float(angle[-1])
+    least = float(np.minimum.reduce(steps))
     repeats = least == 0.0
     if repeats:
         least = float(np.min(steps, where=steps > 0.0, initial=np.inf))

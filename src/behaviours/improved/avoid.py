@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import cloud, ego, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
+from .geometry import cloud, ego, ego_all, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
@@ -168,7 +168,7 @@ def _off(heading: float) -> npt.NDArray[np.float64]:
 
 def _trail(st: AvoidState, now: float, dt: float) -> tuple[tuple[tuple[float, float], ...], float | None]:
     """The trail carried into this call's frame, with a new sample at the robot (0, 0) when one is due."""
-    trail = tuple(ego(x, y, st.command, dt) for x, y in st.trail)
+    trail = ego_all(st.trail, st.command, dt)
     if st.sampled is not None and 0.0 <= now - st.sampled < TRAIL_EVERY:
         return trail, st.sampled
     return (*trail, (0.0, 0.0))[-TRAIL_LENGTH:], now

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Iterable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "cloud",
     "clusters",
     "ego",
+    "ego_all",
     "free_travel",
     "free_travel_ahead",
     "free_travel_ahead_of",
@@ -114,23 +116,42 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     lo = np.ceil(where - reach).astype(np.intp)
     count = np.minimum(np.floor(where + reach).astype(np.intp) - lo + 1, m)
     # Pair k of a point is heading lo + k, stored at lo + k + m in three turns of headings (-m/4 <= lo < 5m/4).
-    starts = count.cumsum()
-    h = np.arange(int(starts[-1])) + (lo + m - (starts - count)).repeat(count)
-    x, y = c.x.repeat(count), c.y.repeat(count)
     cs, sn = np.cos(headings), np.sin(headings)
-    cs, sn = np.concatenate((cs, cs, cs))[h], np.concatenate((sn, sn, sn))[h]
+    table = np.concatenate((cs, cs, cs)), np.concatenate((sn, sn, sn))
+    best = np.full((len(half_widths), 3 * m), np.inf)
+    for a in range(0, n, _CHUNK):  # a chunk's pairs stay in the cache between the operations on them
+        part = slice(a, a + _CHUNK)
+        _pairs(c.x[part], c.y[part], lo[part] + m, count[part], table, half_widths, best)
+    return list(best.reshape(len(half_widths), 3, m).min(axis=1))
+
+
+_CHUNK = 2048
+"""Points whose pairs :func:`free_travel_around` computes at a time (about 10,000 pairs, a few hundred kB)."""
+
+
+def _pairs(
+    x: F64,
+    y: F64,
+    first: npt.NDArray[np.intp],
+    count: npt.NDArray[np.intp],
+    table: tuple[F64, F64],
+    half_widths: tuple[float, ...],
+    best: F64,
+) -> None:
+    """Lower ``best`` (m; a row per width, over the headings of ``table``: their cosines, sines) to the free travel
+    of each pair of a point ``x``, ``y`` (m) and one of its headings ``first .. first + count - 1``."""
+    starts = count.cumsum()
+    h = np.arange(int(starts[-1])) + (first - (starts - count)).repeat(count)
+    x, y = x.repeat(count), y.repeat(count)
+    cs, sn = table[0][h], table[1][h]
     s = x * cs + y * sn
     lat2 = (y * cs - x * sn) ** 2  # -x sin h + y cos h, the same sum
     ahead = s > 0.0
-    out = []
-    for w in half_widths:
+    for row, w in zip(best, half_widths, strict=True):
         depth2 = w * w - lat2
         hit = depth2 > 0.0
-        hit &= ahead
-        best = np.full(3 * m, np.inf)  # nearly every pair hits: inf for the others beats compressing them out
-        np.minimum.at(best, h, np.where(hit, s - np.sqrt(np.maximum(depth2, 0.0)), np.inf))
-        out.append(best.reshape(3, m).min(axis=0))
-    return out
+        hit &= ahead  # nearly every pair hits: inf for the others beats compressing them out
+        np.minimum.at(row, h, np.where(hit, s - np.sqrt(np.maximum(depth2, 0.0)), np.inf))
 
 
 def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> float:
@@ -255,7 +276,7 @@ def runs(c: Cloud, gap: float) -> Runs:
     to_next = np.empty((2, n))  # from point i to point i+1 (mod n), in x and in y
     np.subtract(rows[1:, 1:], rows[1:, :-1], out=to_next[:, :-1])
     np.subtract(rows[1:, 0], rows[1:, -1], out=to_next[:, -1])
-    cuts = np.flatnonzero(np.hypot(to_next[0], to_next[1]) > gap)
+    cuts = np.flatnonzero(_beyond(to_next[0], to_next[1], gap))
     bounds = cuts[:-1] + 1 if cuts.size and cuts[-1] == n - 1 else cuts + 1  # a cut after the last: none wraps
     bounds = np.concatenate(([0], bounds))
     near, x0, y0 = np.minimum.reduceat(rows, bounds, axis=1).tolist()
@@ -270,6 +291,19 @@ def runs(c: Cloud, gap: float) -> Runs:
     first, size, near, x0, x1, y0, y1 = figures
     width = list(map(math.hypot, map(operator.sub, x1, x0), map(operator.sub, y1, y0)))
     return Runs(first, size, near, width, x0, x1, y0, y1)
+
+
+def _beyond(dx: F64, dy: F64, gap: float) -> npt.NDArray[np.bool_]:
+    """``hypot(dx, dy) > gap`` (m), from the squares: ``dx^2 + dy^2`` is within a few roundings of the true square
+    of the distance, so beyond a margin of 1e-12 of ``gap^2`` it decides alone; ``np.hypot`` decides the rest."""
+    square = dx * dx
+    square += dy * dy
+    g2 = gap * gap
+    out: npt.NDArray[np.bool_] = square > g2
+    unsure = np.flatnonzero(np.abs(square - g2) <= 1e-12 * g2)
+    if unsure.size:
+        out[unsure] = np.hypot(dx[unsure], dy[unsure]) > gap
+    return out
 
 
 def step_time(last: float | None, now: float, params: Params) -> float:
@@ -317,3 +351,12 @@ def ego(x: float, y: float, command: Twist, dt: float) -> tuple[float, float]:
     px, py = x - ahead * math.cos(turn / 2), y - ahead * math.sin(turn / 2)
     c, s = math.cos(turn), math.sin(turn)
     return c * px + s * py, -s * px + c * py
+
+
+def ego_all(points: Iterable[tuple[float, float]], command: Twist, dt: float) -> tuple[tuple[float, float], ...]:
+    """:func:`ego` of each of ``points`` (x, y in m): the same values, the motion's sines and cosines taken once."""
+    turn = command.angular_z * dt
+    ahead = command.linear_x * dt
+    ax, ay = ahead * math.cos(turn / 2), ahead * math.sin(turn / 2)
+    c, s = math.cos(turn), math.sin(turn)
+    return tuple((c * (x - ax) + s * (y - ay), -s * (x - ax) + c * (y - ay)) for x, y in points)
