@@ -108,3 +108,19 @@ def cloud(angle: F64, ranges: F64, range_min: float, range_max: float) -> tuple[
     order = np.argsort(angle[ok], kind="stable")
     a, r = angle[ok][order], ranges[ok][order]
     return a, r, r * np.cos(a), r * np.sin(a)
+
+
+def confined(trail: tuple[tuple[float, float], ...], quick: int, full: int, confined: float, net: float) -> bool:
+    """Improved avoid's progress monitor on a trail (x, y in m): its last ``quick`` samples no more than ``2 *
+    confined`` m apart and their ends within ``net`` m, or ``full`` samples no more than that apart."""
+    if len(trail) < quick:
+        return False
+    pts = np.array(trail)
+
+    def width(p: F64) -> float:
+        return float(np.max(np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1))))
+
+    last = pts[-quick:]
+    if width(last) <= 2 * confined and float(np.hypot(*(last[-1] - last[0]))) <= net:
+        return True
+    return len(trail) >= full and width(pts) <= 2 * confined

@@ -227,3 +227,18 @@ def test_a_cut_is_decided_as_hypot_decides_it_even_at_the_gap() -> None:
     for gap in np.hypot(dx[:50], dy[:50]):
         for g in (np.nextafter(gap, 0.0), gap, np.nextafter(gap, 1.0)):
             assert np.array_equal(geometry._beyond(dx, dy, float(g)), np.hypot(dx, dy) > g)
+
+
+@given(st.integers(0, 8), st.integers(0, 2**32 - 1), st.sampled_from([0.1, 0.3, 0.6, 1.0]))
+def test_the_progress_monitor_is_the_pairwise_computation(size: int, seed: int, spread: float) -> None:
+    """avoid's monitor (pair by pair, from the squares) says what the pairwise distance matrix says, including
+    trails whose widest pair is the limit to the last bit."""
+    rng = np.random.default_rng(seed)
+    trail = tuple((float(x), float(y)) for x, y in rng.uniform(-spread, spread, (size, 2)))
+    if size >= 2 and rng.random() < 0.5:  # a pair exactly 2 * CONFINED apart
+        limit = 2 * avoid_module.CONFINED
+        x, y = trail[0]
+        trail = ((x, y), (x + limit, y), *trail[2:])
+    q, full = avoid_module.QUICK_LENGTH, avoid_module.TRAIL_LENGTH
+    want = oracle.confined(trail, q, full, avoid_module.CONFINED, avoid_module.QUICK_NET)
+    assert avoid_module._confined(trail) == want

@@ -187,16 +187,30 @@ def _confined(trail: tuple[tuple[float, float], ...]) -> bool:
     last at most :data:`QUICK_NET` apart."""
     if len(trail) < QUICK_LENGTH:
         return False
-    pts = np.array(trail)
-    quick = pts[-QUICK_LENGTH:]
-    if _width(quick) <= 2 * CONFINED and float(np.hypot(*(quick[-1] - quick[0]))) <= QUICK_NET:
+    quick = trail[-QUICK_LENGTH:]
+    (x0, y0), (x1, y1) = quick[0], quick[-1]
+    if _narrow(quick, 2 * CONFINED) and _within(x1 - x0, y1 - y0, QUICK_NET):
         return True
-    return len(trail) >= TRAIL_LENGTH and _width(pts) <= 2 * CONFINED
+    return len(trail) >= TRAIL_LENGTH and _narrow(trail, 2 * CONFINED)
 
 
-def _width(pts: npt.NDArray[np.float64]) -> float:
-    """The largest distance (m) between two of the points ``pts`` (N, 2)."""
-    return float(np.max(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))))
+def _narrow(pts: tuple[tuple[float, float], ...], limit: float) -> bool:
+    """Whether no two of the points ``pts`` (x, y in m) are more than ``limit`` m apart, as ``np.hypot`` measures
+    them (stopping at the first pair that is)."""
+    for i, (xi, yi) in enumerate(pts):
+        for xj, yj in pts[i + 1 :]:
+            if not _within(xj - xi, yj - yi, limit):
+                return False
+    return True
+
+
+def _within(dx: float, dy: float, limit: float) -> bool:
+    """``np.hypot(dx, dy) <= limit`` (m): the square decides unless within 1e-12 of ``limit^2`` (a few roundings
+    of it are far less), where ``np.hypot`` does."""
+    square, bound = dx * dx + dy * dy, limit * limit
+    if abs(square - bound) > 1e-12 * bound:
+        return square < bound
+    return float(np.hypot(dx, dy)) <= limit
 
 
 def _escape(
