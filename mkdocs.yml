@@ -55,6 +55,7 @@ nav:
       - Streaming and configuration: guides/streaming.md
       - Models and commands: guides/models.md
       - Behaviours: guides/behaviours.md
+      - A behaviour of your own: guides/own-behaviour.md
       - The demo and the evaluation: guides/evaluation.md
       - Recording and logs: guides/recording.md
       - ROS 2 bags, MCAP and Foxglove: guides/ros.md
@@ -76,6 +77,7 @@ nav:
           - ld19.protocol: reference/ld19.protocol.md
           - ld19.scan: reference/ld19.scan.md
           - ld19.scan_config: reference/ld19.scan_config.md
+          - ld19.stamp_clocks: reference/ld19.stamp_clocks.md
           - ld19.stream: reference/ld19.stream.md
           - ld19.validation: reference/ld19.validation.md
       - ld19.io:
@@ -97,14 +99,17 @@ nav:
           - ld19.sim: reference/ld19.sim.md
           - ld19.sim.drive: reference/ld19.sim.drive.md
           - ld19.sim.encode: reference/ld19.sim.encode.md
+          - ld19.sim.library: reference/ld19.sim.library.md
           - ld19.sim.loop: reference/ld19.sim.loop.md
           - ld19.sim.metrics: reference/ld19.sim.metrics.md
           - ld19.sim.raycast: reference/ld19.sim.raycast.md
+          - ld19.sim.registry: reference/ld19.sim.registry.md
           - ld19.sim.robot: reference/ld19.sim.robot.md
           - ld19.sim.rooms: reference/ld19.sim.rooms.md
           - ld19.sim.scenarios: reference/ld19.sim.scenarios.md
           - ld19.sim.sensor: reference/ld19.sim.sensor.md
           - ld19.sim.sensor_config: reference/ld19.sim.sensor_config.md
+          - ld19.sim.tables: reference/ld19.sim.tables.md
           - ld19.sim.truth: reference/ld19.sim.truth.md
           - ld19.sim.world: reference/ld19.sim.world.md
       - ld19.fleet:

@@ -17,7 +17,7 @@ Wire level (:mod:`ld19.testing.strategies`, damaged streams in :mod:`ld19.testin
 
 Scan level (:mod:`ld19.testing.scan_strategies`):
 
-- :func:`scans` -- complete revolutions (:class:`ld19.Scan`) assembled by the real ``ScanAssembler`` from the
+- :func:`scans` -- complete revolutions (:class:`ld19.Scan`) assembled by the real ``Stream.push`` from the
   virtual LD19 in random worlds or from synthetic geometry, with no-return points mixed in;
 - :func:`laserscans` -- ``LaserScan`` objects in ld19's convention (``angle_min = -pi``), the seed robot's
   (index 0 ahead, ``angle_min = 0``, ``2*pi/N``) or the vendor driver's (``2*pi/(N-1)``), with NaN, 0 and inf.
@@ -62,7 +62,7 @@ if TYPE_CHECKING:
     from .strategies import raw_packet as raw_packet
     from .strategies import to_bytes as to_bytes
 
-# The one list of exports (``__all__`` derives from it; tests/test_package.py holds the imports above to it).
+# The one list of exports (``__all__`` derives from it; tests/project/test_package.py holds the imports above to it).
 _LAZY = exports(
     {
         "strategies": (
