@@ -127,8 +127,8 @@ def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.Mon
     sizes: list[int] = []
     sqrt = np.sqrt
 
-    def counting_sqrt(a: object, *args: object) -> object:
-        out = sqrt(a, *args)
+    def counting_sqrt(a: object, *args: object, **kwargs: object) -> object:
+        out = sqrt(a, *args, **kwargs)
         sizes.append(out.size)
         return out
 

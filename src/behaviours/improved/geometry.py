@@ -146,12 +146,13 @@ def _pairs(
     cs, sn = table[0][h], table[1][h]
     s = x * cs + y * sn
     lat2 = (y * cs - x * sn) ** 2  # -x sin h + y cos h, the same sum
-    ahead = s > 0.0
+    along = np.where(s > 0.0, s, np.inf)  # a point behind only gets further away: it never stops the disc
     for row, w in zip(best, half_widths, strict=True):
         depth2 = w * w - lat2
-        hit = depth2 > 0.0
-        hit &= ahead  # nearly every pair hits: inf for the others beats compressing them out
-        np.minimum.at(row, h, np.where(hit, s - np.sqrt(np.maximum(depth2, 0.0)), np.inf))
+        # s - sqrt(depth2) where the disc touches the point, else s - (-inf) = inf: nearly every pair touches, so
+        # inf for the others beats compressing them out
+        half = np.sqrt(depth2, out=np.full(depth2.shape, -np.inf), where=depth2 > 0.0)
+        np.minimum.at(row, h, np.subtract(along, half, out=half))
 
 
 def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> float:
