@@ -2,8 +2,9 @@
 
     python benchmarks/behaviour_speed.py [--rounds 7] [--big 100000]
 
-All in one process, best of ``--rounds`` rounds (each about 0.1 s of calls), on the scans of
-``behaviour_scans.py`` (a sinusoidal room with a post):
+All in one process, best of ``--rounds`` rounds, on the scans of ``behaviour_scans.py`` (a sinusoidal room with a
+post); in section 1 each behaviour's rounds are interleaved with the original node's (:func:`race`), so that a load
+that comes and goes falls on both:
 
 Times are this thread's CPU time (``time.thread_time``), so the waits of a busy machine are not counted.
 
