@@ -242,3 +242,9 @@ def test_the_progress_monitor_is_the_pairwise_computation(size: int, seed: int, 
     q, full = avoid_module.QUICK_LENGTH, avoid_module.TRAIL_LENGTH
     want = oracle.confined(trail, q, full, avoid_module.CONFINED, avoid_module.QUICK_NET)
     assert avoid_module._confined(trail) == want
+
+
+def test_the_offsets_from_a_heading_are_the_modulo() -> None:
+    for heading in (0.0, 0.3, -3.0, math.pi, -math.pi, 7.5):
+        want = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
+        assert np.array_equal(avoid_module._off(heading), want)

@@ -162,8 +162,11 @@ def avoid(
 
 def _off(heading: float) -> npt.NDArray[np.float64]:
     """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round."""
-    out: npt.NDArray[np.float64] = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
-    return out
+    out: npt.NDArray[np.float64] = np.subtract(HEADINGS, heading)  # the same operations, in one array
+    out += math.pi
+    np.remainder(out, 2 * math.pi, out=out)
+    out -= math.pi
+    return np.abs(out, out=out)
 
 
 def _trail(st: AvoidState, now: float, dt: float) -> tuple[tuple[tuple[float, float], ...], float | None]:
