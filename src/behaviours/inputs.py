@@ -25,7 +25,17 @@ import numpy.typing as npt
 
 from .checks import finite_now, increment, one_d, real
 
-__all__ = ["Points", "angle_min", "check_now", "is_point_scan", "points", "usable"]
+__all__ = [
+    "Points",
+    "Sorted",
+    "angle_min",
+    "check_now",
+    "is_point_scan",
+    "points",
+    "sorted_points",
+    "usable",
+    "usable_ranges",
+]
 
 F64 = npt.NDArray[np.float64]
 _LASER = ("ranges", "angle_increment")
@@ -45,9 +55,9 @@ def check_now(now: object) -> float:
 def is_point_scan(scan: object) -> bool:
     """True for a point-shaped scan (``angle`` in rad and ``range`` in m), False for a LaserScan-shaped one
     (``angle_min``/``angle_increment`` in rad, ``ranges`` in m); else TypeError."""
-    if all(hasattr(scan, a) for a in _LASER):
+    if hasattr(scan, "ranges") and hasattr(scan, "angle_increment"):  # _LASER, spelt out: called every step
         return False
-    if all(hasattr(scan, a) for a in _POINTS):
+    if hasattr(scan, "angle") and hasattr(scan, "range"):  # _POINTS
         return True
     missing_laser = [a for a in _LASER if not hasattr(scan, a)]
     missing_points = [a for a in _POINTS if not hasattr(scan, a)]
@@ -91,9 +101,63 @@ def points(scan: Any, point_scan: bool | None = None) -> Points:
         angle = start + inc * np.arange(rng.size, dtype=np.float64)
     if not np.isfinite(angle).all():
         raise ValueError("scan angles must be finite")
+    lo, hi = _range_limits(scan)
+    return Points(wrap(angle), rng, lo, hi)
+
+
+class Sorted(NamedTuple):
+    """A scan's points in increasing angle: ``angle`` (rad, wrapped to ``[-pi, pi)``, sorted; ties in the scan's
+    order), ``order`` (each one's position in the scan's arrays), ``range`` (m, float64, **in the scan's own
+    order**: ``range[order]`` follows ``angle``; a caller takes only the part it needs; ``order`` is None when
+    the scan's order is already the angles', a counter-clockwise LaserScan's) and the scan's
+    ``range_min`` / ``range_max`` (m), as :class:`Points` has them."""
+
+    angle: F64
+    order: npt.NDArray[np.intp] | None
+    range: F64
+    range_min: float
+    range_max: float
+
+
+def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
+    """:func:`points` with the points sorted by angle (a stable sort, so ties keep the scan's order): the same
+    angles (rad) and ranges (m), checked by the same rule.
+
+    A point scan whose wrapped angles all lie strictly inside ``(-pi, pi)`` (an ld19 ``Scan``) is wrapped and
+    checked in one pass with the sort: ``angle + pi - pi`` is what :func:`wrap` gives when every ``angle + pi`` is
+    in ``[0, 2 pi)``, and the sorted ends alone show that they are (the rounding is monotonic: ``angle + pi <= 0``
+    would give a wrapped ``<= -pi``, ``>= 2 pi`` one ``>= pi``; a NaN sorts last), and that all are finite. A
+    counter-clockwise LaserScan whose angles need no wrapping is in order already (``order`` None).
+    """
+    point_scan = is_point_scan(scan) if point_scan is None else point_scan
+    if point_scan:
+        angle, rng = one_d("angle", scan.angle), one_d("range", scan.range)
+        if angle.shape == rng.shape and angle.size:
+            wrapped: F64 = np.add(angle, math.pi)
+            np.subtract(wrapped, math.pi, out=wrapped)
+            order = wrapped.argsort(kind="stable")
+            first, last = float(wrapped[order[0]]), float(wrapped[order[-1]])
+            if -math.pi < first and last < math.pi:
+                lo, hi = _range_limits(scan)
+                return Sorted(wrapped[order], order, rng, lo, hi)
+    else:
+        rng, inc, start = one_d("ranges", scan.ranges), increment(scan.angle_increment), angle_min(scan)
+        if inc > 0.0 and rng.size:  # counter-clockwise: the angles rise, so the ends bound them all
+            shifted: F64 = start + inc * np.arange(rng.size, dtype=np.float64)
+            shifted += math.pi
+            if shifted[0] >= 0.0 and shifted[-1] < 2.0 * math.pi:  # wrap() adds nothing: already in order
+                lo, hi = _range_limits(scan)
+                return Sorted(np.subtract(shifted, math.pi, out=shifted), None, rng, lo, hi)
+    p = points(scan, point_scan)
+    order = p.angle.argsort(kind="stable")
+    return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)
+
+
+def _range_limits(scan: object) -> tuple[float, float]:
+    """The scan's ``range_min`` / ``range_max`` (m) as :class:`Points` has them (0 and inf when it has none)."""
     lo = real("range_min", getattr(scan, "range_min", 0.0))
     hi = real("range_max", getattr(scan, "range_max", math.inf))
-    return Points(wrap(angle), rng, lo if math.isfinite(lo) else 0.0, hi if not math.isnan(hi) else math.inf)
+    return lo if math.isfinite(lo) else 0.0, hi if not math.isnan(hi) else math.inf
 
 
 def angle_min(scan: object) -> float:
@@ -107,6 +171,13 @@ def angle_min(scan: object) -> float:
 def usable(p: Points) -> npt.NDArray[np.bool_]:
     """Where a point is a return: its range (m) finite, > 0 and within ``[range_min, range_max]`` (m); a negative
     range is no return."""
-    r = p.range
-    ok: npt.NDArray[np.bool_] = np.isfinite(r) & (r > 0.0) & (r >= p.range_min) & (r <= p.range_max)
+    return usable_ranges(p.range, p.range_min, p.range_max)
+
+
+def usable_ranges(r: F64, range_min: float, range_max: float) -> npt.NDArray[np.bool_]:
+    """:func:`usable` of the ranges ``r`` (m) of a scan whose limits are ``range_min`` (finite) and ``range_max``
+    (m, as :class:`Points` has them): in two comparisons, the larger of ``> 0`` and ``>= range_min`` (which also
+    fails NaN) and the smaller of ``<= range_max`` and ``< inf``."""
+    low = r >= range_min if range_min > 0.0 else r > 0.0
+    ok: npt.NDArray[np.bool_] = np.logical_and(low, r <= range_max if range_max < math.inf else r < math.inf, out=low)
     return ok
