@@ -131,6 +131,7 @@ IMPROVED_LIMITS = {
     "distance_gain": (0.0, 50.0, False),
     "latency": (0.0, 1.0, True),
     "period": (0.0, 1.0, False),
+    "goal_tolerance": (0.0, 5.0, False),
 }
 
 
