@@ -24,6 +24,8 @@ from PIL import Image
 from playwright.sync_api import Browser, Page, sync_playwright
 from test_view import view_process
 
+pytestmark = pytest.mark.slow  # a browser per test: each takes seconds
+
 CHROMIUM = os.environ.get("LD19_CHROMIUM", "/usr/bin/chromium")
 VIEWPORT = {"width": 800, "height": 800}
 WAIT_MS = 90_000  # generous: the machine is shared

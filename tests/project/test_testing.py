@@ -117,6 +117,7 @@ def assert_truth(stream: RecordedStream, chunks: list[bytes]) -> None:
         assert stream.data[a : a + 47] == stream.frames[i]
 
 
+@pytest.mark.slow
 @settings(max_examples=max(settings.default.max_examples * 5, 200))
 @given(streams(max_packets=8, max_damage=8, max_garbage=120, extra_frames=True), st.data())
 def test_stream_truth_is_exact(stream: RecordedStream, data: st.DataObject) -> None:
