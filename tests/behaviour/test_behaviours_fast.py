@@ -12,13 +12,15 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from behaviours import Params
+from behaviours import Params, Twist, seed_view
+from behaviours.improved import Params as ImprovedParams
 from behaviours.inputs import points, wrap
-from behaviours.window import nominal_increment, window
+from behaviours.window import halves, nearest, nearest_of, nominal_increment, sweep, window
 from support import behaviour_oracle as oracle
 
 geometry = importlib.import_module("behaviours.improved.geometry")
 avoid_module = importlib.import_module("behaviours.improved.avoid")
+track_module = importlib.import_module("behaviours.improved.track")
 HEADINGS = avoid_module.HEADINGS
 
 
@@ -47,6 +49,18 @@ def test_free_travel_around_is_the_dense_computation(c: object, w1: float, w2: f
     assert np.array_equal(tight, oracle.free_travel(c.x, c.y, HEADINGS, w2))
 
 
+def test_free_travel_around_in_chunks_is_the_dense_computation() -> None:
+    """A cloud of several chunks of points (their pairs computed a chunk at a time): the same values."""
+    rng = np.random.default_rng(7)
+    n = 2 * geometry._CHUNK + 123
+    angle = rng.uniform(-math.pi, math.pi, n)
+    r = rng.uniform(0.05, 4.0, n)
+    c = geometry.cloud(SimpleNamespace(angle=angle, range=r))
+    wide, tight = geometry.free_travel_around(c, HEADINGS, 0.21, 0.15)
+    assert np.array_equal(wide, oracle.free_travel(c.x, c.y, HEADINGS, 0.21))
+    assert np.array_equal(tight, oracle.free_travel(c.x, c.y, HEADINGS, 0.15))
+
+
 @given(clouds(), widths, st.integers(0, 2**32 - 1))
 def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: float, seed: int) -> None:
     assert geometry.free_travel_ahead(c, w) == oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
@@ -56,6 +70,8 @@ def test_free_travel_along_one_heading_is_the_dense_computation(c: object, w: fl
     keep = rng.random(c.x.size) < 0.7
     want = oracle.free_travel(c.x[keep], c.y[keep], np.zeros(1), w)[0]
     assert geometry.free_travel_ahead(c, w, keep) == want
+    every = oracle.free_travel(c.x, c.y, np.zeros(1), w)[0]
+    assert geometry.free_travel_ahead_of(c, w, np.flatnonzero(~keep)) == (every, want)
     ahead_behind = np.array([0.0, math.pi])
     cs, sn = np.cos(ahead_behind)[1], np.sin(ahead_behind)[1]
     behind = geometry.free_travel_along(c, float(cs), float(sn), w)
@@ -106,22 +122,129 @@ def test_wrap_is_the_modulo_whatever_the_angles() -> None:
 
 def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.MonkeyPatch) -> None:
     """The pairs computed per point are bounded by the headings a disc can reach, not by the whole circle: ten
-    times the points in the same room costs ten times the pairs, and far fewer than points x headings."""
+    times the points in the same room costs ten times the pairs (the values whose square roots are taken), and
+    far fewer than points x headings; a room with returns near the origin too (paired with many headings)."""
     sizes: list[int] = []
-    repeat = np.repeat
+    sqrt = np.sqrt
 
-    def counting_repeat(a: object, repeats: object) -> object:
-        out = repeat(a, repeats)
+    def counting_sqrt(a: object, *args: object, **kwargs: object) -> object:
+        out = sqrt(a, *args, **kwargs)
         sizes.append(out.size)
         return out
 
-    monkeypatch.setattr(geometry.np, "repeat", counting_repeat)
-    pairs = []
-    for n in (1_000, 10_000):
-        angle = np.linspace(-math.pi, math.pi, n, endpoint=False)
-        c = geometry.cloud(SimpleNamespace(angle=angle, range=1.5 + 0.3 * np.sin(5 * angle)))
-        sizes.clear()
-        geometry.free_travel_around(c, HEADINGS, 0.18)
-        pairs.append(max(sizes))
-    assert pairs[1] <= 10.5 * pairs[0]
-    assert pairs[1] < 0.1 * 10_000 * HEADINGS.size
+    monkeypatch.setattr(geometry.np, "sqrt", counting_sqrt)
+    for near in (False, True):
+        pairs = []
+        for n in (1_000, 10_000):
+            angle = np.linspace(-math.pi, math.pi, n, endpoint=False)
+            r = 1.5 + 0.3 * np.sin(5 * angle)
+            if near:
+                r[: n // 10] = 0.2  # a tenth of the points within a few widths of the origin
+            c = geometry.cloud(SimpleNamespace(angle=angle, range=r))
+            sizes.clear()
+            geometry.free_travel_around(c, HEADINGS, 0.18)
+            pairs.append(sum(sizes))
+        assert pairs[1] <= 10.5 * pairs[0]
+        assert pairs[1] < 0.15 * 10_000 * HEADINGS.size
+
+
+@st.composite
+def laser_scans(draw: st.DrawFn) -> SimpleNamespace:
+    """LaserScans of 1-800 bins of any width (a full circle or less or more), either direction, any angle_min,
+    float32 or float64, with invalid readings of every kind (NaN, 0, negative, inf)."""
+    n = draw(st.integers(1, 800))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    bins = draw(st.sampled_from([n, n, n + 1, max(1, n - 3), 2 * n, 90]))
+    inc = 2 * math.pi / bins * draw(st.sampled_from([1.0, -1.0]))
+    r = rng.uniform(0.05, 3.0, n)
+    bad = rng.random(n) < draw(st.sampled_from([0.0, 0.1, 0.9]))
+    r[bad] = rng.choice([np.nan, 0.0, -0.4, np.inf, -np.inf], int(bad.sum()))
+    dtype = draw(st.sampled_from([np.float32, np.float64]))
+    return SimpleNamespace(ranges=r.astype(dtype), angle_increment=inc, angle_min=draw(st.floats(-7.0, 7.0)))
+
+
+@given(laser_scans(), st.floats(0.0, math.pi / 2), st.floats(0.1, math.pi))
+def test_the_laser_window_is_the_seed_views_slices(scan: SimpleNamespace, scan_angle: float, half: float) -> None:
+    p = Params(scan_angle=scan_angle, half_angle=half)
+    view = seed_view(scan)
+    got = window(scan, p)
+    want = oracle.laser_window(view.ranges, view.angle_increment, half, scan_angle)
+    for a, b in zip(got[:4], want, strict=True):
+        assert a.dtype == np.float64 and np.array_equal(a, b, equal_nan=True)
+    assert got.angle_increment == view.angle_increment
+
+
+@given(st.one_of(laser_scans(), point_scans()), st.floats(0.0, math.pi / 2), st.floats(0.1, math.pi))
+def test_the_sweeps_figures_are_the_windows(scan: SimpleNamespace, scan_angle: float, half: float) -> None:
+    """What avoid reads of a window (each half's valid count and least reading) and what follow and guard read
+    (the nearest valid reading, with one or at least two) are those of :func:`window` by its plain definition."""
+    p = Params(scan_angle=scan_angle, half_angle=half)
+    win, sw = window(scan, p), sweep(scan, p)
+    assert halves(sw) == (*oracle.valid_figures(win.left), *oracle.valid_figures(win.right))
+    near = nearest(win, p)
+    for least in (1, 2):
+        want = None if near is None or near.valid_count < least else (near.dist, near.bearing)
+        assert nearest_of(sw, least) == want
+
+
+@given(
+    st.one_of(laser_scans(), point_scans()),
+    st.sampled_from([-1.0, 0.0, 0.2, math.nan]),
+    st.sampled_from([2.5, 0.1, -1.0, math.inf, math.nan]),
+)
+def test_the_cloud_is_the_returns_sorted(scan: SimpleNamespace, range_min: float, range_max: float) -> None:
+    """The improved family's cloud: the usable returns of either shape, sorted by angle, with their x and y."""
+    scan.range_min, scan.range_max = range_min, range_max
+    p = points(scan)
+    got = geometry.cloud(scan)
+    want = oracle.cloud(p.angle, p.range, p.range_min, p.range_max)
+    for a, b in zip(got[:4], want, strict=True):
+        assert np.array_equal(a, b)
+
+
+@given(clouds(), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-0.35, 0.35), st.floats(-2.0, 2.0))
+def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx: float, wz: float) -> None:
+    """The tracker's gate, which computes the means of the runs whose box is near the track only, finds the
+    candidates that measuring every one of them finds."""
+    params = ImprovedParams(cluster_gap=0.05, target_max_width=1.0, track_gate=0.3)
+    found = geometry.runs(c, params.cluster_gap)
+    candidates = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
+    track = track_module.Track(tx, ty, 0.0, 0.0, 0.5, 0.0)
+    command = Twist(vx, wz)
+    want = []
+    for j, i in enumerate(candidates):
+        m = track_module._measure(None, found.cluster(c, i), 0.1, 0.1, params.latency, command)
+        gap = math.hypot(m.x - track.x, m.y - track.y)
+        if gap <= params.track_gate:
+            want.append((gap, j))
+    assert [g[:2] for g in track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params)] == want
+
+
+def test_a_cut_is_decided_as_hypot_decides_it_even_at_the_gap() -> None:
+    """Steps whose length is the gap to the last bit, or one bit either side, cut as ``np.hypot(dx, dy) > gap``."""
+    rng = np.random.default_rng(3)
+    dx, dy = rng.uniform(-0.1, 0.1, 2000), rng.uniform(-0.1, 0.1, 2000)
+    for gap in np.hypot(dx[:50], dy[:50]):
+        for g in (np.nextafter(gap, 0.0), gap, np.nextafter(gap, 1.0)):
+            assert np.array_equal(geometry._beyond(dx, dy, float(g)), np.hypot(dx, dy) > g)
+
+
+@given(st.integers(0, 8), st.integers(0, 2**32 - 1), st.sampled_from([0.1, 0.3, 0.6, 1.0]))
+def test_the_progress_monitor_is_the_pairwise_computation(size: int, seed: int, spread: float) -> None:
+    """avoid's monitor (pair by pair, from the squares) says what the pairwise distance matrix says, including
+    trails whose widest pair is the limit to the last bit."""
+    rng = np.random.default_rng(seed)
+    trail = tuple((float(x), float(y)) for x, y in rng.uniform(-spread, spread, (size, 2)))
+    if size >= 2 and rng.random() < 0.5:  # a pair exactly 2 * CONFINED apart
+        limit = 2 * avoid_module.CONFINED
+        x, y = trail[0]
+        trail = ((x, y), (x + limit, y), *trail[2:])
+    q, full = avoid_module.QUICK_LENGTH, avoid_module.TRAIL_LENGTH
+    want = oracle.confined(trail, q, full, avoid_module.CONFINED, avoid_module.QUICK_NET)
+    assert avoid_module._confined(trail) == want
+
+
+def test_the_offsets_from_a_heading_are_the_modulo() -> None:
+    for heading in (0.0, 0.3, -3.0, math.pi, -math.pi, 7.5):
+        want = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
+        assert np.array_equal(avoid_module._off(heading), want)

@@ -81,3 +81,46 @@ def point_window(angle: F64, ranges: F64, half_angle: float, scan_angle: float) 
     swept = in_left | in_right
     bearing = angle[swept] + (n * inc - scan_angle / 2.0)
     return ranges[in_left], ranges[in_right][::-1], ranges[swept], bearing, inc
+
+
+def laser_window(view: F64, increment: float, half_angle: float, scan_angle: float) -> tuple[Any, ...]:
+    """The seed's window of a LaserScan from its whole seed view (``view``: ranges in m, ``increment`` its bin
+    width in rad): ``(left, right, sweep, bearing)``, slicing the view as the seed slices its array."""
+    half = int(half_angle / increment)
+    a = int((scan_angle / 2.0) / increment + 0.5)
+    left = view[:half][:a]
+    right = view[::-1][:half][:a]
+    sweep = np.concatenate((right[::-1], left))
+    bearing = -scan_angle / 2.0 + increment * np.arange(sweep.size, dtype=np.float64)
+    return left, right, sweep, bearing
+
+
+def valid_figures(values: F64) -> tuple[int, float]:
+    """How many readings are valid (positive and finite) and the least of them (m; inf when none)."""
+    ok = values[(values > 0.0) & np.isfinite(values)]
+    return ok.size, float(ok.min()) if ok.size else math.inf
+
+
+def cloud(angle: F64, ranges: F64, range_min: float, range_max: float) -> tuple[F64, F64, F64, F64]:
+    """The improved family's cloud of a scan's wrapped angles (rad) and ranges (m): the returns (finite, > 0,
+    within the limits), sorted by angle, as ``(angle, range, x, y)``."""
+    ok = np.isfinite(ranges) & (ranges > 0.0) & (ranges >= range_min) & (ranges <= range_max)
+    order = np.argsort(angle[ok], kind="stable")
+    a, r = angle[ok][order], ranges[ok][order]
+    return a, r, r * np.cos(a), r * np.sin(a)
+
+
+def confined(trail: tuple[tuple[float, float], ...], quick: int, full: int, confined: float, net: float) -> bool:
+    """Improved avoid's progress monitor on a trail (x, y in m): its last ``quick`` samples no more than ``2 *
+    confined`` m apart and their ends within ``net`` m, or ``full`` samples no more than that apart."""
+    if len(trail) < quick:
+        return False
+    pts = np.array(trail)
+
+    def width(p: F64) -> float:
+        return float(np.max(np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1))))
+
+    last = pts[-quick:]
+    if width(last) <= 2 * confined and float(np.hypot(*(last[-1] - last[0]))) <= net:
+        return True
+    return len(trail) >= full and width(pts) <= 2 * confined

@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import cloud, ego, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
+from .geometry import cloud, ego, ego_all, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
@@ -49,6 +49,8 @@ into the new frame) are judged without :data:`SLACK`, so a gap being driven thro
 comes within the slack."""
 
 _DEFAULT = Params()
+_TURN = np.abs(HEADINGS)
+_TURN.flags.writeable = False  # a constant: |each heading| (rad), the turn it asks for
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,21 +133,26 @@ def avoid(
     if escape is None and _confined(trail):
         escape = _escape(wide, np.array(trail).mean(axis=0), params)
         trail = trail[-1:]
-    if escape is not None and not np.any((_off(escape[0]) <= ESCAPE_CONE) & (wide > params.brake_distance)):
+    if escape is not None and not ((_off(escape[0]) <= ESCAPE_CONE) & (wide > params.brake_distance)).any():
         escape = _escape(wide, np.array(escape[1:]), params)
     last = wrap_angle(st.heading - st.command.angular_z * dt)
+    off_last = _off(last)
     passing = st.command.linear_x >= params.speed / 2  # driving on: a gap is being passed
-    free = np.where((_off(last) <= HOLD_BAND) & passing, tight, wide)
-    held, weight = (last, params.hold_cost) if escape is None else (escape[0], params.escape_cost)
-    score = np.minimum(free, params.lookahead) - params.turn_cost * np.abs(HEADINGS) - weight * _off(held)
-    if escape is not None:
-        score = np.where(_off(escape[0]) <= ESCAPE_CONE, score, -np.inf)
+    free = np.where(off_last <= HOLD_BAND, tight, wide) if passing else wide
+    if escape is None:
+        score = np.minimum(free, params.lookahead) - params.turn_cost * _TURN - params.hold_cost * off_last
+    else:
+        off_escape = _off(escape[0])
+        score = np.minimum(free, params.lookahead) - params.turn_cost * _TURN - params.escape_cost * off_escape
+        score = np.where(off_escape <= ESCAPE_CONE, score, -np.inf)
     for least in (params.brake_distance, 0.0):  # full speed after turning if possible, else any travel at all
-        if np.any((free > least) & np.isfinite(score)):
-            score = np.where(free > least, score, -np.inf)
+        allowed = free > least
+        if (allowed if escape is None else allowed & np.isfinite(score)).any():  # scores are finite but escaping
+            score = np.where(allowed, score, -np.inf)
             break
-    goal = float(HEADINGS[int(np.argmax(score))])
-    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time
+    goal = float(HEADINGS[int(score.argmax())])
+    skewed = st.command.angular_z != 0.0 and c.scan_time != 0.0  # else each range x 0 is 0: the same widths
+    grown = params.clearance + c.range * abs(st.command.angular_z) * c.scan_time if skewed else params.clearance
     ahead = free_travel_ahead(c, grown)
     cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
     want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
@@ -155,13 +162,16 @@ def avoid(
 
 def _off(heading: float) -> npt.NDArray[np.float64]:
     """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round."""
-    out: npt.NDArray[np.float64] = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
-    return out
+    out: npt.NDArray[np.float64] = np.subtract(HEADINGS, heading)  # the same operations, in one array
+    out += math.pi
+    np.remainder(out, 2 * math.pi, out=out)
+    out -= math.pi
+    return np.abs(out, out=out)
 
 
 def _trail(st: AvoidState, now: float, dt: float) -> tuple[tuple[tuple[float, float], ...], float | None]:
     """The trail carried into this call's frame, with a new sample at the robot (0, 0) when one is due."""
-    trail = tuple(ego(x, y, st.command, dt) for x, y in st.trail)
+    trail = ego_all(st.trail, st.command, dt)
     if st.sampled is not None and 0.0 <= now - st.sampled < TRAIL_EVERY:
         return trail, st.sampled
     return (*trail, (0.0, 0.0))[-TRAIL_LENGTH:], now
@@ -180,16 +190,30 @@ def _confined(trail: tuple[tuple[float, float], ...]) -> bool:
     last at most :data:`QUICK_NET` apart."""
     if len(trail) < QUICK_LENGTH:
         return False
-    pts = np.array(trail)
-    quick = pts[-QUICK_LENGTH:]
-    if _width(quick) <= 2 * CONFINED and float(np.hypot(*(quick[-1] - quick[0]))) <= QUICK_NET:
+    quick = trail[-QUICK_LENGTH:]
+    (x0, y0), (x1, y1) = quick[0], quick[-1]
+    if _narrow(quick, 2 * CONFINED) and _within(x1 - x0, y1 - y0, QUICK_NET):
         return True
-    return len(trail) >= TRAIL_LENGTH and _width(pts) <= 2 * CONFINED
+    return len(trail) >= TRAIL_LENGTH and _narrow(trail, 2 * CONFINED)
 
 
-def _width(pts: npt.NDArray[np.float64]) -> float:
-    """The largest distance (m) between two of the points ``pts`` (N, 2)."""
-    return float(np.max(np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))))
+def _narrow(pts: tuple[tuple[float, float], ...], limit: float) -> bool:
+    """Whether no two of the points ``pts`` (x, y in m) are more than ``limit`` m apart, as ``np.hypot`` measures
+    them (stopping at the first pair that is)."""
+    for i, (xi, yi) in enumerate(pts):
+        for xj, yj in pts[i + 1 :]:
+            if not _within(xj - xi, yj - yi, limit):
+                return False
+    return True
+
+
+def _within(dx: float, dy: float, limit: float) -> bool:
+    """``np.hypot(dx, dy) <= limit`` (m): the square decides unless within 1e-12 of ``limit^2`` (a few roundings
+    of it are far less), where ``np.hypot`` does."""
+    square, bound = dx * dx + dy * dy, limit * limit
+    if abs(square - bound) > 1e-12 * bound:
+        return square < bound
+    return float(np.hypot(dx, dy)) <= limit
 
 
 def _escape(
