@@ -84,8 +84,10 @@ def test_run_without_a_goal_for_goto_or_with_one_for_avoid_is_refused() -> None:
 @pytest.mark.parametrize("family", ["seed", "improved"])
 def test_run_drives_goto_to_a_world_goal_and_ends_there(family: str) -> None:
     goal = (1.5, 0.5)  # m, world frame of the default room: clear of its box and pillar
-    r = run(room("default"), "goto", family=family, goal=goal, seconds=60.0)
+    told: list[tuple[float, float, str]] = []
+    r = run(room("default"), "goto", family=family, goal=goal, seconds=60.0, progress=lambda *a: told.append(a))
     end = r.path[-1]
+    assert told[-1] == (r.seconds, r.seconds, "goto")  # a progress bar is told it is done at the early end
     assert r.state.reached and r.collision_count == 0
     assert math.hypot(goal[0] - end[0], goal[1] - end[1]) <= r.params.goal_tolerance + 0.05
     assert r.seconds < 30.0 and len(r.times) == len(r.path) == len(r.commands)  # ended early, arrays cut together

@@ -184,8 +184,8 @@ def run(
 ) -> RunResult:
     """Run ``behaviour`` in closed loop for ``seconds`` of simulated time.
 
-    ``behaviour`` is a name of the registry (:func:`ld19.sim.registry.resolve`: "avoid", "follow", "guard", or a
-    plug-in's) or a :class:`~ld19.sim.registry.BehaviourEntry`; ``family`` picks the family (``None``: the name's
+    ``behaviour`` is a name of the registry (:func:`ld19.sim.registry.resolve`: "avoid", "follow", "guard", "goto",
+    or a plug-in's) or a :class:`~ld19.sim.registry.BehaviourEntry`; ``family`` picks the family (``None``: the name's
     first, the seed family for the library's). ``world`` is copied (never modified); ``target`` adds a moving circle
     to the copy; ``start_pose`` (x m, y m, yaw rad) defaults to ``world.start_pose``. ``params`` are the
     behaviour's (default: its defaults; another class raises :class:`~ld19.errors.LD19TypeError`), ``robot`` the
@@ -308,7 +308,8 @@ def _drive(
 ) -> _Trace:
     """Step the loop ``n_steps`` times of ``step`` s: move the target, drive the base, measure along the motion,
     and give each complete scan to ``act[0]`` (``now`` = the step's end, s; the state first ``act[1]``), whose
-    command drives the base; it ends sooner, at the step's end, once ``act[2](state)`` is true."""
+    command drives the base; it ends sooner, at the step's end, once ``act[2](state)`` is true (then ``progress``
+    is told it is done: its end as the total)."""
     times = np.arange(n_steps + 1, dtype=np.float64) * step
     path = np.empty((n_steps + 1, 3))
     commands = np.zeros((n_steps + 1, 2))
@@ -338,6 +339,8 @@ def _drive(
             target_xy[k] = target.xy()
         if progress is not None and (k % report_every == 0 or k == n_steps):
             progress(t_end, float(times[-1]), label)
+    if progress is not None and k < n_steps:  # ended early: done, at its own end
+        progress(float(times[k]), float(times[k]), label)
     end = k + 1
     xy = None if target_xy is None else target_xy[:end]
     return _Trace(times[:end], path[:end], commands[:end], xy, scans, published, last_scan, state)
