@@ -40,6 +40,7 @@ def test_goto_runs_on_the_quick_goal_courses(tmp_path: Path, capsys: pytest.Capt
     assert (every["family"], every["runs"], every["contacts"]) == ("all", 6, 0)
     assert report["simulated_s"] == sum(c.seconds for c in chosen_courses(QUICK_COURSES))  # each full time limit
     assert report["goals"]["params"]["improved"] == repr(goals.goal_params("improved"))
+    assert report["params"] == {} and report["families"] == ["improved"]  # no room parameters: none ran
     text = capsys.readouterr().out
     assert text.startswith("#### Goal courses: 6 courses, footprint 0.2 m, top speed 0.3 m/s")
     assert "| improved | all | 6 |" in text and "Random rooms" not in text

@@ -170,17 +170,20 @@ def _total(entries: Sequence[BehaviourEntry], rooms: int, scenarios: Sequence[Sc
 
 
 def _header(entries: Sequence[BehaviourEntry], families: Sequence[str], scale: float) -> dict[str, Any]:
-    """The report's description of what ran: families, their parameters (footprint 0.10 m), speeds (m/s), the
-    footprints (m), each behaviour's seconds per room and its targets (gap range m, bearing bound deg)."""
+    """The report's description of what ran: families, their parameters in the rooms (footprint 0.10 m), speeds
+    (m/s), the footprints (m), each behaviour's seconds per room and its targets (gap range m, bearing bound deg);
+    the goal courses' parameters are their own (``goals``)."""
     first: dict[str, BehaviourEntry] = {}
     for entry in entries:
         first.setdefault(entry.family, entry)
     order = [f for f in families if f in first] + [f for f in first if f not in families]
+    in_rooms = [f for f in order if any(e.family == f and not e.goal for e in entries)]
     trials = _by_name(entries)
+    told = {f: first[f].told(RobotConfig().footprint_radius) for f in in_rooms}
     return {
         "families": order,
-        "params": {f: repr(first[f].told(RobotConfig().footprint_radius)) for f in order},
-        "speed_m_s": {f: getattr(first[f].told(RobotConfig().footprint_radius), "speed", None) for f in order},
+        "params": {f: repr(p) for f, p in told.items()},
+        "speed_m_s": {f: getattr(p, "speed", None) for f, p in told.items()},
         "footprints_m": list(dict.fromkeys(fp for t in trials.values() for fp in t.footprints)),
         "seconds_per_room": {n: t.seconds * scale for n, t in trials.items()},
         "seconds_scale": scale,
