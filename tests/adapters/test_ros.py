@@ -308,4 +308,4 @@ def test_cli_export_of_goto_takes_a_goal(
     assert len(read_bag(out)["/cmd_vel"]) == len(ours)  # the first bag stands
     with pytest.raises(SystemExit) as stop:
         main([*args, "--goal", "1,2,3"])
-    assert stop.value.code == 2 and "expected X,Y, two finite numbers in m" in capsys.readouterr().err
+    assert stop.value.code == 2 and "'1,2,3': expected X,Y, two numbers in m" in capsys.readouterr().err

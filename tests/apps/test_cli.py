@@ -113,14 +113,25 @@ def test_a_goal_that_does_not_fit_the_behaviour_is_one_line(
     assert not list(tmp_path.iterdir())  # refused before anything is written or opened
 
 
-@pytest.mark.parametrize("text", ["1", "1,2,3", "a,b", "1,nan", "inf,0", "1;2", ""])
-def test_goal_is_two_finite_numbers(text: str, capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    ("text", "error"),
+    [
+        ("1", "'1': expected X,Y, two numbers in m"),
+        ("1,2,3", "'1,2,3': expected X,Y, two numbers in m"),
+        ("1;2", "'1;2': expected X,Y, two numbers in m"),
+        ("", "'': expected X,Y, two numbers in m"),
+        ("a,b", "'a': expected a number from -10000 to 10000 m"),
+        ("1,nan", "'nan': expected a number from -10000 to 10000 m"),
+        ("inf,0", "'inf': expected a number from -10000 to 10000 m"),
+        ("0,2e4", "'2e4': expected a number from -10000 to 10000 m"),
+    ],
+)
+def test_goal_is_two_numbers_within_its_limits(text: str, error: str, capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as stop:
         main(["demo", "--behaviour", "goto", f"--goal={text}"])
     err = capsys.readouterr().err
-    assert stop.value.code == 2 and err.count("\n") == 1
-    assert f"argument --goal: {text!r}: expected X,Y, two finite numbers in m" in err
-    assert build_parser().parse_args(["demo", "--goal=-1.5,2e-1"]).goal == (-1.5, 0.2)
+    assert stop.value.code == 2 and err.count("\n") == 1 and f"argument --goal: {error}" in err
+    assert build_parser().parse_args(["demo", "--goal=-1.5, 2e-1"]).goal == (-1.5, 0.2)
 
 
 def test_evaluate_takes_a_family() -> None:

@@ -1,6 +1,7 @@
 """Hostile input on the command line: every numeric option of every command (walked from the parser, so a new one
-cannot be left out) refuses nan, inf, 1e308, a 30-digit integer, an empty string and values outside its limits with
-exit status 2 and one line on stderr; a few whole commands show the same end to end, writing nothing."""
+cannot be left out; each of a pair's two numbers, ``--goal X,Y``) refuses nan, inf, 1e308, a 30-digit integer, an
+empty string and values outside its limits with exit status 2 and one line on stderr; a few whole commands show
+the same end to end, writing nothing."""
 
 from __future__ import annotations
 
@@ -78,11 +79,14 @@ def test_hostile_values_are_one_line_and_exit_2(
     command: str, action: argparse.Action, before: list[str], capsys: pytest.CaptureFixture[str]
 ) -> None:
     option = key(action)
-    for value in HOSTILE:
+    pair = getattr(action.type, "pair", False)  # X,Y (--goal): each value as X, then as Y
+    for value, text in [(v, t) for v in HOSTILE for t in ((f"{v},0", f"0,{v}") if pair else (v,))]:
         if inside(value, option):  # e.g. -1 for --yaw-offset: a valid value parses as itself
-            assert action.type is not None and action.type(value) == float(value)
+            assert action.type is not None
+            parsed = action.type(text)
+            assert parsed == (tuple(float(v) for v in text.split(",")) if pair else float(value))
             continue
-        argv = [command, *before, "--", value] if not action.option_strings else [command, f"{option}={value}"]
+        argv = [command, *before, "--", text] if not action.option_strings else [command, f"{option}={text}"]
         with pytest.raises(SystemExit) as stop:
             build_parser().parse_args(argv)
         err = capsys.readouterr().err

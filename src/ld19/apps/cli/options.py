@@ -145,6 +145,7 @@ LIMITS: Final[dict[str, Limit]] = {
     "--max-clients": Limit(1, 10_000, "clients", integer=True),
     "--max-backlog": Limit(0.1, 4096, "MB"),  # at least the guard's 64 kB read
     "--workers": Limit(1, 1024, "workers", integer=True),
+    "--goal": Limit(-10_000, 10_000, "m"),  # each of x and y
 }
 
 
@@ -276,16 +277,16 @@ def add_behaviour(p: Container, help: str, default: str | None = None) -> None:
 
 
 def _goal(text: str) -> tuple[float, float]:
-    """``--goal X,Y``: two finite numbers (m), separated by a comma."""
-    expected = f"{text!r}: expected X,Y, two finite numbers in m (a negative X: --goal=-1,2)"
+    """``--goal X,Y``: two numbers separated by a comma, each checked against ``LIMITS["--goal"]`` (m)."""
     parts = text.split(",")
-    try:
-        x, y = (float(part) for part in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(expected) from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise argparse.ArgumentTypeError(expected)
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected X,Y, two numbers in m (a negative X: --goal=-1,2)")
+    x, y = (LIMITS["--goal"].check(part.strip()) for part in parts)
     return (x, y)
+
+
+_goal.limit = LIMITS["--goal"]  # type: ignore[attr-defined]  # what number() marks on its own types
+_goal.pair = True  # type: ignore[attr-defined]  # two values of that limit, X,Y
 
 
 def add_goal(p: Container, frame: str) -> None:
