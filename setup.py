@@ -1,7 +1,9 @@
-"""Build script for the optional C decoder core (``ld19._native``); everything else is in pyproject.toml.
+"""Build script for the optional C extensions, the decoder core (``ld19._native``) and the behaviours' kernels
+(``behaviours._kernels``); everything else is in pyproject.toml.
 
-By default the extension is optional: if it does not compile, a warning is printed and ld19 installs with the
-pure-Python backend. Set ``LD19_REQUIRE_C=1`` to make a failed compile fail the build (CI does).
+By default both are optional: if one does not compile, a warning is printed and ld19 installs with its pure twin
+(the pure-Python decoder, the behaviours' numpy code). Set ``LD19_REQUIRE_C=1`` to make a failed compile fail the
+build (CI does).
 ``LD19_CFLAGS`` adds compiler flags (e.g. sanitizers for ``.ci/memcheck``).
 """
 
@@ -46,20 +48,27 @@ class OptionalBuildExt(build_ext):
         try:
             super().build_extension(ext)
         except Exception as exc:
-            self._fail(exc)
+            self._fail(exc, ext.name)
 
-    def _fail(self, exc: Exception) -> None:
+    def _fail(self, exc: Exception, name: str = "ld19._native") -> None:
         if REQUIRE_C:
             raise
+        what, twin = _WHAT.get(name, _WHAT["ld19._native"])
         bar = "*" * 78
         print(
-            f"\n{bar}\nWARNING: the ld19 C decoder (ld19._native) could not be built:\n  {exc!r}\n"
-            "ld19 is installed with the pure-Python decoder only (slower, same results).\n"
+            f"\n{bar}\nWARNING: {what} ({name}) could not be built:\n  {exc!r}\n"
+            f"ld19 is installed with {twin} only (slower, same results).\n"
             "Install a C compiler and the Python headers and reinstall to get it; set LD19_REQUIRE_C=1 to make "
             f"this an error.\n{bar}\n",
             file=sys.stderr,
         )
 
+
+_WHAT = {
+    "ld19._native": ("the ld19 C decoder", "the pure-Python decoder"),
+    "behaviours._kernels": ("the behaviours' C kernels", "their numpy twins"),
+}
+"""Each extension's name in the warning, and what is installed in its place."""
 
 # -ffp-contract=off: no fused multiply-add, so the C core gives the same bits as the pure-Python twin (on aarch64
 # too, where GCC would otherwise contract a * b + c). -fno-trapping-math lets selects of floating-point values be
@@ -75,6 +84,9 @@ extra_link_args = shlex.split(os.environ.get("LD19_LDFLAGS", ""))
 SOURCES = sorted(glob("src/ld19/_bind/*.c")) + sorted(glob("src/ld19/_c/*.c"))
 HEADERS = sorted(glob("src/ld19/_bind/*.h")) + sorted(glob("src/ld19/_c/*.h"))
 
+# The behaviours' kernels (src/behaviours/_c): one file, Python's and numpy's C API, no libm call (see its head).
+KERNELS = sorted(glob("src/behaviours/_c/*.c"))
+
 setup(
     ext_modules=[
         Extension(
@@ -84,7 +96,14 @@ setup(
             extra_compile_args=extra_compile_args,
             extra_link_args=extra_link_args,
             optional=not REQUIRE_C,
-        )
+        ),
+        Extension(
+            "behaviours._kernels",
+            sources=KERNELS,
+            extra_compile_args=extra_compile_args,
+            extra_link_args=extra_link_args,
+            optional=not REQUIRE_C,
+        ),
     ],
     cmdclass={"build_ext": OptionalBuildExt},
 )

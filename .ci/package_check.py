@@ -13,6 +13,7 @@ import tarfile
 import zipfile
 
 WHEEL_NEEDS = ["ld19/_native*.so", "ld19/py.typed", "ld19/_native.pyi", "behaviours/py.typed"]
+WHEEL_NEEDS += ["behaviours/_kernels*.so", "behaviours/_kernels.pyi"]
 SDIST_NEEDS = [
     "*/src/ld19/_c/frames.c",
     "*/src/ld19/_c/frames.h",
@@ -32,6 +33,8 @@ SDIST_NEEDS = [
     "*/src/ld19/_bind/feed.c",
     "*/src/ld19/_native.pyi",
     "*/src/ld19/py.typed",
+    "*/src/behaviours/_c/kernels.c",
+    "*/src/behaviours/_kernels.pyi",
     "*/setup.py",
     "*/pyproject.toml",
 ]
@@ -49,7 +52,10 @@ scans = stream.feed_laserscans(b"".join(packets))
 assert len(scans) == 2, scans
 assert abs(scans.time_increment[0] + 0.1 / 360) < 1e-5, scans.time_increment
 assert ld19.BACKEND == sys.argv[1], ld19.BACKEND
-print("smoke:", ld19.BACKEND, scans)
+import behaviours.kernels, behaviours.improved as improved
+assert (behaviours.kernels.KERNELS is not None) == (sys.argv[1] == "c"), behaviours.kernels.KERNELS
+twist, state = improved.follow(scans[0], None, now=0.0)
+print("smoke:", ld19.BACKEND, scans, "kernels:", behaviours.kernels.KERNELS is not None, twist)
 """
 
 

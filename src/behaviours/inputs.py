@@ -23,6 +23,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from . import kernels
 from .checks import finite_now, increment, one_d, real
 
 __all__ = [
@@ -133,13 +134,11 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
     if point_scan:
         angle, rng = one_d("angle", scan.angle), one_d("range", scan.range)
         if angle.shape == rng.shape and angle.size:
-            wrapped: F64 = np.add(angle, math.pi)
-            np.subtract(wrapped, math.pi, out=wrapped)
-            order = wrapped.argsort(kind="stable")
-            first, last = float(wrapped[order[0]]), float(wrapped[order[-1]])
-            if -math.pi < first and last < math.pi:
+            native = kernels.KERNELS
+            done = _sort_wrapped(angle) if native is None else native.sort_wrapped(angle)
+            if done is not None:
                 lo, hi = _range_limits(scan)
-                return Sorted(wrapped[order], order, rng, lo, hi)
+                return Sorted(done[0], done[1], rng, lo, hi)
     else:
         rng, inc, start = one_d("ranges", scan.ranges), increment(scan.angle_increment), angle_min(scan)
         if inc > 0.0 and rng.size:  # counter-clockwise: the angles rise, so the ends bound them all
@@ -151,6 +150,19 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
     p = points(scan, point_scan)
     order = p.angle.argsort(kind="stable")
     return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)
+
+
+def _sort_wrapped(angle: F64) -> tuple[F64, npt.NDArray[np.intp]] | None:
+    """A point scan's angles (rad, any order, at least one) as ``angle + pi - pi`` in increasing order and that
+    order (a stable sort: ties in the scan's order, a NaN last), or None unless the sorted ends lie strictly inside
+    ``(-pi, pi)`` (see :func:`sorted_points`). The numpy twin of ``behaviours._kernels.sort_wrapped``."""
+    wrapped: F64 = np.add(angle, math.pi)
+    np.subtract(wrapped, math.pi, out=wrapped)
+    order = wrapped.argsort(kind="stable")
+    first, last = float(wrapped[order[0]]), float(wrapped[order[-1]])
+    if -math.pi < first and last < math.pi:
+        return wrapped[order], order
+    return None
 
 
 def _range_limits(scan: object) -> tuple[float, float]:

@@ -13,7 +13,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..inputs import sorted_points, usable_ranges
+from .. import kernels
+from ..inputs import Sorted, sorted_points, usable_ranges
 from ..twist import Twist
 from .params import Params
 
@@ -63,15 +64,25 @@ def cloud(scan: Any) -> Cloud:
     """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
     in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
     p = sorted_points(scan)  # sorted first, then the returns kept: the same order (the sort is stable)
-    r = p.range if p.order is None else p.range[p.order]
-    ok = usable_ranges(r, p.range_min, p.range_max)
-    a = p.angle[ok]
-    rows = np.empty((3, a.size))
-    r = np.compress(ok, r, out=rows[0])
+    native = kernels.KERNELS
+    a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
+    r = rows[0]
     x = np.multiply(r, np.cos(a), out=rows[1])
     y = np.multiply(r, np.sin(a), out=rows[2])
     t = float(getattr(scan, "scan_time", 0.0) or 0.0)
     return Cloud(a, r, x, y, t if math.isfinite(t) and t > 0 else 0.0, rows)
+
+
+def _returns(p: Sorted) -> tuple[F64, F64]:
+    """The usable returns of the sorted points ``p``: their angles (rad, increasing) and a ``(3, n)`` array whose
+    first row holds their ranges (m) in that order, the other two left for ``x`` and ``y``. The numpy twin of
+    ``behaviours._kernels.returns``."""
+    r = p.range if p.order is None else p.range[p.order]
+    ok = usable_ranges(r, p.range_min, p.range_max)
+    a = p.angle[ok]
+    rows = np.empty((3, a.size))
+    np.compress(ok, r, out=rows[0])
+    return a, rows
 
 
 def free_travel(c: Cloud, headings: F64, half_width: F64 | float, mask: npt.NDArray[np.bool_] | None = None) -> F64:
@@ -274,6 +285,20 @@ def runs(c: Cloud, gap: float) -> Runs:
     if n == 0:
         return Runs([], [], [], [], [], [], [], [])
     rows = np.stack((c.range, c.x, c.y)) if c.rows is None else c.rows
+    native = kernels.KERNELS
+    found = None if native is None else native.runs(rows, gap)
+    if found is None:
+        return _runs(rows, gap)
+    first, size, near, x0, x1, y0, y1 = found
+    width = list(map(math.hypot, map(operator.sub, x1, x0), map(operator.sub, y1, y0)))
+    return Runs(first, size, near, width, x0, x1, y0, y1)
+
+
+def _runs(rows: F64, gap: float) -> Runs:
+    """:func:`runs` of a cloud of at least one point given as its ``rows`` (range, x, y in m): the numpy twin of
+    ``behaviours._kernels.runs`` (which leaves a value zero or not finite, and a distance at the gap's edge, to
+    it)."""
+    n = rows.shape[1]
     to_next = np.empty((2, n))  # from point i to point i+1 (mod n), in x and in y
     np.subtract(rows[1:, 1:], rows[1:, :-1], out=to_next[:, :-1])
     np.subtract(rows[1:, 0], rows[1:, -1], out=to_next[:, -1])

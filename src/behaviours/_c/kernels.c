@@ -1,0 +1,276 @@
+/* behaviours._kernels: the compiled twins of three numpy steps of the behaviours (behaviours/kernels.py says
+ * which). Each gives the same bits as its numpy twin: only IEEE additions, subtractions, multiplications and
+ * comparisons, in the twin's order (built with -ffp-contract=off: no fused multiply-add); no libm call. Where the
+ * twin's result would hang on something these cannot reproduce (a tie of signed zeros in a reduction, a hypot
+ * at the gap's edge), the kernel returns None and the caller runs the twin. No state between calls. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_2_0_API_VERSION
+#include <numpy/arrayobject.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const double PI = 3.141592653589793; /* math.pi */
+
+/* numpy's order of float64 in a sort: a < b, NaN after every number. */
+static int before(double a, double b) { return a < b || (b != b && a == a); }
+
+/* Merge the sorted runs idx[lo..mid) and idx[mid..hi) of keys v into tmp, then back: stable (ties: left first). */
+static void merge(const double *v, npy_intp *idx, npy_intp *tmp, npy_intp lo, npy_intp mid, npy_intp hi) {
+    npy_intp i = lo, j = mid, k = lo;
+    while (i < mid && j < hi) tmp[k++] = before(v[idx[j]], v[idx[i]]) ? idx[j++] : idx[i++];
+    while (i < mid) tmp[k++] = idx[i++];
+    while (j < hi) tmp[k++] = idx[j++];
+    memcpy(idx + lo, tmp + lo, (size_t)(hi - lo) * sizeof(npy_intp));
+}
+
+/* A stable argsort of v[0..n) into idx (numpy's argsort(kind="stable") permutation: a stable sort's is unique):
+ * a natural merge sort, so a scan that is two rising runs (a rotation) costs one merge. */
+static int stable_argsort(const double *v, npy_intp n, npy_intp *idx) {
+    npy_intp *tmp = malloc((size_t)n * sizeof(npy_intp)), *starts = malloc((size_t)(n + 1) * sizeof(npy_intp));
+    npy_intp runs = 0;
+    if (tmp == NULL || starts == NULL) {
+        free(tmp);
+        free(starts);
+        return -1;
+    }
+    for (npy_intp i = 0; i < n; i++) {
+        idx[i] = i;
+        if (i == 0 || before(v[i], v[i - 1])) starts[runs++] = i;
+    }
+    starts[runs] = n;
+    while (runs > 1) { /* merge neighbouring runs pairwise until one is left */
+        npy_intp kept = 0;
+        for (npy_intp r = 0; r < runs; r += 2) {
+            if (r + 1 < runs) merge(v, idx, tmp, starts[r], starts[r + 1], starts[r + 2]);
+            starts[kept++] = starts[r];
+        }
+        starts[kept] = n;
+        runs = kept;
+    }
+    free(tmp);
+    free(starts);
+    return 0;
+}
+
+static PyArrayObject *as_f64(PyObject *obj) {
+    return (PyArrayObject *)PyArray_FROMANY(obj, NPY_FLOAT64, 1, 1, NPY_ARRAY_IN_ARRAY);
+}
+
+/* sort_wrapped(angle) -> (wrapped[order], order) or None: inputs.sorted_points' point-scan step (angle + pi - pi,
+ * the stable sort, the ends strictly inside (-pi, pi)); None when they are not (the caller wraps in full). */
+static PyObject *sort_wrapped(PyObject *self, PyObject *arg) {
+    (void)self;
+    PyArrayObject *a = as_f64(arg);
+    if (a == NULL) return NULL;
+    npy_intp n = PyArray_SIZE(a);
+    const double *v = PyArray_DATA(a);
+    double *w = malloc((size_t)(n ? n : 1) * sizeof(double));
+    PyArrayObject *order = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_INTP);
+    PyArrayObject *sorted = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_FLOAT64);
+    PyObject *out = NULL;
+    if (w == NULL || order == NULL || sorted == NULL) {
+        if (w == NULL) PyErr_NoMemory();
+        goto done;
+    }
+    for (npy_intp i = 0; i < n; i++) w[i] = (v[i] + PI) - PI;
+    npy_intp *idx = PyArray_DATA(order);
+    if (stable_argsort(w, n, idx) < 0) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    if (n == 0 || !(-PI < w[idx[0]] && w[idx[n - 1]] < PI)) {
+        out = Py_NewRef(Py_None);
+        goto done;
+    }
+    double *s = PyArray_DATA(sorted);
+    for (npy_intp i = 0; i < n; i++) s[i] = w[idx[i]];
+    out = PyTuple_Pack(2, (PyObject *)sorted, (PyObject *)order);
+done:
+    free(w);
+    Py_XDECREF(order);
+    Py_XDECREF(sorted);
+    Py_DECREF(a);
+    return out;
+}
+
+/* returns(angle, order, range, range_min, range_max) -> (angle of the returns, rows): geometry.cloud's selection.
+ * order: None or the sort's permutation (intp, each in range); a return is a range >= range_min (> 0 when
+ * range_min <= 0) and <= range_max (< inf when range_max is inf). rows is (3, returns): row 0 their ranges in angle
+ * order, rows 1 and 2 left for x and y. */
+static PyObject *returns(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ao, *oo, *ro;
+    double lo, hi;
+    if (!PyArg_ParseTuple(args, "OOOdd", &ao, &oo, &ro, &lo, &hi)) return NULL;
+    PyArrayObject *a = as_f64(ao), *r = as_f64(ro), *o = NULL;
+    PyArrayObject *angle = NULL, *rows = NULL;
+    PyObject *out = NULL;
+    if (a == NULL || r == NULL) goto done;
+    npy_intp n = PyArray_SIZE(a), m = PyArray_SIZE(r), kept = 0;
+    const npy_intp *idx = NULL;
+    if (oo != Py_None) {
+        o = (PyArrayObject *)PyArray_FROMANY(oo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+        if (o == NULL) goto done;
+        idx = PyArray_DATA(o);
+        if (PyArray_SIZE(o) != n) {
+            PyErr_SetString(PyExc_ValueError, "order must have one position per angle");
+            goto done;
+        }
+        for (npy_intp i = 0; i < n; i++)
+            if (idx[i] < 0 || idx[i] >= m) {
+                PyErr_SetString(PyExc_IndexError, "order holds a position outside range");
+                goto done;
+            }
+    } else if (m != n) {
+        PyErr_SetString(PyExc_ValueError, "angle and range must be parallel arrays");
+        goto done;
+    }
+    const double *av = PyArray_DATA(a), *rv = PyArray_DATA(r);
+    int low_zero = !(lo > 0.0), high_inf = !(hi < INFINITY);
+    npy_intp two[2] = {3, 0};
+    for (npy_intp i = 0; i < n; i++) {
+        double x = rv[idx ? idx[i] : i];
+        kept += (low_zero ? x > 0.0 : x >= lo) && (high_inf ? x < INFINITY : x <= hi);
+    }
+    two[1] = kept;
+    angle = (PyArrayObject *)PyArray_SimpleNew(1, &kept, NPY_FLOAT64);
+    rows = (PyArrayObject *)PyArray_SimpleNew(2, two, NPY_FLOAT64);
+    if (angle == NULL || rows == NULL) goto done;
+    double *ak = PyArray_DATA(angle), *rk = PyArray_DATA(rows);
+    for (npy_intp i = 0, k = 0; i < n; i++) {
+        double x = rv[idx ? idx[i] : i];
+        if ((low_zero ? x > 0.0 : x >= lo) && (high_inf ? x < INFINITY : x <= hi)) {
+            ak[k] = av[i];
+            rk[k++] = x;
+        }
+    }
+    out = PyTuple_Pack(2, (PyObject *)angle, (PyObject *)rows);
+done:
+    Py_XDECREF(a);
+    Py_XDECREF(r);
+    Py_XDECREF(o);
+    Py_XDECREF(angle);
+    Py_XDECREF(rows);
+    return out;
+}
+
+/* One run's figures over points [a, b): the least range, the box. Values finite and non-zero (checked), so the
+ * least and the greatest are unique in bits whatever the order of comparison. */
+typedef struct {
+    double near, x0, x1, y0, y1;
+} figures;
+
+static void span(const double *r, const double *x, const double *y, npy_intp a, npy_intp b, figures *f) {
+    for (npy_intp i = a; i < b; i++) {
+        if (r[i] < f->near) f->near = r[i];
+        if (x[i] < f->x0) f->x0 = x[i];
+        if (x[i] > f->x1) f->x1 = x[i];
+        if (y[i] < f->y0) f->y0 = y[i];
+        if (y[i] > f->y1) f->y1 = y[i];
+    }
+}
+
+static int append(PyObject **lists, npy_intp first, npy_intp size, const figures *f) {
+    PyObject *items[7] = {PyLong_FromSsize_t(first), PyLong_FromSsize_t(size), PyFloat_FromDouble(f->near),
+                          PyFloat_FromDouble(f->x0), PyFloat_FromDouble(f->x1), PyFloat_FromDouble(f->y0),
+                          PyFloat_FromDouble(f->y1)};
+    int bad = 0;
+    for (int k = 0; k < 7; k++) {
+        bad = bad || items[k] == NULL || PyList_Append(lists[k], items[k]) < 0;
+        Py_XDECREF(items[k]);
+    }
+    return bad ? -1 : 0;
+}
+
+/* Where the cloud is cut: 1 after point i when dx^2 + dy^2 > gap^2 to point i + 1 (mod n), as geometry._beyond
+ * computes it; returns -1 when one of them lies within 1e-12 gap^2 of gap^2 (where _beyond asks np.hypot). */
+static int cuts_of(const double *x, const double *y, npy_intp n, double gap, npy_intp *cuts, npy_intp *count) {
+    double g2 = gap * gap, margin = 1e-12 * g2;
+    *count = 0;
+    for (npy_intp i = 0; i < n; i++) {
+        npy_intp j = i + 1 < n ? i + 1 : 0;
+        double dx = x[j] - x[i], dy = y[j] - y[i], square = dx * dx;
+        square += dy * dy;
+        if (fabs(square - g2) <= margin) return -1;
+        if (square > g2) cuts[(*count)++] = i;
+    }
+    return 0;
+}
+
+/* runs(rows, gap) -> (first, size, nearest, x0, x1, y0, y1) lists, or None: geometry.runs' figures but the widths
+ * (math.hypot is Python's own: the caller takes them), in its order (from the run after the first cut; the run
+ * that wraps past the last point joined to the first). None when a value is zero or not finite, or a distance
+ * lies at the gap's edge: the caller runs geometry.runs' numpy twin. */
+static PyObject *runs(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ro, *out = NULL, *lists[7] = {NULL};
+    double gap;
+    if (!PyArg_ParseTuple(args, "Od", &ro, &gap)) return NULL;
+    PyArrayObject *rows = (PyArrayObject *)PyArray_FROMANY(ro, NPY_FLOAT64, 2, 2, NPY_ARRAY_IN_ARRAY);
+    if (rows == NULL) return NULL;
+    npy_intp n = PyArray_DIM(rows, 1), ncut = 0;
+    npy_intp *cuts = malloc((size_t)(n ? n : 1) * sizeof(npy_intp));
+    if (cuts == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    if (PyArray_DIM(rows, 0) != 3 || n == 0) {
+        PyErr_SetString(PyExc_ValueError, "rows must be (3, n) with n > 0");
+        goto done;
+    }
+    const double *r = PyArray_DATA(rows), *x = r + n, *y = r + 2 * n;
+    for (npy_intp i = 0; i < 3 * n; i++)
+        if (!isfinite(r[i]) || r[i] == 0.0) {
+            out = Py_NewRef(Py_None);
+            goto done;
+        }
+    if (cuts_of(x, y, n, gap, cuts, &ncut) < 0) {
+        out = Py_NewRef(Py_None);
+        goto done;
+    }
+    for (int k = 0; k < 7; k++)
+        if ((lists[k] = PyList_New(0)) == NULL) goto done;
+    const figures none = {INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY};
+    figures f = none;
+    if (ncut == 0) { /* one run, from point 0 */
+        span(r, x, y, 0, n, &f);
+        if (append(lists, 0, n, &f) < 0) goto done;
+    } else {
+        int wraps = cuts[ncut - 1] != n - 1; /* the points after the last cut run on into the first */
+        for (npy_intp k = 1; k < ncut; k++) {
+            npy_intp a = cuts[k - 1] + 1, b = cuts[k] + 1;
+            f = none;
+            span(r, x, y, a, b, &f);
+            if (append(lists, a, b - a, &f) < 0) goto done;
+        }
+        npy_intp a = wraps ? cuts[ncut - 1] + 1 : 0, head = cuts[0] + 1;
+        f = none;
+        span(r, x, y, 0, head, &f);
+        if (wraps) span(r, x, y, a, n, &f);
+        if (append(lists, a, wraps ? n - a + head : head, &f) < 0) goto done;
+    }
+    out = PyTuple_New(7);
+    if (out != NULL)
+        for (int k = 0; k < 7; k++) PyTuple_SET_ITEM(out, k, Py_NewRef(lists[k]));
+done:
+    for (int k = 0; k < 7; k++) Py_XDECREF(lists[k]);
+    free(cuts);
+    Py_DECREF(rows);
+    return out;
+}
+
+static PyMethodDef METHODS[] = {
+    {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
+    {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
+    {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef MODULE = {PyModuleDef_HEAD_INIT, "behaviours._kernels", NULL, -1, METHODS, NULL, NULL, NULL, NULL};
+
+PyMODINIT_FUNC PyInit__kernels(void) {
+    import_array();
+    return PyModule_Create(&MODULE);
+}

@@ -1,0 +1,14 @@
+"""Types of the compiled kernels (``src/behaviours/_c/kernels.c``; :mod:`behaviours.kernels` says what each is)."""
+
+import numpy as np
+import numpy.typing as npt
+
+_F64 = npt.NDArray[np.float64]
+
+def sort_wrapped(angle: _F64, /) -> tuple[_F64, npt.NDArray[np.intp]] | None: ...
+def returns(
+    angle: _F64, order: npt.NDArray[np.intp] | None, range: _F64, range_min: float, range_max: float, /
+) -> tuple[_F64, _F64]: ...
+def runs(
+    rows: _F64, gap: float, /
+) -> tuple[list[int], list[int], list[float], list[float], list[float], list[float], list[float]] | None: ...
