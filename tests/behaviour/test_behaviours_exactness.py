@@ -15,6 +15,8 @@ import pytest
 from behaviours import STOP, AvoidState, FollowState, GuardState, PIDState, Twist, avoid, follow, guard, pid
 from behaviours.avoid import CLEAR, LEFT_BLOCKED
 
+pytestmark = pytest.mark.usefixtures("twin")  # each test with the compiled kernels and with their numpy twins
+
 INC = math.radians(1.0)
 
 

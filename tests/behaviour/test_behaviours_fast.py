@@ -18,6 +18,8 @@ from behaviours.inputs import points, wrap
 from behaviours.window import halves, nearest, nearest_of, nominal_increment, sweep, window
 from support import behaviour_oracle as oracle
 
+pytestmark = pytest.mark.usefixtures("twin")  # each test with the compiled kernels and with their numpy twins
+
 geometry = importlib.import_module("behaviours.improved.geometry")
 avoid_module = importlib.import_module("behaviours.improved.avoid")
 track_module = importlib.import_module("behaviours.improved.track")

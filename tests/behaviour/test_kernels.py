@@ -1,0 +1,166 @@
+"""The compiled kernels (``behaviours._kernels``) against their numpy twins: the same bits on adversarial input
+(NaN, infinities, signed zeros, duplicates, huge and tiny values, empty and one-point scans), and the choice of
+twin (``LD19_PURE_PYTHON``)."""
+
+from __future__ import annotations
+
+import math
+import os
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from behaviours import kernels
+from behaviours.improved import geometry
+from behaviours.inputs import _sort_wrapped, sorted_points
+from support.twins import built
+
+NATIVE = built()
+REQUIRE_C = os.environ.get("LD19_REQUIRE_C", "") not in ("", "0")
+
+# As tests/core/test_differential.py: without the extension these are skipped, each counted (-ra); CI builds it
+# (LD19_REQUIRE_C=1, the test below) and fails on any skipped test (LD19_NO_SKIPS=1).
+compiled = pytest.mark.skipif(NATIVE is None, reason="behaviours._kernels is not built: kernels not compared")
+# The numpy twins overflow on huge coordinates (to inf, as the kernels do, without numpy's warning).
+pytestmark = pytest.mark.filterwarnings(
+    "ignore:overflow encountered:RuntimeWarning", "ignore:invalid value:RuntimeWarning"
+)
+
+SPECIAL = [0.0, -0.0, math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324, -5e-324, 1e-300, math.pi, -math.pi]
+SPECIAL += [math.nextafter(math.pi, 0.0), math.nextafter(-math.pi, 0.0), 2 * math.pi, -2 * math.pi, 1.0, 1.0]
+values = st.one_of(st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True), st.floats(-4.0, 4.0))
+angles = st.one_of(st.sampled_from(SPECIAL), st.floats(-math.pi, math.pi), st.floats(-4.0, 4.0))
+ranges = st.one_of(st.sampled_from(SPECIAL), st.floats(0.0, 12.0), st.floats(1e-300, 1e-290), values)
+
+
+def same(a: object, b: object) -> bool:
+    """The same bits: arrays of the same dtype, shape and bytes; lists and tuples item by item; floats by bits."""
+    if a is None or b is None:
+        return a is b
+    if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float):
+        return np.float64(a).tobytes() == np.float64(b).tobytes()
+    return type(a) is type(b) and a == b
+
+
+@st.composite
+def point_scans(draw: st.DrawFn) -> SimpleNamespace:
+    """A point scan of 0-60 points: a rotated rising sweep (an LD19's order) or any order, adversarial values
+    mixed in, some points repeated, ``range_min`` / ``range_max`` anything."""
+    n = draw(st.integers(0, 60))
+    if draw(st.booleans()):
+        a = np.roll(
+            np.linspace(-math.pi, math.pi, n, endpoint=False) + draw(st.floats(0.0, 0.1)), draw(st.integers(0, 59))
+        )
+    else:
+        a = np.array(draw(st.lists(angles, min_size=n, max_size=n)), dtype=np.float64)
+    r = np.array(draw(st.lists(ranges, min_size=n, max_size=n)), dtype=np.float64)
+    for _ in range(draw(st.integers(0, 3)) if n > 1 else 0):  # duplicated points
+        i, j = draw(st.integers(0, n - 1)), draw(st.integers(0, n - 1))
+        a[i], r[i] = a[j], r[j]
+    lo = draw(st.sampled_from([0.0, -1.0, 0.02, 1e-300, math.nan, math.inf]))
+    hi = draw(st.sampled_from([math.inf, 12.0, 0.5, 0.0, math.nan, 1e308]))
+    return SimpleNamespace(angle=a, range=r, range_min=lo, range_max=hi)
+
+
+@compiled
+@given(st.lists(angles, min_size=1, max_size=80))
+def test_the_sort_is_numpys_stable_sort(values: list[float]) -> None:
+    """The wrapped angles, their stable order (ties in the scan's order, NaN last) and the ends' verdict."""
+    a = np.array(values, dtype=np.float64)
+    assert NATIVE is not None
+    assert same(NATIVE.sort_wrapped(a), _sort_wrapped(a))
+
+
+@compiled
+@given(point_scans())
+def test_the_returns_are_the_masked_selection(scan: SimpleNamespace) -> None:
+    """The cloud's returns from the same sorted points (either sort): the same angles and ranges."""
+    assert NATIVE is not None
+    try:
+        p = sorted_points(scan)
+    except ValueError:  # angles not finite: refused before any kernel
+        return
+    want = geometry._returns(p)
+    got = NATIVE.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
+    assert same(got[0], want[0])
+    assert same(got[1][0], want[1][0])
+    assert got[1].shape == want[1].shape
+
+
+def rows_of(r: list[float], x: list[float], y: list[float]) -> np.ndarray:
+    n = min(len(r), len(x), len(y))
+    return np.array([r[:n], x[:n], y[:n]], dtype=np.float64)
+
+
+gaps = st.one_of(st.sampled_from([0.05, 0.0, -0.1, math.nan, math.inf, 1e-300, 1e300]), st.floats(0.001, 3.0))
+
+
+@compiled
+@given(st.lists(values, min_size=1, max_size=40), st.lists(values, min_size=1), st.lists(values, min_size=1), gaps)
+def test_the_runs_are_the_twins_or_left_to_it(r: list[float], x: list[float], y: list[float], gap: float) -> None:
+    """On any rows: the kernel's figures are the twin's, or it declines (None) where the twin must decide."""
+    assert NATIVE is not None
+    rows = rows_of(r, x, y)
+    got = NATIVE.runs(rows, gap)
+    if got is None:
+        return
+    want = geometry._runs(rows, gap)
+    assert same(list(got), [want.first, want.size, want.nearest, want.x0, want.x1, want.y0, want.y1])
+
+
+@compiled
+@given(point_scans(), gaps)
+def test_the_cloud_and_runs_are_the_same_bits_either_way(scan: SimpleNamespace, gap: float) -> None:
+    """The cloud and its runs of a scan, with the kernels and with the twins: the same bits (the runs declined
+    only where a value is zero or a distance at the gap's edge)."""
+    assert NATIVE is not None
+    with pytest.MonkeyPatch.context() as m:
+        try:
+            m.setattr(kernels, "KERNELS", None)
+            want_c = geometry.cloud(scan)
+            want = geometry.runs(want_c, gap)
+        except ValueError:
+            return
+        m.setattr(kernels, "KERNELS", NATIVE)
+        got_c = geometry.cloud(scan)
+        got = geometry.runs(got_c, gap)
+    assert same(list(got_c), list(want_c))
+    assert same(list(got), list(want))
+
+
+@compiled
+def test_an_ld19_scan_is_sorted_by_the_kernel() -> None:
+    """A 450-point revolution that starts anywhere (a rotation of a rising sweep): the kernel's sort applies."""
+    a = np.roll(np.linspace(-math.pi, math.pi, 450, endpoint=False) + 0.003, 123)
+    assert NATIVE is not None
+    got = NATIVE.sort_wrapped(a)
+    assert got is not None
+    assert same(got, _sort_wrapped(a))
+
+
+@compiled
+def test_the_runs_decline_at_the_gaps_edge_and_on_a_zero() -> None:
+    """A step whose squared length is the gap's to within 1e-12, or a coordinate of zero: None (the twin decides)."""
+    assert NATIVE is not None
+    rows = np.array([[1.0, 1.0, 1.0], [1.0, 1.05, 2.0], [0.5, 0.5, 0.5]])
+    gap = math.hypot(0.05000000000000004, 0.0)
+    assert NATIVE.runs(rows, gap) is None
+    assert NATIVE.runs(rows, 0.2) is not None
+    rows[2, 1] = -0.0
+    assert NATIVE.runs(rows, 0.2) is None
+
+
+def test_the_kernels_are_built_where_c_is_required() -> None:
+    """CI sets LD19_REQUIRE_C=1: then the kernels must have compiled (and be used unless LD19_PURE_PYTHON=1)."""
+    if REQUIRE_C:
+        assert NATIVE is not None, "LD19_REQUIRE_C=1 but behaviours._kernels did not import: it is not built"
+    assert kernels.load({"LD19_PURE_PYTHON": "1"}) is None
+    assert kernels.load({"LD19_PURE_PYTHON": "0"}) is NATIVE
+    assert kernels.load({}) is NATIVE
