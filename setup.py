@@ -84,7 +84,8 @@ extra_link_args = shlex.split(os.environ.get("LD19_LDFLAGS", ""))
 SOURCES = sorted(glob("src/ld19/_bind/*.c")) + sorted(glob("src/ld19/_c/*.c"))
 HEADERS = sorted(glob("src/ld19/_bind/*.h")) + sorted(glob("src/ld19/_c/*.h"))
 
-# The behaviours' kernels (src/behaviours/_c): one file, Python's and numpy's C API, no libm call (see its head).
+# The behaviours' kernels (src/behaviours/_c): one file over Python's and numpy's C API (its head says why the
+# same bits).
 KERNELS = sorted(glob("src/behaviours/_c/*.c"))
 
 setup(

@@ -12,3 +12,14 @@ def returns(
 def runs(
     rows: _F64, gap: float, /
 ) -> tuple[list[int], list[int], list[float], list[float], list[float], list[float], list[float]] | None: ...
+def pairs(
+    x: _F64,
+    y: _F64,
+    first: npt.NDArray[np.intp],
+    count: npt.NDArray[np.intp],
+    cos3: _F64,
+    sin3: _F64,
+    widths: tuple[float, ...],
+    best: _F64,
+    /,
+) -> bool: ...

@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from behaviours import Params, Twist, seed_view
+from behaviours import Params, Twist, kernels, seed_view
 from behaviours.improved import Params as ImprovedParams
 from behaviours.inputs import points, wrap
 from behaviours.window import halves, nearest, nearest_of, nominal_increment, sweep, window
@@ -135,6 +135,7 @@ def test_free_travel_pairs_grow_linearly_with_the_points(monkeypatch: pytest.Mon
         return out
 
     monkeypatch.setattr(geometry.np, "sqrt", counting_sqrt)
+    monkeypatch.setattr(kernels, "KERNELS", None)  # the twin's square roots (the kernel takes the same pairs)
     for near in (False, True):
         pairs = []
         for n in (1_000, 10_000):

@@ -164,3 +164,36 @@ def test_the_kernels_are_built_where_c_is_required() -> None:
     assert kernels.load({"LD19_PURE_PYTHON": "1"}) is None
     assert kernels.load({"LD19_PURE_PYTHON": "0"}) is NATIVE
     assert kernels.load({}) is NATIVE
+
+
+@compiled
+@given(point_scans(), st.sampled_from([0.0, 1e-9, 0.05, 0.3, 2.0, 1e200]), st.sampled_from([1, 7, 120, 360]))
+def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, width: float, m: int) -> None:
+    """The free travel around of two disc widths over ``m`` headings, with the pairs kernel and with the twin."""
+    assert NATIVE is not None
+    headings = -math.pi + np.arange(m) * (2.0 * math.pi / m)
+    try:
+        c = geometry.cloud(scan)
+    except ValueError:
+        return
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kernels, "KERNELS", None)
+        want = geometry.free_travel_around(c, headings, width + 0.01, width)
+        patch.setattr(kernels, "KERNELS", NATIVE)
+        got = geometry.free_travel_around(c, headings, width + 0.01, width)
+    assert same(got, want)
+
+
+@compiled
+def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
+    """A coordinate not finite or beyond 1e150 m, or a pair past the tables: False, ``best`` untouched."""
+    assert NATIVE is not None
+    table = np.ones(6), np.zeros(6)
+    one = np.array([1], dtype=np.intp)
+    for x, first in ((1e151, 0), (math.nan, 0), (1.0, 6), (1.0, -1)):
+        best = np.full((1, 6), math.inf)
+        assert not NATIVE.pairs(np.array([x]), np.zeros(1), np.array([first]), one, *table, (0.1,), best)
+        assert np.all(best == math.inf)
+    best = np.full((1, 6), math.inf)
+    assert NATIVE.pairs(np.array([1.0]), np.zeros(1), np.array([2]), one, *table, (0.1,), best)
+    assert best[0, 2] == 1.0 - math.sqrt(0.1 * 0.1)

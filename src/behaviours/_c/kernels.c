@@ -1,8 +1,9 @@
-/* behaviours._kernels: the compiled twins of three numpy steps of the behaviours (behaviours/kernels.py says
- * which). Each gives the same bits as its numpy twin: only IEEE additions, subtractions, multiplications and
- * comparisons, in the twin's order (built with -ffp-contract=off: no fused multiply-add); no libm call. Where the
- * twin's result would hang on something these cannot reproduce (a tie of signed zeros in a reduction, a hypot
- * at the gap's edge), the kernel returns None and the caller runs the twin. No state between calls. */
+/* behaviours._kernels: the compiled twins of four numpy steps of the behaviours (behaviours/kernels.py says
+ * which). Each gives the same bits as its numpy twin: only IEEE additions, subtractions, multiplications, square
+ * roots (correctly rounded in C as in numpy) and comparisons, in the twin's order (built with -ffp-contract=off: no
+ * fused multiply-add); no other libm call. Where the twin's result would hang on something these cannot reproduce
+ * (a tie of signed zeros in a reduction, a hypot at the gap's edge, an overflow to NaN), the kernel declines (None
+ * or False) and the caller runs the twin. No state between calls. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #define NPY_NO_DEPRECATED_API NPY_2_0_API_VERSION
@@ -261,10 +262,83 @@ done:
     return out;
 }
 
+/* Bound of |x|, |y| (m) under which no pair's figure overflows (|s|, |lateral| < 2^513, squares finite): beyond
+ * it, or for a value not finite, pairs() leaves the points to the numpy twin (whose inf - inf gives NaN). */
+static const double PAIR_BOUND = 1e150;
+
+/* Lower best[row][h] to the free travel of one pair: point (x, y), heading h (cosine c, sine s), in the twin's
+ * order: along = x c + y s; across^2 = (y c - x s)^2; per width w: w^2 - across^2 > 0 ? along - sqrt(.) : inf
+ * (s > 0 only; sqrt is correctly rounded in C as in numpy). The twin's values are never NaN or -0 here, so its
+ * np.minimum is the plain comparison. */
+static void pair(double x, double y, double c, double s, const double *w2, Py_ssize_t rows, double *best,
+                 npy_intp stride, npy_intp h) {
+    double sv = x * c + y * s, across = y * c - x * s, lat2 = across * across;
+    double along = sv > 0.0 ? sv : INFINITY;
+    for (Py_ssize_t k = 0; k < rows; k++) {
+        double depth2 = w2[k] - lat2, v = depth2 > 0.0 ? along - sqrt(depth2) : INFINITY;
+        double *b = best + k * stride + h;
+        if (v < *b) *b = v;
+    }
+}
+
+/* pairs(x, y, first, count, cos3, sin3, widths, best) -> bool: geometry._pairs for all the points at once. Point
+ * i's pairs are the headings first[i] .. first[i] + count[i] - 1 of the tables (three turns, cos3 and sin3 of
+ * length 3m); best is (len(widths), 3m), C-contiguous, lowered in place. False (best untouched) when a point is
+ * not finite or beyond PAIR_BOUND, a pair outside the tables or more than 8 widths: the caller runs the twin. */
+static PyObject *pairs(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *xo, *yo, *fo, *co, *cso, *sno, *wo, *bo, *out = NULL;
+    if (!PyArg_ParseTuple(args, "OOOOOOO!O!", &xo, &yo, &fo, &co, &cso, &sno, &PyTuple_Type, &wo, &PyArray_Type, &bo))
+        return NULL;
+    PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *cs = as_f64(cso), *sn = as_f64(sno), *best = (PyArrayObject *)bo;
+    PyArrayObject *first = (PyArrayObject *)PyArray_FROMANY(fo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+    PyArrayObject *count = (PyArrayObject *)PyArray_FROMANY(co, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+    Py_ssize_t rows = PyTuple_GET_SIZE(wo);
+    double w2[8];
+    if (x == NULL || y == NULL || cs == NULL || sn == NULL || first == NULL || count == NULL) goto done;
+    npy_intp n = PyArray_SIZE(x), t = PyArray_SIZE(cs);
+    if (rows > 8) { /* more widths than a call holds: the twin's */
+        out = Py_NewRef(Py_False);
+        goto done;
+    }
+    if (rows < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(first) != n || PyArray_SIZE(count) != n ||
+        PyArray_SIZE(sn) != t || PyArray_TYPE(best) != NPY_FLOAT64 || PyArray_NDIM(best) != 2 ||
+        !PyArray_IS_C_CONTIGUOUS(best) || !PyArray_ISWRITEABLE(best) || PyArray_DIM(best, 0) != rows ||
+        PyArray_DIM(best, 1) != t) {
+        PyErr_SetString(PyExc_ValueError, "pairs: arrays of the wrong shape or kind");
+        goto done;
+    }
+    for (Py_ssize_t k = 0; k < rows; k++) {
+        double w = PyFloat_AsDouble(PyTuple_GET_ITEM(wo, k));
+        if (w == -1.0 && PyErr_Occurred()) goto done;
+        w2[k] = w * w;
+    }
+    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn);
+    const npy_intp *fv = PyArray_DATA(first), *nv = PyArray_DATA(count);
+    for (npy_intp i = 0; i < n; i++)
+        if (!(fabs(xv[i]) < PAIR_BOUND && fabs(yv[i]) < PAIR_BOUND) || fv[i] < 0 || nv[i] < 0 || fv[i] > t - nv[i]) {
+            out = Py_NewRef(Py_False);
+            goto done;
+        }
+    double *bv = PyArray_DATA(best);
+    for (npy_intp i = 0; i < n; i++)
+        for (npy_intp h = fv[i]; h < fv[i] + nv[i]; h++) pair(xv[i], yv[i], cv[h], sv[h], w2, rows, bv, t, h);
+    out = Py_NewRef(Py_True);
+done:
+    Py_XDECREF(x);
+    Py_XDECREF(y);
+    Py_XDECREF(cs);
+    Py_XDECREF(sn);
+    Py_XDECREF(first);
+    Py_XDECREF(count);
+    return out;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
+    {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
     {NULL, NULL, 0, NULL},
 };
 

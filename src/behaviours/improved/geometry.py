@@ -130,6 +130,9 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     cs, sn = np.cos(headings), np.sin(headings)
     table = np.concatenate((cs, cs, cs)), np.concatenate((sn, sn, sn))
     best = np.full((len(half_widths), 3 * m), np.inf)
+    native = kernels.KERNELS
+    if native is not None and native.pairs(c.x, c.y, lo + m, count, *table, half_widths, best):
+        return list(best.reshape(len(half_widths), 3, m).min(axis=1))
     for a in range(0, n, _CHUNK):  # a chunk's pairs stay in the cache between the operations on them
         part = slice(a, a + _CHUNK)
         _pairs(c.x[part], c.y[part], lo[part] + m, count[part], table, half_widths, best)
