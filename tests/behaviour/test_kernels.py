@@ -51,8 +51,8 @@ def same(a: object, b: object) -> bool:
 
 @st.composite
 def point_scans(draw: st.DrawFn) -> SimpleNamespace:
-    """A point scan of 0-60 points: a rotated rising sweep (an LD19's order) or any order, adversarial values
-    mixed in, some points repeated, ``range_min`` / ``range_max`` anything."""
+    """A point scan of 0-60 points: a rotated sweep, rising or falling (an LD19's order), or any order; adversarial
+    values mixed in, some points repeated, ``range_min`` / ``range_max`` anything."""
     n = draw(st.integers(0, 60))
     if draw(st.booleans()):
         a = np.roll(
@@ -60,6 +60,8 @@ def point_scans(draw: st.DrawFn) -> SimpleNamespace:
         )
     else:
         a = np.array(draw(st.lists(angles, min_size=n, max_size=n)), dtype=np.float64)
+    if draw(st.booleans()):  # clockwise, as an LD19 turns: falling bearings
+        a = a[::-1].copy()
     r = np.array(draw(st.lists(ranges, min_size=n, max_size=n)), dtype=np.float64)
     for _ in range(draw(st.integers(0, 3)) if n > 1 else 0):  # duplicated points
         i, j = draw(st.integers(0, n - 1)), draw(st.integers(0, n - 1))
@@ -136,9 +138,13 @@ def test_the_cloud_and_runs_are_the_same_bits_either_way(scan: SimpleNamespace, 
 
 
 @compiled
-def test_an_ld19_scan_is_sorted_by_the_kernel() -> None:
-    """A 450-point revolution that starts anywhere (a rotation of a rising sweep): the kernel's sort applies."""
-    a = np.roll(np.linspace(-math.pi, math.pi, 450, endpoint=False) + 0.003, 123)
+@pytest.mark.parametrize("step", [1, -1])
+def test_a_revolution_is_sorted_by_the_kernel(step: int) -> None:
+    """A 450-point revolution that starts anywhere, either sense of rotation, with runs of equal bearings and a
+    falling stretch that ends in a tie: the kernel's sort applies and is numpy's."""
+    a = np.roll(np.linspace(-math.pi, math.pi, 450, endpoint=False) + 0.003, 123)[::step].copy()
+    a[10:14] = a[10]
+    a[200:203] = [0.5, 0.4, 0.4]
     assert NATIVE is not None
     got = NATIVE.sort_wrapped(a)
     assert got is not None
@@ -186,7 +192,7 @@ def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, w
 
 @compiled
 def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
-    """A coordinate not finite or beyond 1e150 m, or a pair past the tables: False, ``best`` untouched."""
+    """A coordinate or a width not finite or beyond 1e150 m, or a pair past the tables: False, ``best`` untouched."""
     assert NATIVE is not None
     table = np.ones(6), np.zeros(6)
     one = np.array([1], dtype=np.intp)
@@ -194,6 +200,9 @@ def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
         best = np.full((1, 6), math.inf)
         assert not NATIVE.pairs(np.array([x]), np.zeros(1), np.array([first]), one, *table, (0.1,), best)
         assert np.all(best == math.inf)
+    for w in (1e151, math.nan, math.inf):
+        best = np.full((2, 6), math.inf)
+        assert not NATIVE.pairs(np.ones(1), np.zeros(1), np.array([2]), one, *table, (0.1, w), best)
     best = np.full((1, 6), math.inf)
     assert NATIVE.pairs(np.array([1.0]), np.zeros(1), np.array([2]), one, *table, (0.1,), best)
     assert best[0, 2] == 1.0 - math.sqrt(0.1 * 0.1)

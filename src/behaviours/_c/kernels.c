@@ -27,7 +27,8 @@ static void merge(const double *v, npy_intp *idx, npy_intp *tmp, npy_intp lo, np
 }
 
 /* A stable argsort of v[0..n) into idx (numpy's argsort(kind="stable") permutation: a stable sort's is unique):
- * a natural merge sort, so a scan that is two rising runs (a rotation) costs one merge. */
+ * a natural merge sort over rising runs and strictly falling ones (reversed: no ties in them), so a revolution in
+ * either sense of rotation (two runs: the bearings wrap once) costs one merge. */
 static int stable_argsort(const double *v, npy_intp n, npy_intp *idx) {
     npy_intp *tmp = malloc((size_t)n * sizeof(npy_intp)), *starts = malloc((size_t)(n + 1) * sizeof(npy_intp));
     npy_intp runs = 0;
@@ -36,9 +37,17 @@ static int stable_argsort(const double *v, npy_intp n, npy_intp *idx) {
         free(starts);
         return -1;
     }
-    for (npy_intp i = 0; i < n; i++) {
-        idx[i] = i;
-        if (i == 0 || before(v[i], v[i - 1])) starts[runs++] = i;
+    for (npy_intp i = 0; i < n;) {
+        npy_intp j = i + 1;
+        starts[runs++] = i;
+        if (j < n && before(v[j], v[i])) {
+            while (j < n && before(v[j], v[j - 1])) j++;
+            for (npy_intp k = i; k < j; k++) idx[k] = j - 1 - (k - i);
+        } else {
+            while (j < n && !before(v[j], v[j - 1])) j++;
+            for (npy_intp k = i; k < j; k++) idx[k] = k;
+        }
+        i = j;
     }
     starts[runs] = n;
     while (runs > 1) { /* merge neighbouring runs pairwise until one is left */
@@ -262,7 +271,7 @@ done:
     return out;
 }
 
-/* Bound of |x|, |y| (m) under which no pair's figure overflows (|s|, |lateral| < 2^513, squares finite): beyond
+/* Bound of |x|, |y| and the widths (m) under which no pair's figure overflows (|s|, |lateral| < 2^513, squares finite): beyond
  * it, or for a value not finite, pairs() leaves the points to the numpy twin (whose inf - inf gives NaN). */
 static const double PAIR_BOUND = 1e150;
 
@@ -284,7 +293,8 @@ static void pair(double x, double y, double c, double s, const double *w2, Py_ss
 /* pairs(x, y, first, count, cos3, sin3, widths, best) -> bool: geometry._pairs for all the points at once. Point
  * i's pairs are the headings first[i] .. first[i] + count[i] - 1 of the tables (three turns, cos3 and sin3 of
  * length 3m); best is (len(widths), 3m), C-contiguous, lowered in place. False (best untouched) when a point is
- * not finite or beyond PAIR_BOUND, a pair outside the tables or more than 8 widths: the caller runs the twin. */
+ * or a width not finite or beyond PAIR_BOUND, a pair outside the tables or more than 8 widths: the caller runs the
+ * twin. */
 static PyObject *pairs(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *xo, *yo, *fo, *co, *cso, *sno, *wo, *bo, *out = NULL;
@@ -311,6 +321,10 @@ static PyObject *pairs(PyObject *self, PyObject *args) {
     for (Py_ssize_t k = 0; k < rows; k++) {
         double w = PyFloat_AsDouble(PyTuple_GET_ITEM(wo, k));
         if (w == -1.0 && PyErr_Occurred()) goto done;
+        if (!(fabs(w) < PAIR_BOUND)) { /* w^2 would overflow (the twin's inf - inf is NaN): the twin's */
+            out = Py_NewRef(Py_False);
+            goto done;
+        }
         w2[k] = w * w;
     }
     const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn);
