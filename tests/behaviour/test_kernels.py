@@ -206,3 +206,33 @@ def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
     best = np.full((1, 6), math.inf)
     assert NATIVE.pairs(np.array([1.0]), np.zeros(1), np.array([2]), one, *table, (0.1,), best)
     assert best[0, 2] == 1.0 - math.sqrt(0.1 * 0.1)
+
+
+@compiled
+@given(
+    st.lists(st.tuples(values, values), max_size=40),
+    st.one_of(st.sampled_from([0.0, -0.3, math.nan, math.inf, 1e200]), st.floats(0.01, 2.0)),
+    st.lists(st.integers(-40, 39), max_size=6),
+)
+def test_the_travels_ahead_are_the_same_bits_either_way(
+    xy: list[tuple[float, float]], w: float, out: list[int]
+) -> None:
+    """Both free travels ahead (among all, among all but some positions, a negative one from the end) of any
+    points: the same bits with the kernel and with the twin, and the same IndexError for a position outside."""
+    assert NATIVE is not None
+    x = np.array([p[0] for p in xy], dtype=np.float64)
+    y = np.array([p[1] for p in xy], dtype=np.float64)
+    c = geometry.Cloud(np.zeros(x.size), np.ones(x.size), x, y, 0.0)
+    without = np.array(out, dtype=np.intp)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kernels, "KERNELS", None)
+        try:
+            want: object = geometry.free_travel_ahead_of(c, w, without)
+        except IndexError:
+            want = IndexError
+        patch.setattr(kernels, "KERNELS", NATIVE)
+        try:
+            got: object = geometry.free_travel_ahead_of(c, w, without)
+        except IndexError:
+            got = IndexError
+    assert got is want if want is IndexError else same(got, want)

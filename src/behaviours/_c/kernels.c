@@ -1,4 +1,4 @@
-/* behaviours._kernels: the compiled twins of four numpy steps of the behaviours (behaviours/kernels.py says
+/* behaviours._kernels: the compiled twins of five numpy steps of the behaviours (behaviours/kernels.py says
  * which). Each gives the same bits as its numpy twin: only IEEE additions, subtractions, multiplications, square
  * roots (correctly rounded in C as in numpy) and comparisons, in the twin's order (built with -ffp-contract=off: no
  * fused multiply-add); no other libm call. Where the twin's result would hang on something these cannot reproduce
@@ -348,10 +348,59 @@ done:
     return out;
 }
 
+/* ahead_of(x, y, half_width, without) -> (every, rest): geometry.free_travel_ahead_of. A point's travel is
+ * x - sqrt(w^2 - y^2) where w^2 - y^2 > 0 and x > 0, else inf (so never NaN, whatever the values: the least is
+ * the plain comparison's); every: the least over all points, rest: over all but the positions without (numpy's
+ * indexing: a negative one counts from the end, one outside is an IndexError). */
+static PyObject *ahead_of(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *xo, *yo, *wo, *out = NULL;
+    double w;
+    if (!PyArg_ParseTuple(args, "OOdO", &xo, &yo, &w, &wo)) return NULL;
+    PyArrayObject *x = as_f64(xo), *y = as_f64(yo);
+    PyArrayObject *without = (PyArrayObject *)PyArray_FROMANY(wo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+    char *skip = NULL;
+    if (x == NULL || y == NULL || without == NULL) goto done;
+    npy_intp n = PyArray_SIZE(x), m = PyArray_SIZE(without);
+    if (PyArray_SIZE(y) != n) {
+        PyErr_SetString(PyExc_ValueError, "ahead_of: x and y must be parallel arrays");
+        goto done;
+    }
+    if ((skip = calloc((size_t)(n ? n : 1), 1)) == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    const npy_intp *wv = PyArray_DATA(without);
+    for (npy_intp k = 0; k < m; k++) {
+        npy_intp j = wv[k] < 0 ? wv[k] + n : wv[k];
+        if (j < 0 || j >= n) {
+            PyErr_Format(PyExc_IndexError, "index %zd is out of bounds for a cloud of %zd points", wv[k], n);
+            goto done;
+        }
+        skip[j] = 1;
+    }
+    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y);
+    double w2 = w * w, every = INFINITY, rest = INFINITY;
+    for (npy_intp i = 0; i < n; i++) {
+        double depth2 = w2 - yv[i] * yv[i];
+        double v = depth2 > 0.0 && xv[i] > 0.0 ? xv[i] - sqrt(depth2) : INFINITY;
+        if (v < every) every = v;
+        if (!skip[i] && v < rest) rest = v;
+    }
+    out = Py_BuildValue("dd", every, rest);
+done:
+    free(skip);
+    Py_XDECREF(x);
+    Py_XDECREF(y);
+    Py_XDECREF(without);
+    return out;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
+    {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
     {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
     {NULL, NULL, 0, NULL},
 };

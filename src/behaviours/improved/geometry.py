@@ -184,6 +184,10 @@ def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bo
 def free_travel_ahead_of(c: Cloud, half_width: float, without: npt.NDArray[np.intp]) -> tuple[float, float]:
     """:func:`free_travel_ahead` of a disc of ``half_width`` (m) among all the points and among all but those at
     positions ``without``: both values (m), from one computation of every point's."""
+    native = kernels.KERNELS
+    if native is not None:
+        both: tuple[float, float] = native.ahead_of(c.x, c.y, half_width, without)
+        return both
     depth2 = half_width * half_width - c.y * c.y
     hit = depth2 > 0.0
     hit &= c.x > 0.0
