@@ -1,11 +1,12 @@
 """The compiled kernels of the behaviours (``behaviours._kernels``, C: ``src/behaviours/_c/kernels.c``) or None.
 
-Five numpy steps have a compiled twin that gives the same bits (IEEE additions, subtractions, multiplications,
+Six numpy steps have a compiled twin that gives the same bits (IEEE additions, subtractions, multiplications,
 square roots and comparisons in the same order; no other libm call, so every cosine, sine, arcsine and hypot stays
 numpy's or Python's): the sort of a point scan's angles (:func:`behaviours.inputs.sorted_points`), the cloud's
 returns (:func:`behaviours.improved.geometry.cloud`), the runs' figures (:func:`behaviours.improved.geometry.runs`),
 the pairs of points and headings of :func:`behaviours.improved.geometry.free_travel_around` and the two free
-travels ahead of :func:`behaviours.improved.geometry.free_travel_ahead_of`.
+travels ahead of :func:`behaviours.improved.geometry.free_travel_ahead_of`, and the seed's bin width of a point
+scan when no gap is a hole (:func:`behaviours.window.nominal_increment`).
 Where a twin's result hangs on what the kernel does not reproduce, the kernel returns None and the numpy code
 runs. The numpy code is the reference and always present: the extension is optional (a build without a compiler
 installs without it), and ``LD19_PURE_PYTHON=1`` (as for ld19's decoder) leaves it unloaded.

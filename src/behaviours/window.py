@@ -52,6 +52,7 @@ from typing import NamedTuple, Protocol, cast
 import numpy as np
 import numpy.typing as npt
 
+from . import kernels
 from .checks import increment, one_d, one_d_numbers
 from .inputs import angle_min, is_point_scan, sorted_points
 from .params import Params
@@ -234,6 +235,10 @@ def nominal_increment(angle: npt.NDArray[np.float64]) -> float:
     """
     if angle.size < 2:
         return 2.0 * math.pi
+    native = kernels.KERNELS
+    count = 0 if native is None else native.bin_count(angle, _MAX_BINS)
+    if count:  # the kernel's count of the first case below (-1: a single distinct angle)
+        return 2.0 * math.pi / max(count, 1)
     steps = angle[1:] - angle[:-1]
     top = float(np.maximum.reduce(steps))
     if top == 0.0:  # a single distinct angle

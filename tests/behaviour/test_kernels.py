@@ -236,3 +236,33 @@ def test_the_travels_ahead_are_the_same_bits_either_way(
         except IndexError:
             got = IndexError
     assert got is want if want is IndexError else same(got, want)
+
+
+@compiled
+@given(
+    st.integers(0, 400),
+    st.floats(-math.pi, -3.0),
+    st.lists(st.integers(0, 399), max_size=30),
+    st.lists(st.integers(0, 399), max_size=5),
+    st.lists(angles, max_size=4),
+)
+def test_the_bin_width_is_the_same_bits_either_way(
+    n: int, start: float, repeat: list[int], holes: list[int], extra: list[float]
+) -> None:
+    """The seed's bin width of sorted angles (rad): even spacing, repeated angles, holes, stray values (a NaN or an
+    infinity too, not a scan's: then the twin's error): the same bits with the kernel and with the twin."""
+    assert NATIVE is not None
+    from behaviours.window import nominal_increment
+
+    a = start + np.arange(n) * (2.0 * math.pi / max(n, 1))
+    a = np.delete(a, [h for h in holes if h < n])
+    a = np.sort(np.concatenate((a, a[[r for r in repeat if r < a.size]], extra)))
+    outcomes: list[object] = []
+    with pytest.MonkeyPatch.context() as patch:
+        for native in (None, NATIVE):
+            patch.setattr(kernels, "KERNELS", native)
+            try:
+                outcomes.append(nominal_increment(a))
+            except (ValueError, OverflowError) as exc:  # the twin's, on a NaN or an infinity
+                outcomes.append(type(exc))
+    assert same(outcomes[1], outcomes[0])

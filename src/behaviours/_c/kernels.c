@@ -1,4 +1,4 @@
-/* behaviours._kernels: the compiled twins of five numpy steps of the behaviours (behaviours/kernels.py says
+/* behaviours._kernels: the compiled twins of six numpy steps of the behaviours (behaviours/kernels.py says
  * which). Each gives the same bits as its numpy twin: only IEEE additions, subtractions, multiplications, square
  * roots (correctly rounded in C as in numpy) and comparisons, in the twin's order (built with -ffp-contract=off: no
  * fused multiply-add); no other libm call. Where the twin's result would hang on something these cannot reproduce
@@ -396,11 +396,53 @@ done:
     return out;
 }
 
+/* bin_count(angle, max_bins) -> int: window.nominal_increment's count of bins when no gap is a hole. angle:
+ * sorted, finite, at least two. -1: a single distinct angle (the whole circle is one bin); 0: a gap may be a hole,
+ * or the count exceeds max_bins (the caller runs the twin); else the distinct angles' count. The steps are
+ * differences of sorted values (never NaN, never -0), so their least and greatest are the plain comparisons'. */
+static PyObject *bin_count(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ao;
+    Py_ssize_t max_bins;
+    if (!PyArg_ParseTuple(args, "On", &ao, &max_bins)) return NULL;
+    PyArrayObject *a = as_f64(ao);
+    if (a == NULL) return NULL;
+    npy_intp n = PyArray_SIZE(a), moved = 0;
+    const double *v = PyArray_DATA(a);
+    double top = -INFINITY, least = INFINITY, positive = INFINITY;
+    long count = 0;
+    for (npy_intp i = 0; i + 1 < n; i++) {
+        double step = v[i + 1] - v[i];
+        if (!(step >= 0.0)) { /* not sorted or not finite: the twin's */
+            Py_DECREF(a);
+            return PyLong_FromLong(0);
+        }
+        if (step > top) top = step;
+        if (step < least) least = step;
+        if (step > 0.0) {
+            moved++;
+            if (step < positive) positive = step;
+        }
+    }
+    if (n < 2) count = 0;
+    else if (top == 0.0) count = -1;
+    else {
+        double across = (v[0] + 2.0 * PI) - v[n - 1], hi = top > across ? top : across;
+        double lo = least == 0.0 ? positive : least;
+        lo = lo < across ? lo : across;
+        npy_intp bins = (least == 0.0 ? moved : n - 1) + 1;
+        count = hi <= 1.5 * lo && bins <= max_bins ? (long)bins : 0;
+    }
+    Py_DECREF(a);
+    return PyLong_FromLong(count);
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
     {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
+    {"bin_count", bin_count, METH_VARARGS, "window.nominal_increment's bins when none is a hole; -1: one; 0: the twin's."},
     {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
     {NULL, NULL, 0, NULL},
 };
