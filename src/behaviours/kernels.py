@@ -26,7 +26,7 @@ __all__ = ["KERNELS", "load"]
 
 def load(environ: dict[str, str] | None = None) -> ModuleType | None:
     """``behaviours._kernels``, or None when it was not built or ``LD19_PURE_PYTHON`` (of ``environ``, default
-    ``os.environ``) is set to anything but ``""`` or ``"0"``."""
+    ``os.environ``) is set to anything but ``""`` or ``"0"``. No quantity: unitless."""
     env = os.environ if environ is None else environ
     if env.get("LD19_PURE_PYTHON", "") not in ("", "0"):
         return None
