@@ -197,13 +197,18 @@ def _step_us(model: str, warm: bytes, revs: list[bytes], which: tuple[str, str] 
     return best * 1e6
 
 
-def main() -> int:
-    """Run the four sections and print their tables (``--only goto``: the goto section alone)."""
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: ``--rounds`` per figure, ``--big`` ranges for the linear-cost row, ``--only goto``."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--big", type=int, default=100_000)
     parser.add_argument("--only", choices=["goto"], default=None)
-    args = parser.parse_args()
+    return parser
+
+
+def main() -> int:
+    """Run the four sections and print their tables (``--only goto``: the goto section alone)."""
+    args = build_parser().parse_args()
     print(f"behaviours {behaviours.__file__}, numpy {np.__version__}, {time.strftime('%Y-%m-%d %H:%M UTC')}")
     per_call_goto(args.rounds)
     if args.only == "goto":

@@ -155,7 +155,10 @@ def _glob(arg: str, cwd: Path) -> list[str]:
     return sorted(str(p.relative_to(cwd)) for p in cwd.glob(arg)) or [arg]
 
 
-SETUP = re.compile(r"^(sudo|python3? -m venv|(\S*/)?pip install|python3? -m build|(\S*/)?python3? -m pytest)\b")
+SETUP = re.compile(
+    r"^(sudo|python3? -m venv|(\S*/)?pip install|python3? -m build|python3? setup.py build_ext"
+    r"|(\S*/)?python3? -m pytest)\b"
+)
 
 
 def _known_packages() -> tuple[set[str], set[str]]:
@@ -179,9 +182,15 @@ def _well_formed(command: list[str]) -> None:
 
 
 def _script_parser(path: str) -> argparse.ArgumentParser:
-    """The ``build_parser()`` of the project's script at ``path`` (``tests/mutate.py``): a line the site shows for
-    a run that takes minutes to hours is parsed, not run."""
-    module = importlib.import_module(Path(path).stem)
+    """The ``build_parser()`` of the project's script at ``path`` (``tests/mutate.py``,
+    ``benchmarks/behaviour_speed.py``): a line the site shows for a run that takes minutes to hours is parsed, not
+    run. The script's folder is on the path while it is imported, as when it runs."""
+    folder = str(ROOT / Path(path).parent)
+    sys.path.insert(0, folder)
+    try:
+        module = importlib.import_module(Path(path).stem)
+    finally:
+        sys.path.remove(folder)
     parser: argparse.ArgumentParser = module.build_parser()
     return parser
 
@@ -190,8 +199,10 @@ def _environment(command: list[str]) -> list[str]:
     """The command after its leading ``NAME=value`` assignments, each checked: the variables the project reads."""
     while command and re.fullmatch(r"[A-Z_][A-Z0-9_]*=.*", command[0]):
         name, _, value = command.pop(0).partition("=")
-        assert name == "HYPOTHESIS_PROFILE", f"{name}: not a variable the suite reads"
-        settings.get_profile(value)  # a profile tests/conftest.py registers, or hypothesis refuses it
+        if name == "HYPOTHESIS_PROFILE":
+            settings.get_profile(value)  # a profile tests/conftest.py registers, or hypothesis refuses it
+        else:
+            assert name == "LD19_PURE_PYTHON" and value in ("0", "1"), f"{name}={value}: not a setting ld19 reads"
     return command
 
 
@@ -218,7 +229,8 @@ def _shell(block: Block, cwd: Path) -> None:
                     continue
                 if context == "parse":
                     command = _environment(command)
-                if context == "parse" and re.fullmatch(r"python3?", command[0]) and command[1].startswith("tests/"):
+                script = context == "parse" and re.fullmatch(r"python3?", command[0])
+                if script and command[1].startswith(("tests/", "benchmarks/")) and command[1].endswith(".py"):
                     _script_parser(command[1]).parse_args(command[2:])  # a project script's line: its options
                     continue
                 if context == "parse" and command[:3] == ["python", "-m", "pytest"]:
