@@ -51,14 +51,21 @@ def real(name: str, value: object) -> float:
 def three_reals(name: str, value: object, what: str) -> tuple[float, float, float]:
     """``value`` as three finite floats (e.g. PID gains ``kp, ki, kd``, in the units of their field): a ``TypeError``
     unless it is an iterable of three real numbers, a ``ValueError`` if one is not finite."""
-    if not isinstance(value, Iterable) or isinstance(value, str):
-        raise TypeError(f"{name} must be three real numbers ({what}), got {type(value).__name__} {value!r}")
+    kp, ki, kd = _finite_reals(name, value, ("three", 3), what)
+    return (kp, ki, kd)
+
+
+def _finite_reals(name: str, value: object, count: tuple[str, int], what: str) -> list[float]:
+    """``value`` as ``count`` finite floats (``what`` says their meaning and units, for the message)."""
+    word, n = count
+    if not isinstance(value, Iterable) or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be {word} real numbers ({what}), got {type(value).__name__} {value!r}")
     items = [real(f"{name}[{k}]", v) for k, v in enumerate(value)]
-    if len(items) != 3:
-        raise TypeError(f"{name} must be three real numbers ({what}), got {len(items)}: {value!r}")
+    if len(items) != n:
+        raise TypeError(f"{name} must be {word} real numbers ({what}), got {len(items)}: {value!r}")
     if not all(math.isfinite(v) for v in items):
-        raise ValueError(f"{name} must be three finite numbers ({what}), got {value!r}")
-    return (items[0], items[1], items[2])
+        raise ValueError(f"{name} must be {word} finite numbers ({what}), got {value!r}")
+    return items
 
 
 class Limit(NamedTuple):
@@ -154,11 +161,5 @@ def one_d_numbers(name: str, value: object) -> npt.NDArray[Any]:
 def point(name: str, value: object) -> tuple[float, float]:
     """``value`` as two finite floats ``(x, y)`` (m, robot frame: x forward, y left), e.g. goto's goal: a
     ``TypeError`` unless an iterable of two real numbers (a string is not), a ``ValueError`` if one is not finite."""
-    if not isinstance(value, Iterable) or isinstance(value, (str, bytes)):
-        raise TypeError(f"{name} must be two real numbers (x, y in m), got {type(value).__name__} {value!r}")
-    items = [real(f"{name}[{k}]", v) for k, v in enumerate(value)]
-    if len(items) != 2:
-        raise TypeError(f"{name} must be two real numbers (x, y in m), got {len(items)}: {value!r}")
-    if not all(math.isfinite(v) for v in items):
-        raise ValueError(f"{name} must be two finite numbers (x, y in m), got {value!r}")
-    return (items[0], items[1])
+    x, y = _finite_reals(name, value, ("two", 2), "x, y in m")
+    return (x, y)

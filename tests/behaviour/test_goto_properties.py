@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 import behaviours
 from behaviours import improved
+from support.behaviour_inputs import scans as behaviour_scans
 
 reading = st.one_of(
     st.floats(0.02, 6.0),
@@ -33,15 +34,9 @@ seed_params = st.builds(behaviours.Params, speed=st.floats(0.05, 0.5), goal_tole
 goals = st.tuples(st.floats(-8.0, 8.0), st.floats(-8.0, 8.0))
 
 
-@st.composite
-def scans(draw: st.DrawFn) -> SimpleNamespace:
-    """A LaserScan (fixed bins from -pi) or a point scan (angle/range, uneven, in any order)."""
-    n = draw(st.integers(8, 120))
-    r = np.array(draw(st.lists(reading, min_size=n, max_size=n)))
-    if draw(st.booleans()):
-        return SimpleNamespace(ranges=r, angle_increment=2 * math.pi / n, angle_min=-math.pi, scan_time=0.1)
-    angle = np.array(draw(st.lists(st.floats(-math.pi, math.pi, exclude_max=True), min_size=n, max_size=n)))
-    return SimpleNamespace(angle=angle, range=r)
+def scans() -> st.SearchStrategy[SimpleNamespace]:
+    """A LaserScan or a point scan of ``reading``s, 8 to 120 of them (:func:`support.behaviour_inputs.scans`)."""
+    return behaviour_scans(reading, max_n=120)
 
 
 @st.composite

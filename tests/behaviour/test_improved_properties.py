@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from behaviours import Twist
 from behaviours.improved import Params, avoid, follow, guard
+from support.behaviour_inputs import scans as behaviour_scans
 
 Behaviour = Callable[..., tuple[Twist, Any]]
 BEHAVIOURS: list[Behaviour] = [avoid, follow, guard]
@@ -34,15 +35,9 @@ params = st.builds(
 )
 
 
-@st.composite
-def scans(draw: st.DrawFn, n: int | None = None) -> SimpleNamespace:
-    """A LaserScan (fixed bins from -pi) or a point scan (angle/range, uneven, in any order)."""
-    n = draw(st.integers(8, 200)) if n is None else n
-    r = np.array(draw(st.lists(reading, min_size=n, max_size=n)))
-    if draw(st.booleans()):
-        return SimpleNamespace(ranges=r, angle_increment=2 * math.pi / n, angle_min=-math.pi, scan_time=0.1)
-    angle = np.array(draw(st.lists(st.floats(-math.pi, math.pi, exclude_max=True), min_size=n, max_size=n)))
-    return SimpleNamespace(angle=angle, range=r)
+def scans(n: int | None = None) -> st.SearchStrategy[SimpleNamespace]:
+    """A LaserScan or a point scan of ``reading``s (:func:`support.behaviour_inputs.scans`)."""
+    return behaviour_scans(reading, n)
 
 
 @st.composite
