@@ -21,7 +21,7 @@ def anchor(module: str, name: str) -> str:
     """The anchor of the reference entry of ``module.name``: its defining module and its own name there (an
     alias, ``FollowState = TargetState``, is documented under the class's name)."""
     value = getattr(importlib.import_module(module), name)
-    if inspect.ismodule(value):
+    if inspect.ismodule(value) and value.__name__ == f"{module}.{name}":  # a submodule (not a constant holding one)
         return value.__name__
     if inspect.isclass(value) or inspect.isfunction(inspect.unwrap(value)):
         value = inspect.unwrap(value)
