@@ -8,12 +8,12 @@ import math
 from types import SimpleNamespace
 from typing import Any
 
-import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
 import behaviours
 from behaviours import improved
+from support.behaviour_inputs import blocked_ahead
 from support.behaviour_inputs import scans as behaviour_scans
 
 reading = st.one_of(
@@ -44,17 +44,6 @@ def runs(draw: st.DrawFn) -> list[tuple[SimpleNamespace, float, tuple[float, flo
     """A few calls: each a scan, a time (not always increasing) and a goal."""
     k = draw(st.integers(1, 6))
     return [(draw(scans()), draw(st.floats(-5.0, 5.0)), draw(goals)) for _ in range(k)]
-
-
-def blocked_ahead(s: Any, clearance: float) -> bool:
-    """A return (finite, > 0) at (x, y) with x > 0 and x^2 + y^2 < clearance^2 (m)."""
-    if hasattr(s, "ranges"):
-        r = np.asarray(s.ranges, dtype=float)
-        a = s.angle_min + s.angle_increment * np.arange(r.size)
-    else:
-        r, a = np.asarray(s.range, dtype=float), np.asarray(s.angle, dtype=float)
-    ok = np.isfinite(r) & (r > 0)
-    return bool(np.any((r[ok] * np.cos(a[ok]) > 0) & (r[ok] < clearance)))
 
 
 @given(runs(), improved_params)

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from behaviours import Twist
 from behaviours.improved import Params, avoid, follow, guard
+from support.behaviour_inputs import blocked_ahead
 from support.behaviour_inputs import scans as behaviour_scans
 
 Behaviour = Callable[..., tuple[Twist, Any]]
@@ -57,18 +58,6 @@ def drive(b: Behaviour, ss: list[Any], times: list[float], p: Params) -> list[tu
     return out
 
 
-def blocked_ahead(s: Any, p: Params) -> bool:
-    """A return (finite, > 0) at (x, y) with x > 0 and x^2 + y^2 < (footprint + margin)^2."""
-    if hasattr(s, "ranges"):
-        r = np.asarray(s.ranges, dtype=float)
-        a = s.angle_min + s.angle_increment * np.arange(r.size)
-    else:
-        r, a = np.asarray(s.range, dtype=float), np.asarray(s.angle, dtype=float)
-    ok = np.isfinite(r) & (r > 0)
-    x = r[ok] * np.cos(a[ok])
-    return bool(np.any((x > 0) & (r[ok] < p.clearance)))
-
-
 @pytest.mark.slow
 @given(runs(), params)
 def test_commands_are_finite_floats_within_the_limits(run: tuple[list[Any], list[float]], p: Params) -> None:
@@ -99,7 +88,7 @@ def test_no_forward_command_into_something_within_the_clearance(
         ss[-1] = SimpleNamespace(
             angle=np.append(last.angle, math.atan2(y, x)), range=np.append(last.range, math.hypot(x, y))
         )
-    assert blocked_ahead(ss[-1], p)
+    assert blocked_ahead(ss[-1], p.clearance)
     for b in (avoid, follow):
         twist, _ = drive(b, ss, times, p)[-1]
         assert twist.linear_x <= 0.0
