@@ -22,17 +22,6 @@ from ld19.sim import VirtualLD19, room
 DEADLINE = 60.0  # s: generous; only reached when something is broken
 
 
-@pytest.fixture(scope="module")
-def good_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """3 s of the virtual LD19 as an ld19 log of 470-byte reads."""
-    data = VirtualLD19(room("default"), seed=5).advance(3.0)
-    path = tmp_path_factory.mktemp("safety") / "good.ld19"
-    with LogWriter(path) as w:
-        for k in range(0, len(data), 470):
-            w.write(data[k : k + 470], 1000.0 + k / 17625)
-    return path
-
-
 def one_error_line(capsys: pytest.CaptureFixture[str], *words: str) -> str:
     err = capsys.readouterr().err
     assert err.startswith("ld19: ") and err.count("\n") == 1, err

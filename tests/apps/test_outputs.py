@@ -17,24 +17,12 @@ import ld19.apps.evaluate
 from ld19.apps.cli import build_parser, main
 from ld19.apps.cli.safety import safe_output
 from ld19.errors import OutputExistsError
-from ld19.io import LogWriter
 from ld19.io.logs import LogFormatError, read_log
 from ld19.io.pty import PtyLidar
 from ld19.protocol import LOG_MAGIC
 from ld19.sim import VirtualLD19, room
 
 PRECIOUS = b"precious: never overwritten without --force"
-
-
-@pytest.fixture(scope="module")
-def good_log(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """3 s of the virtual LD19 as an ld19 log of 470-byte reads."""
-    data = VirtualLD19(room("default"), seed=5).advance(3.0)
-    path = tmp_path_factory.mktemp("outputs") / "good.ld19"
-    with LogWriter(path) as w:
-        for k in range(0, len(data), 470):
-            w.write(data[k : k + 470], 1000.0 + k / 17625, 1.7e9 + k / 17625)
-    return path
 
 
 @pytest.fixture(scope="module")
