@@ -121,7 +121,7 @@ def test_the_runs_are_the_twins_or_left_to_it(r: list[float], x: list[float], y:
 @given(point_scans(), gaps)
 def test_the_cloud_and_runs_are_the_same_bits_either_way(scan: SimpleNamespace, gap: float) -> None:
     """The cloud and its runs of a scan, with the kernels and with the twins: the same bits (the runs declined
-    only where a value is zero or a distance at the gap's edge)."""
+    only where a value is not finite or a distance at the gap's edge)."""
     assert NATIVE is not None
     with pytest.MonkeyPatch.context() as m:
         try:
@@ -152,15 +152,21 @@ def test_a_revolution_is_sorted_by_the_kernel(step: int) -> None:
 
 
 @compiled
-def test_the_runs_decline_at_the_gaps_edge_and_on_a_zero() -> None:
-    """A step whose squared length is the gap's to within 1e-12, or a coordinate of zero: None (the twin decides)."""
+def test_the_runs_decline_at_the_gaps_edge_and_give_a_zero_as_plus_zero() -> None:
+    """A step whose squared length is the gap's to within 1e-12: None (the twin decides). A coordinate of zero, of
+    either sign, is taken (a LaserScan's bin straight ahead has y == 0): every zero figure is +0.0, as the twin's."""
     assert NATIVE is not None
     rows = np.array([[1.0, 1.0, 1.0], [1.0, 1.05, 2.0], [0.5, 0.5, 0.5]])
     gap = math.hypot(0.05000000000000004, 0.0)
     assert NATIVE.runs(rows, gap) is None
     assert NATIVE.runs(rows, 0.2) is not None
-    rows[2, 1] = -0.0
-    assert NATIVE.runs(rows, 0.2) is None
+    rows[2] = [-0.0, 0.0, -0.0]
+    for gap in (0.2, 0.06):  # one run of three, then runs of two and one
+        got = NATIVE.runs(rows, gap)
+        assert got is not None
+        twin = geometry._runs(rows, gap)
+        assert same(list(got), [twin.first, twin.size, twin.nearest, twin.x0, twin.x1, twin.y0, twin.y1])
+        assert [math.copysign(1.0, v) for v in got[5] + got[6]] == [1.0] * (2 * len(got[0]))
 
 
 def test_the_kernels_are_built_where_c_is_required() -> None:

@@ -3,7 +3,8 @@
  * roots (correctly rounded in C as in numpy) and comparisons, in the twin's order (built with -ffp-contract=off: no
  * fused multiply-add); no other libm call. Where the twin's result would hang on something these cannot reproduce
  * (a tie of signed zeros in a reduction, a hypot at the gap's edge, an overflow to NaN), the kernel declines (None
- * or False) and the caller runs the twin. No state between calls. */
+ * or False) and the caller runs the twin; runs() and its twin instead give every zero figure as +0.0. No state
+ * between calls. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #define NPY_NO_DEPRECATED_API NPY_2_0_API_VERSION
@@ -166,8 +167,9 @@ done:
     return out;
 }
 
-/* One run's figures over points [a, b): the least range, the box. Values finite and non-zero (checked), so the
- * least and the greatest are unique in bits whatever the order of comparison. */
+/* One run's figures over points [a, b): the least range, the box. Values finite (checked), so the least and the
+ * greatest are unique in bits whatever the order of comparison, but for the sign of a zero, which append() and the
+ * twin both drop (+0.0). */
 typedef struct {
     double near, x0, x1, y0, y1;
 } figures;
@@ -183,9 +185,10 @@ static void span(const double *r, const double *x, const double *y, npy_intp a, 
 }
 
 static int append(PyObject **lists, npy_intp first, npy_intp size, const figures *f) {
-    PyObject *items[7] = {PyLong_FromSsize_t(first), PyLong_FromSsize_t(size), PyFloat_FromDouble(f->near),
-                          PyFloat_FromDouble(f->x0), PyFloat_FromDouble(f->x1), PyFloat_FromDouble(f->y0),
-                          PyFloat_FromDouble(f->y1)};
+    PyObject *items[7] = {PyLong_FromSsize_t(first),         PyLong_FromSsize_t(size),
+                          PyFloat_FromDouble(f->near + 0.0), PyFloat_FromDouble(f->x0 + 0.0),
+                          PyFloat_FromDouble(f->x1 + 0.0),   PyFloat_FromDouble(f->y0 + 0.0),
+                          PyFloat_FromDouble(f->y1 + 0.0)};
     int bad = 0;
     for (int k = 0; k < 7; k++) {
         bad = bad || items[k] == NULL || PyList_Append(lists[k], items[k]) < 0;
@@ -211,8 +214,8 @@ static int cuts_of(const double *x, const double *y, npy_intp n, double gap, npy
 
 /* runs(rows, gap) -> (first, size, nearest, x0, x1, y0, y1) lists, or None: geometry.runs' figures but the widths
  * (math.hypot is Python's own: the caller takes them), in its order (from the run after the first cut; the run
- * that wraps past the last point joined to the first). None when a value is zero or not finite, or a distance
- * lies at the gap's edge: the caller runs geometry.runs' numpy twin. */
+ * that wraps past the last point joined to the first; a zero as +0.0). None when a value is not finite, or a
+ * distance lies at the gap's edge: the caller runs geometry.runs' numpy twin. */
 static PyObject *runs(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *ro, *out = NULL, *lists[7] = {NULL};
@@ -232,7 +235,7 @@ static PyObject *runs(PyObject *self, PyObject *args) {
     }
     const double *r = PyArray_DATA(rows), *x = r + n, *y = r + 2 * n;
     for (npy_intp i = 0; i < 3 * n; i++)
-        if (!isfinite(r[i]) || r[i] == 0.0) {
+        if (!isfinite(r[i])) {
             out = Py_NewRef(Py_None);
             goto done;
         }

@@ -303,8 +303,8 @@ def runs(c: Cloud, gap: float) -> Runs:
 
 def _runs(rows: F64, gap: float) -> Runs:
     """:func:`runs` of a cloud of at least one point given as its ``rows`` (range, x, y in m): the numpy twin of
-    ``behaviours._kernels.runs`` (which leaves a value zero or not finite, and a distance at the gap's edge, to
-    it)."""
+    ``behaviours._kernels.runs`` (which leaves a value not finite, and a distance at the gap's edge, to it). A
+    figure of zero is +0.0 in both."""
     n = rows.shape[1]
     to_next = np.empty((2, n))  # from point i to point i+1 (mod n), in x and in y
     np.subtract(rows[1:, 1:], rows[1:, :-1], out=to_next[:, :-1])
@@ -312,8 +312,11 @@ def _runs(rows: F64, gap: float) -> Runs:
     cuts = np.flatnonzero(_beyond(to_next[0], to_next[1], gap))
     bounds = cuts[:-1] + 1 if cuts.size and cuts[-1] == n - 1 else cuts + 1  # a cut after the last: none wraps
     bounds = np.concatenate(([0], bounds))
-    near, x0, y0 = np.minimum.reduceat(rows, bounds, axis=1).tolist()
-    x1, y1 = np.maximum.reduceat(rows[1:], bounds, axis=1).tolist()
+    least, most = np.minimum.reduceat(rows, bounds, axis=1), np.maximum.reduceat(rows[1:], bounds, axis=1)
+    least += 0.0  # a zero as +0.0: which of two signed zeros a reduction keeps is its order's, not the data's
+    most += 0.0
+    near, x0, y0 = least.tolist()
+    x1, y1 = most.tolist()
     first = bounds.tolist()
     size = [b - a for a, b in zip(first, [*first[1:], n], strict=True)]
     if first[-1] != first[0] and cuts[-1] != n - 1:  # the last segment runs on into the first: one run
