@@ -7,7 +7,14 @@ _F64 = npt.NDArray[np.float64]
 
 def sort_wrapped(angle: _F64, /) -> tuple[_F64, npt.NDArray[np.intp]] | None: ...
 def returns(
-    angle: _F64, order: npt.NDArray[np.intp] | None, range: _F64, range_min: float, range_max: float, /
+    angle: _F64,
+    order: npt.NDArray[np.intp] | None,
+    range: _F64,
+    range_min: float,
+    range_max: float,
+    cos: _F64 = ...,
+    sin: _F64 = ...,
+    /,
 ) -> tuple[_F64, _F64]: ...
 def runs(
     rows: _F64, gap: float, /

@@ -111,13 +111,15 @@ class Sorted(NamedTuple):
     order), ``order`` (each one's position in the scan's arrays), ``range`` (m, float64, **in the scan's own
     order**: ``range[order]`` follows ``angle``; a caller takes only the part it needs; ``order`` is None when
     the scan's order is already the angles', a counter-clockwise LaserScan's) and the scan's
-    ``range_min`` / ``range_max`` (m), as :class:`Points` has them."""
+    ``range_min`` / ``range_max`` (m), as :class:`Points` has them. ``key`` is a LaserScan's ``(angle_min,
+    angle_increment, bins)`` (rad, rad, count), which alone fix its angles and their order, None for a point scan."""
 
     angle: F64
     order: npt.NDArray[np.intp] | None
     range: F64
     range_min: float
     range_max: float
+    key: tuple[float, float, int] | None = None
 
 
 def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
@@ -131,6 +133,7 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
     counter-clockwise LaserScan whose angles need no wrapping is in order already (``order`` None).
     """
     point_scan = is_point_scan(scan) if point_scan is None else point_scan
+    key: tuple[float, float, int] | None = None
     if point_scan:
         angle, rng = one_d("angle", scan.angle), one_d("range", scan.range)
         if angle.shape == rng.shape and angle.size:
@@ -141,15 +144,16 @@ def sorted_points(scan: Any, point_scan: bool | None = None) -> Sorted:
                 return Sorted(done[0], done[1], rng, lo, hi)
     else:
         rng, inc, start = one_d("ranges", scan.ranges), increment(scan.angle_increment), angle_min(scan)
+        key = (start, inc, rng.size)
         if inc > 0.0 and rng.size:  # counter-clockwise: the angles rise, so the ends bound them all
             shifted: F64 = start + inc * np.arange(rng.size, dtype=np.float64)
             shifted += math.pi
             if shifted[0] >= 0.0 and shifted[-1] < 2.0 * math.pi:  # wrap() adds nothing: already in order
                 lo, hi = _range_limits(scan)
-                return Sorted(np.subtract(shifted, math.pi, out=shifted), None, rng, lo, hi)
+                return Sorted(np.subtract(shifted, math.pi, out=shifted), None, rng, lo, hi, key)
     p = points(scan, point_scan)
     order = p.angle.argsort(kind="stable")
-    return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max)
+    return Sorted(p.angle[order], order, p.range, p.range_min, p.range_max, key)
 
 
 def _sort_wrapped(angle: F64) -> tuple[F64, npt.NDArray[np.intp]] | None:

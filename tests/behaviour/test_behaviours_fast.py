@@ -205,6 +205,29 @@ def test_the_cloud_is_the_returns_sorted(scan: SimpleNamespace, range_min: float
         assert np.array_equal(a, b)
 
 
+@given(laser_scans(), laser_scans(), st.integers(0, 2**32 - 1))
+def test_a_laserscans_bearings_are_taken_for_its_geometry_alone(
+    scan: SimpleNamespace, other: SimpleNamespace, seed: int
+) -> None:
+    """The cloud of a LaserScan given the last one's :class:`Bearings` is the returns sorted, the same bits,
+    whether the last was of the same geometry (its cosines and sines taken) or of another (computed again)."""
+    again = SimpleNamespace(
+        ranges=np.random.default_rng(seed).permutation(scan.ranges),
+        angle_increment=scan.angle_increment,
+        angle_min=scan.angle_min,
+    )
+    first = geometry.cloud(scan)
+    assert first.bearings is not None
+    p = points(again)
+    want = oracle.cloud(p.angle, p.range, p.range_min, p.range_max)
+    for last in (first.bearings, geometry.cloud(other).bearings, None):
+        got = geometry.cloud(again, last)
+        for a, b in zip(got[:4], want, strict=True):
+            assert a.dtype == b.dtype and a.tobytes() == b.tobytes()
+    assert geometry.cloud(again, first.bearings).bearings is first.bearings
+    assert geometry.cloud(SimpleNamespace(angle=p.angle, range=p.range), first.bearings).bearings is None
+
+
 @given(clouds(), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-0.35, 0.35), st.floats(-2.0, 2.0))
 def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx: float, wz: float) -> None:
     """The tracker's gate, which computes the means of the runs whose box is near the track only, finds the

@@ -94,6 +94,20 @@ def test_the_returns_are_the_masked_selection(scan: SimpleNamespace) -> None:
     assert same(got[0], want[0])
     assert same(got[1][0], want[1][0])
     assert got[1].shape == want[1].shape
+    tables = np.cos(p.angle), np.sin(p.angle)  # given them (a LaserScan's Bearings): x and y too
+    want = geometry._returns(p, geometry.Bearings((0.0, 1.0, p.angle.size), *tables))
+    assert same(NATIVE.returns(p.angle, p.order, p.range, p.range_min, p.range_max, *tables), want)
+
+
+@compiled
+def test_the_returns_refuse_tables_not_one_per_angle() -> None:
+    """cos and sin go together, one value per angle: else a ValueError or TypeError, not a read past the end."""
+    assert NATIVE is not None
+    a, r = np.zeros(3), np.ones(3)
+    with pytest.raises(ValueError, match="one value per angle"):
+        NATIVE.returns(a, None, r, 0.0, math.inf, np.zeros(2), np.zeros(3))
+    with pytest.raises(TypeError, match="go together"):
+        NATIVE.returns(a, None, r, 0.0, math.inf, np.zeros(3))
 
 
 def rows_of(r: list[float], x: list[float], y: list[float]) -> np.ndarray:

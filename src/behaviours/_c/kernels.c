@@ -106,20 +106,31 @@ done:
     return out;
 }
 
-/* returns(angle, order, range, range_min, range_max) -> (angle of the returns, rows): geometry.cloud's selection.
- * order: None or the sort's permutation (intp, each in range); a return is a range >= range_min (> 0 when
+/* returns(angle, order, range, range_min, range_max[, cos, sin]) -> (angle of the returns, rows): geometry.cloud's
+ * selection. order: None or the sort's permutation (intp, each in range); a return is a range >= range_min (> 0 when
  * range_min <= 0) and <= range_max (< inf when range_max is inf). rows is (3, returns): row 0 their ranges in angle
- * order, rows 1 and 2 left for x and y. */
+ * order, rows 1 and 2 left for x and y, or, given the cosines and sines of the angles (one per angle), filled with
+ * range * cos and range * sin (geometry._returns' products). */
 static PyObject *returns(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *ao, *oo, *ro;
+    PyObject *ao, *oo, *ro, *co = NULL, *so = NULL;
     double lo, hi;
-    if (!PyArg_ParseTuple(args, "OOOdd", &ao, &oo, &ro, &lo, &hi)) return NULL;
-    PyArrayObject *a = as_f64(ao), *r = as_f64(ro), *o = NULL;
+    if (!PyArg_ParseTuple(args, "OOOdd|OO", &ao, &oo, &ro, &lo, &hi, &co, &so)) return NULL;
+    PyArrayObject *a = as_f64(ao), *r = as_f64(ro), *o = NULL, *ct = NULL, *st = NULL;
     PyArrayObject *angle = NULL, *rows = NULL;
     PyObject *out = NULL;
     if (a == NULL || r == NULL) goto done;
     npy_intp n = PyArray_SIZE(a), m = PyArray_SIZE(r), kept = 0;
+    if (co != NULL || so != NULL) {
+        if (co == NULL || so == NULL || (ct = as_f64(co)) == NULL || (st = as_f64(so)) == NULL) {
+            if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "cos and sin go together");
+            goto done;
+        }
+        if (PyArray_SIZE(ct) != n || PyArray_SIZE(st) != n) {
+            PyErr_SetString(PyExc_ValueError, "cos and sin must have one value per angle");
+            goto done;
+        }
+    }
     const npy_intp *idx = NULL;
     if (oo != Py_None) {
         o = (PyArrayObject *)PyArray_FROMANY(oo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
@@ -150,9 +161,14 @@ static PyObject *returns(PyObject *self, PyObject *args) {
     rows = (PyArrayObject *)PyArray_SimpleNew(2, two, NPY_FLOAT64);
     if (angle == NULL || rows == NULL) goto done;
     double *ak = PyArray_DATA(angle), *rk = PyArray_DATA(rows);
+    const double *cv = ct ? PyArray_DATA(ct) : NULL, *sv = st ? PyArray_DATA(st) : NULL;
     for (npy_intp i = 0, k = 0; i < n; i++) {
         double x = rv[idx ? idx[i] : i];
         if ((low_zero ? x > 0.0 : x >= lo) && (high_inf ? x < INFINITY : x <= hi)) {
+            if (cv) {
+                rk[kept + k] = x * cv[i];
+                rk[2 * kept + k] = x * sv[i];
+            }
             ak[k] = av[i];
             rk[k++] = x;
         }
@@ -162,6 +178,8 @@ done:
     Py_XDECREF(a);
     Py_XDECREF(r);
     Py_XDECREF(o);
+    Py_XDECREF(ct);
+    Py_XDECREF(st);
     Py_XDECREF(angle);
     Py_XDECREF(rows);
     return out;

@@ -6,7 +6,7 @@ Frames and units: robot frame REP-103 (x forward, y left, rad CCW); m, m/s, rad/
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -15,7 +15,18 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import cloud, ego, ego_all, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
+from .geometry import (
+    Bearings,
+    cloud,
+    ego,
+    ego_all,
+    free_travel_ahead,
+    free_travel_around,
+    ramp,
+    shape,
+    step_time,
+    wrap_angle,
+)
 from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
@@ -66,6 +77,8 @@ class AvoidState:
         sampled: ``now`` of the trail's newest sample (s), ``None`` before the first.
         escape: while escaping, ``(heading, x, y)``: the committed escape heading (rad) and the centre of the area
             being left (m), robot frame at ``time``; ``None`` otherwise.
+        bearings: the last LaserScan's :class:`~behaviours.improved.geometry.Bearings` (a cache: the next scan of
+            the same geometry takes its cosines and sines; not compared, nothing the behaviour decides hangs on it).
     """
 
     heading: float = 0.0
@@ -74,6 +87,7 @@ class AvoidState:
     trail: tuple[tuple[float, float], ...] = ()
     sampled: float | None = None
     escape: tuple[float, float, float] | None = None
+    bearings: Bearings | None = field(default=None, compare=False, repr=False)
 
 
 def avoid(
@@ -121,12 +135,12 @@ def avoid(
     params = checked_params(params)
     st = checked_state(state, AvoidState)
     dt = step_time(st.time, now, params)
-    c = cloud(scan)
+    c = cloud(scan, st.bearings)
     trail, sampled = _trail(st, now, dt)
     escape = _carried(st.escape, st.command, dt)
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
-        return twist, AvoidState(0.0, twist, now, trail, sampled, escape)
+        return twist, AvoidState(0.0, twist, now, trail, sampled, escape, c.bearings)
     wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
     if escape is not None and math.hypot(escape[1], escape[2]) >= ESCAPE_DISTANCE:
         escape, trail = None, trail[-1:]
@@ -157,7 +171,7 @@ def avoid(
     cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
     want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
     twist = shape(st.command, want, dt, params)
-    return twist, AvoidState(goal, twist, now, trail, sampled, escape)
+    return twist, AvoidState(goal, twist, now, trail, sampled, escape, c.bearings)
 
 
 def _off(heading: float) -> npt.NDArray[np.float64]:

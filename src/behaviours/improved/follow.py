@@ -47,7 +47,7 @@ def follow(
     track = obs.track
     if track is None:
         twist = shape(st.command, STOP, obs.dt, params)
-        return twist, TargetState(None, twist, obs.now)
+        return twist, TargetState(None, twist, obs.now, obs.cloud.bearings)
     bearing = track.bearing
     error = track.nearest - params.follow_distance
     x = (track.radial_speed + params.distance_gain * error) * math.cos(bearing)
@@ -60,4 +60,4 @@ def follow(
         cos_h, sin_h = np.cos(_AHEAD_BEHIND)[1], np.sin(_AHEAD_BEHIND)[1]  # straight behind, as free_travel has it
         x *= ramp(free_travel_along(c, float(cos_h), float(sin_h), radius), params)
     twist = shape(st.command, Twist(x, face(track, st.command, params)), obs.dt, params)
-    return twist, TargetState(track, twist, obs.now)
+    return twist, TargetState(track, twist, obs.now, obs.cloud.bearings)

@@ -19,6 +19,7 @@ from ..twist import Twist
 from .params import Params
 
 __all__ = [
+    "Bearings",
     "Cloud",
     "Cluster",
     "Runs",
@@ -46,11 +47,23 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+class Bearings(NamedTuple):
+    """The cosines and sines of a LaserScan's bearings (rad), in increasing angle, for its ``key``
+    (:attr:`behaviours.inputs.Sorted.key`: ``angle_min``, ``angle_increment`` in rad and the number of bins),
+    which alone fixes them: kept in a behaviour's state, so that the next scan of the same geometry takes them
+    instead of computing them again (read-only arrays; a scan of another geometry computes its own)."""
+
+    key: tuple[float, float, int]
+    cos: F64
+    sin: F64
+
+
 class Cloud(NamedTuple):
     """The scan's returns, in increasing angle: ``angle`` (rad), ``range`` (m), ``x``, ``y`` (m); ``scan_time`` is
     the scan's duration (s; its ``scan_time`` attribute, else 0), which bounds how skewed the points are.
     ``rows`` is ``range``, ``x`` and ``y`` as the rows of one ``(3, n)`` array (their storage: :func:`cloud` makes
-    the three as its rows, so one reduction covers them), or None."""
+    the three as its rows, so one reduction covers them), or None. ``bearings``: a LaserScan's
+    :class:`Bearings` (for the next call), None for a point scan."""
 
     angle: F64
     range: F64
@@ -58,30 +71,53 @@ class Cloud(NamedTuple):
     y: F64
     scan_time: float
     rows: F64 | None = None
+    bearings: Bearings | None = None
 
 
-def cloud(scan: Any) -> Cloud:
+def cloud(scan: Any, bearings: Bearings | None = None) -> Cloud:
     """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
-    in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
+    in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres.
+
+    ``bearings``: those of the last LaserScan (:attr:`Cloud.bearings`), taken if this scan's key is theirs (the
+    same cosines and sines: the same angles), else computed; ``x`` and ``y`` are the same bits either way."""
     p = sorted_points(scan)  # sorted first, then the returns kept: the same order (the sort is stable)
     native = kernels.KERNELS
-    a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
-    r = rows[0]
-    x = np.multiply(r, np.cos(a), out=rows[1])
-    y = np.multiply(r, np.sin(a), out=rows[2])
     t = float(getattr(scan, "scan_time", 0.0) or 0.0)
-    return Cloud(a, r, x, y, t if math.isfinite(t) and t > 0 else 0.0, rows)
+    t = t if math.isfinite(t) and t > 0 else 0.0
+    if p.key is None:
+        a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
+        x = np.multiply(rows[0], np.cos(a), out=rows[1])
+        y = np.multiply(rows[0], np.sin(a), out=rows[2])
+        return Cloud(a, rows[0], x, y, t, rows)
+    trig = bearings if bearings is not None and bearings.key == p.key else _bearings(p.key, p.angle)
+    if native is None:
+        a, rows = _returns(p, trig)
+    else:
+        a, rows = native.returns(p.angle, p.order, p.range, p.range_min, p.range_max, trig.cos, trig.sin)
+    return Cloud(a, rows[0], rows[1], rows[2], t, rows, trig)
 
 
-def _returns(p: Sorted) -> tuple[F64, F64]:
+def _bearings(key: tuple[float, float, int], angle: F64) -> Bearings:
+    """The :class:`Bearings` of ``angle`` (rad, a LaserScan's sorted angles, of ``key``), read-only."""
+    cos, sin = np.cos(angle), np.sin(angle)
+    cos.flags.writeable = False
+    sin.flags.writeable = False
+    return Bearings(key, cos, sin)
+
+
+def _returns(p: Sorted, trig: Bearings | None = None) -> tuple[F64, F64]:
     """The usable returns of the sorted points ``p``: their angles (rad, increasing) and a ``(3, n)`` array whose
-    first row holds their ranges (m) in that order, the other two left for ``x`` and ``y``. The numpy twin of
+    first row holds their ranges (m) in that order, the other two left for ``x`` and ``y``, or, given ``trig``
+    (the cosines and sines of ``p``'s angles), holding ``range * cos`` and ``range * sin`` (m). The numpy twin of
     ``behaviours._kernels.returns``."""
     r = p.range if p.order is None else p.range[p.order]
     ok = usable_ranges(r, p.range_min, p.range_max)
     a = p.angle[ok]
     rows = np.empty((3, a.size))
     np.compress(ok, r, out=rows[0])
+    if trig is not None:
+        np.multiply(rows[0], trig.cos[ok], out=rows[1])
+        np.multiply(rows[0], trig.sin[ok], out=rows[2])
     return a, rows
 
 

@@ -36,4 +36,4 @@ def guard(
     st, obs = observe(scan, state, now, params)
     want = STOP if obs.track is None else Twist(0.0, face(obs.track, st.command, params))
     twist = shape(st.command, want, obs.dt, params)
-    return twist, TargetState(obs.track, twist, obs.now)
+    return twist, TargetState(obs.track, twist, obs.now, obs.cloud.bearings)

@@ -6,7 +6,7 @@ Frames and units: the robot frame at the state's ``time`` (REP-103, m, rad CCW);
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import Cloud, Cluster, Runs, cloud, ego, runs, step_time, wrap_angle
+from .geometry import Bearings, Cloud, Cluster, Runs, cloud, ego, runs, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["Observation", "TargetState", "Track", "face", "observe"]
@@ -82,11 +82,15 @@ class TargetState:
         the last command returned.
     time
         ``now`` of the last call (s), ``None`` before the first.
+    bearings
+        the last LaserScan's :class:`~behaviours.improved.geometry.Bearings` (a cache: the next scan of the same
+        geometry takes its cosines and sines; not compared, nothing the behaviour decides hangs on it).
     """
 
     track: Track | None = None
     command: Twist = STOP
     time: float | None = None
+    bearings: Bearings | None = field(default=None, compare=False, repr=False)
 
 
 class Observation(NamedTuple):
@@ -140,7 +144,7 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
     params = checked_params(params)
     st = checked_state(state, TargetState)
     dt = step_time(st.time, now, params)
-    c = cloud(scan)
+    c = cloud(scan, st.bearings)
     found = runs(c, params.cluster_gap)
     candidates = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
     none = np.empty(0, dtype=np.intp)
