@@ -183,6 +183,53 @@ def test_the_runs_decline_at_the_gaps_edge_and_give_a_zero_as_plus_zero() -> Non
         assert [math.copysign(1.0, v) for v in got[5] + got[6]] == [1.0] * (2 * len(got[0]))
 
 
+@compiled
+@given(st.lists(angles, min_size=0, max_size=80), st.lists(ranges, min_size=80, max_size=80))
+def test_polar_is_numpys_trig_where_it_is_taken(a: list[float], r: list[float]) -> None:
+    """Where the cloud takes the kernel's x and y (``POLAR``: libm's cos and sin agree with numpy's on the probe,
+    as on this machine), they are numpy's ``range * cos``, ``range * sin``, to the bit, on any angle."""
+    assert NATIVE is not None
+    angle = np.array(a, dtype=np.float64)
+    rows = np.empty((3, angle.size))
+    rows[0] = r[: angle.size]
+    NATIVE.polar(angle, rows)
+    with np.errstate(invalid="ignore"):
+        want = np.stack((rows[0] * np.cos(angle), rows[0] * np.sin(angle)))
+    assert same(rows[1:].copy(), want) or not kernels.POLAR
+
+
+def test_the_probe_refuses_trig_that_is_not_numpys() -> None:
+    """``polar_agrees``: False without kernels, and for a polar one bit off numpy's on a single probe angle."""
+
+    def numpys(angle: np.ndarray, rows: np.ndarray) -> None:
+        rows[1], rows[2] = rows[0] * np.cos(angle), rows[0] * np.sin(angle)
+
+    def off(angle: np.ndarray, rows: np.ndarray) -> None:
+        numpys(angle, rows)
+        rows[1, 7] = np.nextafter(rows[1, 7], math.inf)
+
+    assert not kernels.polar_agrees(None)
+    assert kernels.polar_agrees(SimpleNamespace(polar=numpys))  # type: ignore[arg-type]
+    assert not kernels.polar_agrees(SimpleNamespace(polar=off))  # type: ignore[arg-type]
+
+
+@compiled
+def test_polar_refuses_rows_it_cannot_fill() -> None:
+    """rows a writable C-contiguous (3, n) float64 array and one angle per column: else a ValueError."""
+    assert NATIVE is not None
+    for rows, a in (
+        (np.empty((2, 3)), np.zeros(3)),
+        (np.empty((3, 3)).T, np.zeros(3)),
+        (np.empty((3, 3)), np.zeros(2)),
+    ):
+        with pytest.raises(ValueError):
+            NATIVE.polar(a, rows)
+    frozen = np.empty((3, 3))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError):
+        NATIVE.polar(np.zeros(3), frozen)
+
+
 def test_the_kernels_are_built_where_c_is_required() -> None:
     """CI sets LD19_REQUIRE_C=1: then the kernels must have compiled (and be used unless LD19_PURE_PYTHON=1)."""
     if REQUIRE_C:

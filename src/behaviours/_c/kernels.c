@@ -458,12 +458,44 @@ static PyObject *bin_count(PyObject *self, PyObject *args) {
     return PyLong_FromLong(count);
 }
 
+/* polar(angle, rows): geometry.cloud's x and y of a point scan, in place: rows[1] = rows[0] * cos(angle), rows[2] =
+ * rows[0] * sin(angle) (rows: (3, n) float64, C-contiguous, writable; angle: n). The one kernel that calls libm's
+ * cos and sin: numpy's float64 cos and sin are libm's on most builds, and behaviours/kernels.py uses this kernel
+ * only where they agree on its probe angles (else numpy's run). */
+static PyObject *polar(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ao, *ro;
+    if (!PyArg_ParseTuple(args, "OO", &ao, &ro)) return NULL;
+    if (!PyArray_Check(ro) || PyArray_TYPE((PyArrayObject *)ro) != NPY_FLOAT64 || PyArray_NDIM((PyArrayObject *)ro) != 2 ||
+        !PyArray_ISCARRAY((PyArrayObject *)ro) || PyArray_DIM((PyArrayObject *)ro, 0) != 3) {
+        PyErr_SetString(PyExc_ValueError, "rows must be a writable C-contiguous (3, n) float64 array");
+        return NULL;
+    }
+    PyArrayObject *rows = (PyArrayObject *)ro, *a = as_f64(ao);
+    if (a == NULL) return NULL;
+    npy_intp n = PyArray_DIM(rows, 1);
+    if (PyArray_SIZE(a) != n) {
+        Py_DECREF(a);
+        PyErr_SetString(PyExc_ValueError, "angle must have one value per column of rows");
+        return NULL;
+    }
+    const double *av = PyArray_DATA(a);
+    double *r = PyArray_DATA(rows), *x = r + n, *y = r + 2 * n;
+    for (npy_intp i = 0; i < n; i++) {
+        x[i] = r[i] * cos(av[i]);
+        y[i] = r[i] * sin(av[i]);
+    }
+    Py_DECREF(a);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
     {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
     {"bin_count", bin_count, METH_VARARGS, "window.nominal_increment's bins when none is a hole; -1: one; 0: the twin's."},
+    {"polar", polar, METH_VARARGS, "geometry.cloud's x, y (m) of a point scan, in place, by libm's cos and sin."},
     {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
     {NULL, NULL, 0, NULL},
 };

@@ -86,9 +86,12 @@ def cloud(scan: Any, bearings: Bearings | None = None) -> Cloud:
     t = t if math.isfinite(t) and t > 0 else 0.0
     if p.key is None:
         a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
-        x = np.multiply(rows[0], np.cos(a), out=rows[1])
-        y = np.multiply(rows[0], np.sin(a), out=rows[2])
-        return Cloud(a, rows[0], x, y, t, rows)
+        if native is not None and kernels.POLAR:  # libm's cos and sin, numpy's here (see behaviours.kernels)
+            native.polar(a, rows)
+        else:
+            np.multiply(rows[0], np.cos(a), out=rows[1])
+            np.multiply(rows[0], np.sin(a), out=rows[2])
+        return Cloud(a, rows[0], rows[1], rows[2], t, rows)
     trig = bearings if bearings is not None and bearings.key == p.key else _bearings(p.key, p.angle)
     if native is None:
         a, rows = _returns(p, trig)
