@@ -124,3 +124,60 @@ def confined(trail: tuple[tuple[float, float], ...], quick: int, full: int, conf
     if width(last) <= 2 * confined and float(np.hypot(*(last[-1] - last[0]))) <= net:
         return True
     return len(trail) >= full and width(pts) <= 2 * confined
+
+
+Motion = tuple[float, float]  # (linear_x m/s, angular_z rad/s): a command
+TrackTuple = tuple[float, float, float, float, float, float]  # x, y (m), vx, vy (m/s), nearest (m), seen (s)
+
+
+def ego(x: float, y: float, command: Motion, dt: float) -> tuple[float, float]:
+    """The point (``x``, ``y``) m in the frame the robot reaches after ``dt`` s at ``command`` (an arc)."""
+    turn, ahead = command[1] * dt, command[0] * dt
+    px, py = x - ahead * math.cos(turn / 2), y - ahead * math.sin(turn / 2)
+    c, s = math.cos(turn), math.sin(turn)
+    return c * px + s * py, -s * px + c * py
+
+
+def track_step(
+    c: Any, found: Any, last: TrackTuple | None, command: Motion, dt: float, now: float, params: Any
+) -> tuple[TrackTuple | None, list[int]]:
+    """The improved tracker's step as it stood with a ``Track`` object per measurement (before issue 25): the track
+    ``last`` (of the previous call) predicted over ``dt`` s, then acquired, updated or coasted on the cloud ``c``
+    and its runs ``found``; returns the new track and the target's positions in the cloud (empty if unseen)."""
+    alpha, beta, top = 0.8, 0.2, 2.0
+    age = params.latency
+
+    def measure(t: TrackTuple | None, i: int) -> TrackTuple:
+        k = found.cluster(c, i)
+        kx, ky = ego(k.x, k.y, command, age)
+        if t is None:
+            return (kx, ky, 0.0, 0.0, k.nearest, now)
+        kx, ky = kx + t[2] * age, ky + t[3] * age
+        ix, iy = kx - t[0], ky - t[1]
+        vx, vy = (t[2] + beta * ix / dt, t[3] + beta * iy / dt) if dt > 0 else (t[2], t[3])
+        speed = math.hypot(vx, vy)
+        if speed > top:
+            vx, vy = vx * top / speed, vy * top / speed
+        return (t[0] + alpha * ix, t[1] + alpha * iy, vx, vy, k.nearest, now)
+
+    small = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
+    if last is None:
+        near = [i for i in small if found.nearest[i] <= params.threshold]
+        if not near:
+            return None, []
+        best = min(near, key=lambda i: found.nearest[i])
+        return measure(None, best), found.members(c.x.size, best).tolist()
+    x, y = ego(last[0] + last[2] * dt, last[1] + last[3] * dt, command, dt)
+    co, si = math.cos(command[1] * dt), math.sin(command[1] * dt)
+    offset = math.hypot(last[0], last[1]) - last[4]
+    t = (x, y, co * last[2] + si * last[3], -si * last[2] + co * last[3], math.hypot(x, y) - offset, last[5])
+    gated = []
+    for j, i in enumerate(small):
+        m = measure(None, i)
+        gap = math.hypot(m[0] - t[0], m[1] - t[1])
+        if gap <= params.track_gate:
+            gated.append((gap, j, i))
+    if gated:
+        i = min(gated)[2]
+        return measure(t, i), found.members(c.x.size, i).tolist()
+    return (None if now - t[5] > params.track_timeout else t), []

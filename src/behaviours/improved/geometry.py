@@ -304,8 +304,8 @@ class Runs(NamedTuple):
             return np.arange(a, b)
         return np.concatenate((np.arange(a, n), np.arange(b - n)))
 
-    def cluster(self, c: Cloud, i: int) -> Cluster:
-        """Run ``i`` as a :class:`Cluster`: its means (m) as ``mean`` sums them, one run at a time."""
+    def mean(self, c: Cloud, i: int) -> tuple[float, float]:
+        """Run ``i``'s mean ``x``, ``y`` (m) in cloud ``c``, as ``mean`` sums them, one run at a time."""
         a, b, n = self.first[i], self.first[i] + self.size[i], c.x.size
         x, y = (
             (c.x[a:b], c.y[a:b])
@@ -313,13 +313,11 @@ class Runs(NamedTuple):
             else (np.concatenate((c.x[a:], c.x[: b - n])), np.concatenate((c.y[a:], c.y[: b - n])))
         )
         size = self.size[i]
-        return Cluster(
-            float(np.add.reduce(x)) / size,
-            float(np.add.reduce(y)) / size,
-            self.nearest[i],
-            self.width[i],
-            self.members(n, i),
-        )
+        return float(np.add.reduce(x)) / size, float(np.add.reduce(y)) / size
+
+    def cluster(self, c: Cloud, i: int) -> Cluster:
+        """Run ``i`` as a :class:`Cluster`: its means (m, :meth:`mean`), figures and members."""
+        return Cluster(*self.mean(c, i), self.nearest[i], self.width[i], self.members(c.x.size, i))
 
 
 def runs(c: Cloud, gap: float) -> Runs:

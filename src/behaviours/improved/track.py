@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import Bearings, Cloud, Cluster, Runs, cloud, ego, runs, step_time, wrap_angle
+from .geometry import Bearings, Cloud, Runs, cloud, ego, runs, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["Observation", "TargetState", "Track", "face", "observe"]
@@ -31,11 +31,11 @@ STILL_SPEED = 0.05
 standing target's estimate (and the error of the robot's own motion model) does not turn the robot."""
 
 
-@dataclass(frozen=True, slots=True)
-class Track:
+class Track(NamedTuple):
     """The tracked target: centre estimate ``x``, ``y`` (m, the mean of its returns), velocity ``vx``, ``vy`` (m/s,
     its own motion over the ground on the robot's axes), ``nearest`` (m, range of its nearest return) and ``seen``
-    (s, when it was last measured)."""
+    (s, when it was last measured). Immutable (a named tuple: made twice a step, it costs a third of a frozen
+    dataclass)."""
 
     x: float
     y: float
@@ -112,19 +112,38 @@ def _predict(t: Track, dt: float, command: Twist) -> Track:
     return Track(x, y, c * t.vx + s * t.vy, -s * t.vx + c * t.vy, math.hypot(x, y) - offset, t.seen)
 
 
-def _measure(t: Track | None, k: Cluster, dt: float, now: float, age: float, command: Twist) -> Track:
-    """The track updated with cluster ``k``, seen ``age`` s ago, since when the robot has moved at ``command`` and
-    the target at its estimated velocity."""
-    kx, ky = ego(k.x, k.y, command, age)
-    if t is None:
-        return Track(kx, ky, 0.0, 0.0, k.nearest, now)
+def _update(t: Track, kx: float, ky: float, nearest: float, dt: float, now: float, age: float) -> Track:
+    """``t`` updated with a cluster whose mean, carried over the robot's motion since it was seen ``age`` s ago, is
+    ``kx``, ``ky`` (m; its nearest return at ``nearest`` m): the target's own motion over that age added, then the
+    alpha-beta step."""
     kx, ky = kx + t.vx * age, ky + t.vy * age
     ix, iy = kx - t.x, ky - t.y
     vx, vy = (t.vx + BETA * ix / dt, t.vy + BETA * iy / dt) if dt > 0 else (t.vx, t.vy)
     speed = math.hypot(vx, vy)
     if speed > MAX_TARGET_SPEED:
         vx, vy = vx * MAX_TARGET_SPEED / speed, vy * MAX_TARGET_SPEED / speed
-    return Track(t.x + ALPHA * ix, t.y + ALPHA * iy, vx, vy, k.nearest, now)
+    return Track(t.x + ALPHA * ix, t.y + ALPHA * iy, vx, vy, nearest, now)
+
+
+class _Motion(NamedTuple):
+    """The robot's motion over the returns' age at a command, as :func:`~behaviours.improved.geometry.ego` has it:
+    the chord ``ax``, ``ay`` (m) and the turn's cosine and sine, computed once for every cluster of a call."""
+
+    ax: float
+    ay: float
+    cos: float
+    sin: float
+
+    def ego(self, x: float, y: float) -> tuple[float, float]:
+        """:func:`~behaviours.improved.geometry.ego` of the point ``x``, ``y`` (m): the same operations."""
+        px, py = x - self.ax, y - self.ay
+        return self.cos * px + self.sin * py, -self.sin * px + self.cos * py
+
+
+def _motion(command: Twist, age: float) -> _Motion:
+    """The :class:`_Motion` of ``age`` s at ``command``."""
+    turn, ahead = command.angular_z * age, command.linear_x * age
+    return _Motion(ahead * math.cos(turn / 2), ahead * math.sin(turn / 2), math.cos(turn), math.sin(turn))
 
 
 def observe(scan: Any, state: TargetState | None, now: float, params: Params) -> tuple[TargetState, Observation]:
@@ -146,50 +165,58 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
     dt = step_time(st.time, now, params)
     c = cloud(scan, st.bearings)
     found = runs(c, params.cluster_gap)
-    candidates = [i for i, w in enumerate(found.width) if w <= params.target_max_width]
-    none = np.empty(0, dtype=np.intp)
-    track = None if st.track is None else _predict(st.track, dt, st.command)
-    if track is None:
+    widest = params.target_max_width
+    candidates = [i for i, w in enumerate(found.width) if w <= widest]
+    motion = _motion(st.command, params.latency)
+    if st.track is None:
         near = [i for i in candidates if found.nearest[i] <= params.threshold]
         if not near:
-            return st, Observation(c, None, none, dt, now)
-        best = found.cluster(c, min(near, key=lambda i: found.nearest[i]))
-        return st, Observation(c, _measure(None, best, dt, now, params.latency, st.command), best.members, dt, now)
-    gated = _gated(c, found, candidates, track, st.command, dt, now, params)
+            return st, Observation(c, None, _NONE, dt, now)
+        best = min(near, key=found.nearest.__getitem__)
+        kx, ky = motion.ego(*found.mean(c, best))
+        track = Track(kx, ky, 0.0, 0.0, found.nearest[best], now)
+        return st, Observation(c, track, found.members(c.x.size, best), dt, now)
+    track = _predict(st.track, dt, st.command)
+    gated = _gated(c, found, candidates, track, motion, params)
     if gated:
-        k = min(gated)[2]
-        return st, Observation(c, _measure(track, k, dt, now, params.latency, st.command), k.members, dt, now)
+        _, _, best, kx, ky = min(gated)
+        track = _update(track, kx, ky, found.nearest[best], dt, now, params.latency)
+        return st, Observation(c, track, found.members(c.x.size, best), dt, now)
     if now - track.seen > params.track_timeout:
-        return st, Observation(c, None, none, dt, now)
-    return st, Observation(c, track, none, dt, now)
+        return st, Observation(c, None, _NONE, dt, now)
+    return st, Observation(c, track, _NONE, dt, now)
+
+
+_NONE = np.empty(0, dtype=np.intp)
+_NONE.flags.writeable = False  # a constant: no return is the target
 
 
 def _gated(
-    c: Cloud, found: Runs, candidates: list[int], track: Track, command: Twist, dt: float, now: float, params: Params
-) -> list[tuple[float, int, Cluster]]:
-    """``(distance, j, cluster)`` (m) of each candidate run ``candidates[j]`` whose position now (its mean carried
-    over the returns' age, as :func:`_measure` does) lies within ``track_gate`` of the track.
+    c: Cloud, found: Runs, candidates: list[int], track: Track, motion: _Motion, params: Params
+) -> list[tuple[float, int, int, float, float]]:
+    """``(distance, j, run, x, y)`` of each candidate run ``candidates[j]`` whose mean, carried over the robot's
+    ``motion`` during the returns' age (``x``, ``y`` in m), lies within ``track_gate`` (m, ``distance``) of the
+    track.
 
     A run's mean lies in its bounding box, so a run whose box is further than the gate (and a micrometre, far
     beyond the rounding) from the track, carried back to the returns' time, is not one; the means of the others
     only are computed."""
-    age = params.latency
-    turn, ahead = command.angular_z * age, command.linear_x * age
-    co, si = math.cos(turn), math.sin(turn)
-    qx = co * track.x - si * track.y + ahead * math.cos(turn / 2)  # the inverse of ego()
-    qy = si * track.x + co * track.y + ahead * math.sin(turn / 2)
+    co, si = motion.cos, motion.sin
+    qx = co * track.x - si * track.y + motion.ax  # the inverse of ego()
+    qy = si * track.x + co * track.y + motion.ay
     reach = params.track_gate + 1e-6
+    reach2, gate = reach * reach, params.track_gate
+    x0, x1, y0, y1 = found.x0, found.x1, found.y0, found.y1
     gated = []
     for j, i in enumerate(candidates):
-        dx = max(found.x0[i] - qx, 0.0, qx - found.x1[i])
-        dy = max(found.y0[i] - qy, 0.0, qy - found.y1[i])
-        if dx * dx + dy * dy > reach * reach:
+        dx = max(x0[i] - qx, 0.0, qx - x1[i])
+        dy = max(y0[i] - qy, 0.0, qy - y1[i])
+        if dx * dx + dy * dy > reach2:
             continue
-        k = found.cluster(c, i)
-        m = _measure(None, k, dt, now, age, command)  # where the cluster is now
-        gap = math.hypot(m.x - track.x, m.y - track.y)
-        if gap <= params.track_gate:
-            gated.append((gap, j, k))  # (gap, j) are unique: the cluster is never compared
+        kx, ky = motion.ego(*found.mean(c, i))  # where the cluster is now
+        gap = math.hypot(kx - track.x, ky - track.y)
+        if gap <= gate:
+            gated.append((gap, j, i, kx, ky))  # (gap, j) are unique: the rest is never compared
     return gated
 
 
@@ -198,6 +225,7 @@ def face(track: Track, command: Twist, params: Params) -> float:
     forward) plus ``sign(e) * min(heading_gain * |e|, sqrt(angular_accel * |e|))``, ``e`` being its bearing
     predicted ``latency`` s ahead at the last command; the square root brakes at half the angular acceleration
     limit, so the turn stops on the target."""
-    e = wrap_angle(track.bearing + (track.orbit_rate - command.angular_z) * params.latency)
+    orbit = track.orbit_rate
+    e = wrap_angle(track.bearing + (orbit - command.angular_z) * params.latency)
     mag = min(params.heading_gain * abs(e), math.sqrt(params.angular_accel * abs(e)))
-    return track.orbit_rate + math.copysign(mag, e)
+    return orbit + math.copysign(mag, e)
