@@ -19,17 +19,9 @@ def returns(
 def runs(
     rows: _F64, gap: float, /
 ) -> tuple[list[int], list[int], list[float], list[float], list[float], list[float], list[float]] | None: ...
-def pairs(
-    x: _F64,
-    y: _F64,
-    first: npt.NDArray[np.intp],
-    count: npt.NDArray[np.intp],
-    cos3: _F64,
-    sin3: _F64,
-    widths: tuple[float, ...],
-    best: _F64,
-    /,
-) -> bool: ...
+def around(
+    x: _F64, y: _F64, angle: _F64, range: _F64, cos: _F64, sin: _F64, widths: tuple[float, ...], margin: float, /
+) -> _F64 | None: ...
 def polar(angle: _F64, rows: _F64, /) -> None: ...
 def ahead_of(x: _F64, y: _F64, half_width: float, without: npt.NDArray[np.intp], /) -> tuple[float, float]: ...
 def bin_count(angle: _F64, max_bins: int, /) -> int: ...

@@ -239,11 +239,14 @@ def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx:
     command = Twist(vx, wz)
     want = []
     for j, i in enumerate(candidates):
-        m = track_module._measure(None, found.cluster(c, i), 0.1, 0.1, params.latency, command)
-        gap = math.hypot(m.x - track.x, m.y - track.y)
+        k = found.cluster(c, i)
+        mx, my = oracle.ego(k.x, k.y, (vx, wz), params.latency)
+        gap = math.hypot(mx - track.x, my - track.y)
         if gap <= params.track_gate:
-            want.append((gap, j))
-    assert [g[:2] for g in track_module._gated(c, found, candidates, track, command, 0.1, 0.1, params)] == want
+            want.append((gap, j, i, mx, my))
+    assert (
+        track_module._gated(c, found, candidates, track, track_module._motion(command, params.latency), params) == want
+    )
 
 
 def test_a_cut_is_decided_as_hypot_decides_it_even_at_the_gap() -> None:
@@ -274,3 +277,48 @@ def test_the_offsets_from_a_heading_are_the_modulo() -> None:
     for heading in (0.0, 0.3, -3.0, math.pi, -math.pi, 7.5):
         want = np.abs((HEADINGS - heading + math.pi) % (2 * math.pi) - math.pi)
         assert np.array_equal(avoid_module._off(heading), want)
+
+
+def walking_target_scan(rng: np.random.Generator, t: float, shape: str) -> SimpleNamespace:
+    """A scan at ``t`` s of a 0.12 m disc walking a circle of 0.7 m around the robot beside a still post, in a
+    round room of 3 m, with range noise and dropped returns: an LD19-like point scan (clockwise, jittered
+    bearings) or a 720-bin LaserScan from -pi."""
+    if shape == "points":
+        a = np.pi - np.arange(450) * (2 * np.pi / 450) - rng.uniform(0.0, 0.01)
+    else:
+        a = -np.pi + np.arange(720) * (2 * np.pi / 720)
+    r = np.full(a.size, 3.0)
+    for (cx, cy), radius in (((0.7 * math.cos(0.4 * t), 0.7 * math.sin(0.4 * t)), 0.12), ((0.0, 0.9), 0.05)):
+        d, b = math.hypot(cx, cy), math.atan2(cy, cx)
+        off = a - b
+        lat, ahead = d * np.sin(off), d * np.cos(off)
+        hit = (np.abs(lat) < radius) & (ahead > 0)
+        r = np.where(hit, np.minimum(r, ahead - np.sqrt(np.maximum(radius**2 - lat**2, 0.0))), r)
+    r = r + rng.normal(0.0, 0.004, a.size)
+    r[rng.random(a.size) < 0.03] = np.nan
+    if shape == "points":
+        return SimpleNamespace(angle=a, range=r)
+    return SimpleNamespace(ranges=r, angle_increment=2 * np.pi / 720, angle_min=-np.pi)
+
+
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["points", "laser"]))
+def test_the_tracker_is_the_one_with_a_track_per_measurement(seed: int, shape: str) -> None:
+    """Follow's and guard's tracker over 30 scans of a target walking past a post, the robot's commands and the
+    steps between scans at random (a repeated clock too): each step's track and target are those of the tracker
+    it replaced (``oracle.track_step``, a ``Track`` per measurement), to the bit."""
+    rng = np.random.default_rng(seed)
+    params = ImprovedParams()
+    state, now, seen = None, 0.0, 0
+    for _ in range(30):
+        now += float(rng.choice([0.1, 0.1, 0.05, 0.3, 0.0, 2.0]))
+        prev, obs = track_module.observe(walking_target_scan(rng, now, shape), state, now, params)
+        last = None if prev.track is None else tuple(prev.track)
+        found = geometry.runs(obs.cloud, params.cluster_gap)
+        want, members = oracle.track_step(obs.cloud, found, last, tuple(prev.command), obs.dt, now, params)
+        got = None if obs.track is None else tuple(obs.track)
+        assert (got is None) == (want is None)
+        assert got is None or np.array(got).tobytes() == np.array(want).tobytes()
+        assert obs.target.tolist() == members
+        seen += len(members) > 0
+        state = track_module.TargetState(obs.track, Twist(rng.uniform(-0.3, 0.5), rng.uniform(-1.5, 1.5)), now)
+    assert seen > 0  # the target was measured, not only coasted on

@@ -242,7 +242,7 @@ def test_the_kernels_are_built_where_c_is_required() -> None:
 @compiled
 @given(point_scans(), st.sampled_from([0.0, 1e-9, 0.05, 0.3, 2.0, 1e200]), st.sampled_from([1, 7, 120, 360]))
 def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, width: float, m: int) -> None:
-    """The free travel around of two disc widths over ``m`` headings, with the pairs kernel and with the twin."""
+    """The free travel around of two disc widths over ``m`` headings, with the kernel and with the twin."""
     assert NATIVE is not None
     headings = -math.pi + np.arange(m) * (2.0 * math.pi / m)
     try:
@@ -258,21 +258,28 @@ def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, w
 
 
 @compiled
-def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
-    """A coordinate or a width not finite or beyond 1e150 m, or a pair past the tables: False, ``best`` untouched."""
+def test_around_declines_beyond_its_bound_and_takes_a_point_where_the_twin_does() -> None:
+    """A coordinate or a width not finite or beyond 1e150 m, or more than 8 widths: None (the twin's). Else one
+    point 1 m ahead stops a disc of 0.1 m at 1 - sqrt(0.01) m on the heading straight ahead, as the twin has it."""
     assert NATIVE is not None
-    table = np.ones(6), np.zeros(6)
-    one = np.array([1], dtype=np.intp)
-    for x, first in ((1e151, 0), (math.nan, 0), (1.0, 6), (1.0, -1)):
-        best = np.full((1, 6), math.inf)
-        assert not NATIVE.pairs(np.array([x]), np.zeros(1), np.array([first]), one, *table, (0.1,), best)
-        assert np.all(best == math.inf)
+    m = 6
+    h = -math.pi + np.arange(m) * (2.0 * math.pi / m)
+    cs, sn = np.cos(h), np.sin(h)
+    one = np.ones(1)
+    for x in (1e151, math.nan, -math.inf):
+        assert NATIVE.around(np.array([x]), np.zeros(1), np.zeros(1), one, cs, sn, (0.1,), 1e-3) is None
     for w in (1e151, math.nan, math.inf):
-        best = np.full((2, 6), math.inf)
-        assert not NATIVE.pairs(np.ones(1), np.zeros(1), np.array([2]), one, *table, (0.1, w), best)
-    best = np.full((1, 6), math.inf)
-    assert NATIVE.pairs(np.array([1.0]), np.zeros(1), np.array([2]), one, *table, (0.1,), best)
-    assert best[0, 2] == 1.0 - math.sqrt(0.1 * 0.1)
+        assert NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1, w), 1e-3) is None
+    assert NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1,) * 9, 1e-3) is None
+    got = NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1,), 1e-3)
+    assert got is not None and got.shape == (1, m)
+    assert got[0, 3] == 1.0 - math.sqrt(0.1 * 0.1) and np.all(np.delete(got[0], 3) == math.inf)
+    c = geometry.Cloud(np.zeros(1), one, one, np.zeros(1), 0.0)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kernels, "KERNELS", None)
+        assert same(list(got), geometry.free_travel_around(c, h, 0.1))
+    with pytest.raises(ValueError, match="no width"):
+        NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (), 1e-3)
 
 
 @compiled

@@ -311,61 +311,80 @@ static void pair(double x, double y, double c, double s, const double *w2, Py_ss
     }
 }
 
-/* pairs(x, y, first, count, cos3, sin3, widths, best) -> bool: geometry._pairs for all the points at once. Point
- * i's pairs are the headings first[i] .. first[i] + count[i] - 1 of the tables (three turns, cos3 and sin3 of
- * length 3m); best is (len(widths), 3m), C-contiguous, lowered in place. False (best untouched) when a point is
- * or a width not finite or beyond PAIR_BOUND, a pair outside the tables or more than 8 widths: the caller runs the
- * twin. */
-static PyObject *pairs(PyObject *self, PyObject *args) {
+/* around(x, y, angle, range, cos, sin, widths, margin) -> (len(widths), m) array or None: geometry.free_travel_around
+ * of a cloud of at least one point over the m headings -pi + k 2pi/m (their cosines, sines): each point paired with
+ * the headings within asin(min(max(widths) / range, 1)) / spacing + margin (in headings) of its bearing, as the
+ * twin pairs them (the same bounds, by the same operations), each pair's figure as pair() has it, the least per
+ * heading. None when a point or a width is not finite or beyond PAIR_BOUND, or more than 8 widths: the caller runs
+ * the twin. (A pair that the twin's np.arcsin would bound differently by a rounding lies margin beyond a disc's
+ * reach: it passes beside it, inf, whichever takes it.) */
+static PyObject *around(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *xo, *yo, *fo, *co, *cso, *sno, *wo, *bo, *out = NULL;
-    if (!PyArg_ParseTuple(args, "OOOOOOO!O!", &xo, &yo, &fo, &co, &cso, &sno, &PyTuple_Type, &wo, &PyArray_Type, &bo))
-        return NULL;
-    PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *cs = as_f64(cso), *sn = as_f64(sno), *best = (PyArrayObject *)bo;
-    PyArrayObject *first = (PyArrayObject *)PyArray_FROMANY(fo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
-    PyArrayObject *count = (PyArrayObject *)PyArray_FROMANY(co, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+    PyObject *xo, *yo, *ao, *ro, *cso, *sno, *wo, *out = NULL;
+    double margin;
+    if (!PyArg_ParseTuple(args, "OOOOOOO!d", &xo, &yo, &ao, &ro, &cso, &sno, &PyTuple_Type, &wo, &margin)) return NULL;
+    PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *a = as_f64(ao), *r = as_f64(ro), *cs = as_f64(cso),
+                  *sn = as_f64(sno), *best = NULL;
     Py_ssize_t rows = PyTuple_GET_SIZE(wo);
-    double w2[8];
-    if (x == NULL || y == NULL || cs == NULL || sn == NULL || first == NULL || count == NULL) goto done;
-    npy_intp n = PyArray_SIZE(x), t = PyArray_SIZE(cs);
-    if (rows > 8) { /* more widths than a call holds: the twin's */
-        out = Py_NewRef(Py_False);
+    double w2[8], widest = -INFINITY;
+    if (x == NULL || y == NULL || a == NULL || r == NULL || cs == NULL || sn == NULL) goto done;
+    npy_intp n = PyArray_SIZE(x), m = PyArray_SIZE(cs);
+    if (rows < 1 || n < 1 || m < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(a) != n || PyArray_SIZE(r) != n ||
+        PyArray_SIZE(sn) != m) {
+        PyErr_SetString(PyExc_ValueError, "around: arrays of the wrong shape, or no width");
         goto done;
     }
-    if (rows < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(first) != n || PyArray_SIZE(count) != n ||
-        PyArray_SIZE(sn) != t || PyArray_TYPE(best) != NPY_FLOAT64 || PyArray_NDIM(best) != 2 ||
-        !PyArray_IS_C_CONTIGUOUS(best) || !PyArray_ISWRITEABLE(best) || PyArray_DIM(best, 0) != rows ||
-        PyArray_DIM(best, 1) != t) {
-        PyErr_SetString(PyExc_ValueError, "pairs: arrays of the wrong shape or kind");
+    if (rows > 8) { /* more widths than a call holds: the twin's */
+        out = Py_NewRef(Py_None);
         goto done;
     }
     for (Py_ssize_t k = 0; k < rows; k++) {
         double w = PyFloat_AsDouble(PyTuple_GET_ITEM(wo, k));
         if (w == -1.0 && PyErr_Occurred()) goto done;
         if (!(fabs(w) < PAIR_BOUND)) { /* w^2 would overflow (the twin's inf - inf is NaN): the twin's */
-            out = Py_NewRef(Py_False);
+            out = Py_NewRef(Py_None);
             goto done;
         }
         w2[k] = w * w;
+        if (w > widest) widest = w; /* Python's max(): the same value (a tie is the same bits but a zero's sign) */
     }
-    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn);
-    const npy_intp *fv = PyArray_DATA(first), *nv = PyArray_DATA(count);
+    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *av = PyArray_DATA(a), *rv = PyArray_DATA(r);
+    const double *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn), spacing = 2.0 * PI / (double)m;
     for (npy_intp i = 0; i < n; i++)
-        if (!(fabs(xv[i]) < PAIR_BOUND && fabs(yv[i]) < PAIR_BOUND) || fv[i] < 0 || nv[i] < 0 || fv[i] > t - nv[i]) {
-            out = Py_NewRef(Py_False);
+        if (!(fabs(xv[i]) < PAIR_BOUND && fabs(yv[i]) < PAIR_BOUND && isfinite(av[i]) && rv[i] > 0.0)) {
+            out = Py_NewRef(Py_None);
             goto done;
         }
+    npy_intp dims[2] = {rows, m};
+    best = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_FLOAT64);
+    if (best == NULL) goto done;
     double *bv = PyArray_DATA(best);
-    for (npy_intp i = 0; i < n; i++)
-        for (npy_intp h = fv[i]; h < fv[i] + nv[i]; h++) pair(xv[i], yv[i], cv[h], sv[h], w2, rows, bv, t, h);
-    out = Py_NewRef(Py_True);
+    for (npy_intp k = 0; k < rows * m; k++) bv[k] = INFINITY;
+    for (npy_intp i = 0; i < n; i++) {
+        double where = (av[i] + PI) / spacing, ratio = widest / rv[i];
+        double reach = asin(ratio < 1.0 ? ratio : 1.0) / spacing + margin;
+        double lo = ceil(where - reach), hi = floor(where + reach);
+        if (!(lo >= (double)-m && hi < (double)(2 * m))) { /* outside the twin's three turns of headings */
+            Py_CLEAR(best);
+            out = Py_NewRef(Py_None);
+            goto done;
+        }
+        npy_intp first = (npy_intp)lo + m, count = (npy_intp)hi - (npy_intp)lo + 1;
+        if (count > m) count = m;
+        for (npy_intp h = first; h < first + count; h++) {
+            npy_intp j = h % m;
+            pair(xv[i], yv[i], cv[j], sv[j], w2, rows, bv, m, j);
+        }
+    }
+    out = Py_NewRef((PyObject *)best);
 done:
     Py_XDECREF(x);
     Py_XDECREF(y);
+    Py_XDECREF(a);
+    Py_XDECREF(r);
     Py_XDECREF(cs);
     Py_XDECREF(sn);
-    Py_XDECREF(first);
-    Py_XDECREF(count);
+    Py_XDECREF(best);
     return out;
 }
 
@@ -496,7 +515,7 @@ static PyMethodDef METHODS[] = {
     {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
     {"bin_count", bin_count, METH_VARARGS, "window.nominal_increment's bins when none is a hole; -1: one; 0: the twin's."},
     {"polar", polar, METH_VARARGS, "geometry.cloud's x, y (m) of a point scan, in place, by libm's cos and sin."},
-    {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
+    {"around", around, METH_VARARGS, "geometry.free_travel_around's free travels (m) per width, or None: the twin's."},
     {NULL, NULL, 0, NULL},
 };
 

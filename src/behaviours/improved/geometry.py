@@ -160,18 +160,19 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     m, n = headings.size, c.x.size
     if n == 0 or m == 0:
         return [np.full(headings.shape, np.inf) for _ in half_widths]
+    cs, sn = np.cos(headings), np.sin(headings)
+    native = kernels.KERNELS
+    done = None if native is None else native.around(c.x, c.y, c.angle, c.range, cs, sn, half_widths, _MARGIN)
+    if done is not None:
+        return list(done)
     spacing = 2.0 * math.pi / m
     where = (c.angle + math.pi) / spacing  # the point's bearing, in headings from the first
     reach = np.arcsin(np.minimum(max(half_widths) / c.range, 1.0)) / spacing + _MARGIN
     lo = np.ceil(where - reach).astype(np.intp)
     count = np.minimum(np.floor(where + reach).astype(np.intp) - lo + 1, m)
     # Pair k of a point is heading lo + k, stored at lo + k + m in three turns of headings (-m/4 <= lo < 5m/4).
-    cs, sn = np.cos(headings), np.sin(headings)
     table = np.concatenate((cs, cs, cs)), np.concatenate((sn, sn, sn))
     best = np.full((len(half_widths), 3 * m), np.inf)
-    native = kernels.KERNELS
-    if native is not None and native.pairs(c.x, c.y, lo + m, count, *table, half_widths, best):
-        return list(best.reshape(len(half_widths), 3, m).min(axis=1))
     for a in range(0, n, _CHUNK):  # a chunk's pairs stay in the cache between the operations on them
         part = slice(a, a + _CHUNK)
         _pairs(c.x[part], c.y[part], lo[part] + m, count[part], table, half_widths, best)
