@@ -299,15 +299,19 @@ static const double PAIR_BOUND = 1e150;
 /* Lower best[row][h] to the free travel of one pair: point (x, y), heading h (cosine c, sine s), in the twin's
  * order: along = x c + y s; across^2 = (y c - x s)^2; per width w: w^2 - across^2 > 0 ? along - sqrt(.) : inf
  * (s > 0 only; sqrt is correctly rounded in C as in numpy). The twin's values are never NaN or -0 here, so its
- * np.minimum is the plain comparison. */
-static void pair(double x, double y, double c, double s, const double *w2, Py_ssize_t rows, double *best,
-                 npy_intp stride, npy_intp h) {
-    double sv = x * c + y * s, across = y * c - x * s, lat2 = across * across;
-    double along = sv > 0.0 ? sv : INFINITY;
+ * np.minimum is the plain comparison. A pair behind the point (along <= 0) is inf for every width; and w2 - across^2
+ * <= w2, so its square root is at most sqrt(w2) (roundings are monotonic) and along - sqrt(w2[k]) bounds the figure
+ * from below: when that bound is not below best, the figure would not be either, and its square root is skipped. */
+static void pair(double x, double y, double c, double s, const double *w2, const double *w, Py_ssize_t rows,
+                 double *best, npy_intp stride, npy_intp h) {
+    double along = x * c + y * s, across = y * c - x * s, lat2 = across * across;
+    if (!(along > 0.0)) return;
     for (Py_ssize_t k = 0; k < rows; k++) {
-        double depth2 = w2[k] - lat2, v = depth2 > 0.0 ? along - sqrt(depth2) : INFINITY;
-        double *b = best + k * stride + h;
-        if (v < *b) *b = v;
+        double *b = best + k * stride + h, depth2 = w2[k] - lat2;
+        if (depth2 > 0.0 && along - w[k] < *b) {
+            double v = along - sqrt(depth2);
+            if (v < *b) *b = v;
+        }
     }
 }
 
@@ -326,7 +330,7 @@ static PyObject *around(PyObject *self, PyObject *args) {
     PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *a = as_f64(ao), *r = as_f64(ro), *cs = as_f64(cso),
                   *sn = as_f64(sno), *best = NULL;
     Py_ssize_t rows = PyTuple_GET_SIZE(wo);
-    double w2[8], widest = -INFINITY;
+    double w2[8], ww[8], widest = -INFINITY;
     if (x == NULL || y == NULL || a == NULL || r == NULL || cs == NULL || sn == NULL) goto done;
     npy_intp n = PyArray_SIZE(x), m = PyArray_SIZE(cs);
     if (rows < 1 || n < 1 || m < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(a) != n || PyArray_SIZE(r) != n ||
@@ -346,6 +350,7 @@ static PyObject *around(PyObject *self, PyObject *args) {
             goto done;
         }
         w2[k] = w * w;
+        ww[k] = sqrt(w2[k]);
         if (w > widest) widest = w; /* Python's max(): the same value (a tie is the same bits but a zero's sign) */
     }
     const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *av = PyArray_DATA(a), *rv = PyArray_DATA(r);
@@ -369,11 +374,11 @@ static PyObject *around(PyObject *self, PyObject *args) {
             out = Py_NewRef(Py_None);
             goto done;
         }
-        npy_intp first = (npy_intp)lo + m, count = (npy_intp)hi - (npy_intp)lo + 1;
-        if (count > m) count = m;
-        for (npy_intp h = first; h < first + count; h++) {
-            npy_intp j = h % m;
-            pair(xv[i], yv[i], cv[j], sv[j], w2, rows, bv, m, j);
+        npy_intp j = (npy_intp)lo, count = (npy_intp)hi - j + 1;
+        j = j < 0 ? j + m : j >= m ? j - m : j; /* the heading lo, on the circle: -m <= lo < 2m */
+        for (count = count < m ? count : m; count > 0; count--) {
+            pair(xv[i], yv[i], cv[j], sv[j], w2, ww, rows, bv, m, j);
+            j = j + 1 < m ? j + 1 : 0;
         }
     }
     out = Py_NewRef((PyObject *)best);
