@@ -184,10 +184,14 @@ def test_the_runs_decline_at_the_gaps_edge_and_give_a_zero_as_plus_zero() -> Non
 
 
 @compiled
-@given(st.lists(angles, min_size=0, max_size=80), st.lists(ranges, min_size=80, max_size=80))
+@given(
+    st.lists(angles.filter(math.isfinite), min_size=0, max_size=80),
+    st.lists(ranges.filter(math.isfinite), min_size=80, max_size=80),
+)
 def test_polar_is_numpys_trig_where_it_is_taken(a: list[float], r: list[float]) -> None:
     """Where the cloud takes the kernel's x and y (``POLAR``: libm's cos and sin agree with numpy's on the probe,
-    as on this machine), they are numpy's ``range * cos``, ``range * sin``, to the bit, on any angle."""
+    as on this machine), they are numpy's ``range * cos``, ``range * sin``, to the bit, on any finite angle and
+    range (the cloud's: a scan's angles are refused unless finite, its returns are finite)."""
     assert NATIVE is not None
     angle = np.array(a, dtype=np.float64)
     rows = np.empty((3, angle.size))

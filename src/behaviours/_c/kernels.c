@@ -394,9 +394,10 @@ done:
 }
 
 /* ahead_of(x, y, half_width, without) -> (every, rest): geometry.free_travel_ahead_of. A point's travel is
- * x - sqrt(w^2 - y^2) where w^2 - y^2 > 0 and x > 0, else inf (so never NaN, whatever the values: the least is
+ * x - sqrt(w^2 - y^2) where w^2 - y^2 > 0 and x > 0, else inf (so never NaN while w^2 is finite: the least is
  * the plain comparison's); every: the least over all points, rest: over all but the positions without (numpy's
- * indexing: a negative one counts from the end, one outside is an IndexError). */
+ * indexing: a negative one counts from the end, one outside is an IndexError). None when w^2 is not finite (an
+ * infinite x would give inf - inf, whose NaN the twin's np.min has with another sign): the caller runs the twin. */
 static PyObject *ahead_of(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *xo, *yo, *wo, *out = NULL;
@@ -426,6 +427,10 @@ static PyObject *ahead_of(PyObject *self, PyObject *args) {
     }
     const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y);
     double w2 = w * w, every = INFINITY, rest = INFINITY;
+    if (!isfinite(w2)) {
+        out = Py_NewRef(Py_None);
+        goto done;
+    }
     for (npy_intp i = 0; i < n; i++) {
         double depth2 = w2 - yv[i] * yv[i];
         double v = depth2 > 0.0 && xv[i] > 0.0 ? xv[i] - sqrt(depth2) : INFINITY;
@@ -483,7 +488,8 @@ static PyObject *bin_count(PyObject *self, PyObject *args) {
 }
 
 /* polar(angle, rows): geometry.cloud's x and y of a point scan, in place: rows[1] = rows[0] * cos(angle), rows[2] =
- * rows[0] * sin(angle) (rows: (3, n) float64, C-contiguous, writable; angle: n). The one kernel that calls libm's
+ * rows[0] * sin(angle) (rows: (3, n) float64, C-contiguous, writable; angle: n; the cloud's values, finite: of
+ * an infinite angle, libm's NaN and numpy's may differ in sign). The one kernel that calls libm's
  * cos and sin: numpy's float64 cos and sin are libm's on most builds, and behaviours/kernels.py uses this kernel
  * only where they agree on its probe angles (else numpy's run). */
 static PyObject *polar(PyObject *self, PyObject *args) {

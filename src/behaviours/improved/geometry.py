@@ -225,8 +225,8 @@ def free_travel_ahead_of(c: Cloud, half_width: float, without: npt.NDArray[np.in
     """:func:`free_travel_ahead` of a disc of ``half_width`` (m) among all the points and among all but those at
     positions ``without``: both values (m), from one computation of every point's."""
     native = kernels.KERNELS
-    if native is not None:
-        both: tuple[float, float] = native.ahead_of(c.x, c.y, half_width, without)
+    both: tuple[float, float] | None = None if native is None else native.ahead_of(c.x, c.y, half_width, without)
+    if both is not None:
         return both
     depth2 = half_width * half_width - c.y * c.y
     hit = depth2 > 0.0
