@@ -4,6 +4,7 @@ twin (``LD19_PURE_PYTHON``)."""
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 from types import SimpleNamespace
@@ -232,6 +233,24 @@ def test_polar_refuses_rows_it_cannot_fill() -> None:
     frozen.flags.writeable = False
     with pytest.raises(ValueError):
         NATIVE.polar(np.zeros(3), frozen)
+
+
+@compiled
+@given(st.one_of(values, st.floats(-20.0, 20.0)), st.integers(1, 400))
+def test_the_offsets_are_the_twins(heading: float, m: int) -> None:
+    """avoid's offsets of ``m`` headings round the circle from a heading (rad; any, NaN and infinities too):
+    the same bits with the kernel and with the twin (numpy's remainder)."""
+    assert NATIVE is not None
+    avoid = importlib.import_module("behaviours.improved.avoid")
+    headings = -math.pi + np.arange(m) * (2.0 * math.pi / m)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(avoid, "HEADINGS", headings)
+        patch.setattr(kernels, "KERNELS", None)
+        with np.errstate(invalid="ignore"):
+            want = avoid._off(heading)
+        patch.setattr(kernels, "KERNELS", NATIVE)
+        got = avoid._off(heading)
+    assert same(got, want)
 
 
 def test_the_kernels_are_built_where_c_is_required() -> None:

@@ -519,12 +519,43 @@ static PyObject *polar(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* offsets(headings, heading) -> array: avoid._off, |(h - heading + pi) mod 2pi - pi| for each heading h (rad), in
+ * the twin's operations: np.remainder is numpy's npy_divmod (fmod, then + 2pi when the sign differs from 2pi's,
+ * and +0 for a zero), which fmod, an exact operation, gives here to the bit. */
+static PyObject *offsets(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ho;
+    double heading;
+    if (!PyArg_ParseTuple(args, "Od", &ho, &heading)) return NULL;
+    PyArrayObject *h = as_f64(ho);
+    if (h == NULL) return NULL;
+    npy_intp n = PyArray_SIZE(h);
+    PyArrayObject *out = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_FLOAT64);
+    if (out != NULL) {
+        const double *hv = PyArray_DATA(h), turn = 2.0 * PI;
+        double *ov = PyArray_DATA(out);
+        for (npy_intp i = 0; i < n; i++) {
+            double v = hv[i] - heading;
+            v += PI;
+            double mod = fmod(v, turn);
+            if (mod != 0.0) {
+                if (mod < 0.0) mod += turn; /* 2pi > 0: a remainder of the other sign is moved up */
+            } else
+                mod = 0.0; /* copysign(0, 2pi) */
+            ov[i] = fabs(mod - PI);
+        }
+    }
+    Py_DECREF(h);
+    return (PyObject *)out;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
     {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
     {"bin_count", bin_count, METH_VARARGS, "window.nominal_increment's bins when none is a hole; -1: one; 0: the twin's."},
+    {"offsets", offsets, METH_VARARGS, "avoid._off: |each heading - heading| (rad), the short way round."},
     {"polar", polar, METH_VARARGS, "geometry.cloud's x, y (m) of a point scan, in place, by libm's cos and sin."},
     {"around", around, METH_VARARGS, "geometry.free_travel_around's free travels (m) per width, or None: the twin's."},
     {NULL, NULL, 0, NULL},

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .. import kernels
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
@@ -62,6 +63,15 @@ comes within the slack."""
 _DEFAULT = Params()
 _TURN = np.abs(HEADINGS)
 _TURN.flags.writeable = False  # a constant: |each heading| (rad), the turn it asks for
+
+
+def _constant(values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``values`` made read-only: a module's constant array."""
+    values.flags.writeable = False
+    return values
+
+
+_TABLE = _constant(np.cos(HEADINGS)), _constant(np.sin(HEADINGS))  # the headings' cosines, sines (free_travel_around)
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,7 +151,7 @@ def avoid(
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
         return twist, AvoidState(0.0, twist, now, trail, sampled, escape, c.bearings)
-    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
+    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance, table=_TABLE)
     if escape is not None and math.hypot(escape[1], escape[2]) >= ESCAPE_DISTANCE:
         escape, trail = None, trail[-1:]
     if escape is None and _confined(trail):
@@ -175,7 +185,12 @@ def avoid(
 
 
 def _off(heading: float) -> npt.NDArray[np.float64]:
-    """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round."""
+    """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round (``behaviours._kernels.offsets`` is the
+    compiled twin)."""
+    native = kernels.KERNELS
+    if native is not None:
+        done: npt.NDArray[np.float64] = native.offsets(HEADINGS, heading)
+        return done
     out: npt.NDArray[np.float64] = np.subtract(HEADINGS, heading)  # the same operations, in one array
     out += math.pi
     np.remainder(out, 2 * math.pi, out=out)

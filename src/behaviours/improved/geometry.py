@@ -145,7 +145,7 @@ def free_travel(c: Cloud, headings: F64, half_width: F64 | float, mask: npt.NDAr
     return out
 
 
-def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64]:
+def free_travel_around(c: Cloud, headings: F64, *half_widths: float, table: tuple[F64, F64] | None = None) -> list[F64]:
     """:func:`free_travel` for ``headings`` (rad) that divide the whole circle evenly from -pi (``-pi + k * 2 pi /
     len(headings)``, as :data:`behaviours.improved.avoid.HEADINGS`), for each of ``half_widths`` (m, one for every
     point): the same values, one array per width, in time linear in the number of points.
@@ -155,12 +155,13 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     point is paired with the headings within that angle of its bearing for the widest ``w`` (plus
     :data:`_MARGIN`), every pair is computed as :func:`free_travel` computes it (``x cos h + y sin h`` along,
     ``-x sin h + y cos h`` across), and the minimum per heading is taken over the pairs:
-    the same minimum over the same values.
+    the same minimum over the same values. ``table``: ``np.cos(headings)`` and ``np.sin(headings)``, if the caller
+    keeps them (constant headings).
     """
     m, n = headings.size, c.x.size
     if n == 0 or m == 0:
         return [np.full(headings.shape, np.inf) for _ in half_widths]
-    cs, sn = np.cos(headings), np.sin(headings)
+    cs, sn = (np.cos(headings), np.sin(headings)) if table is None else table
     native = kernels.KERNELS
     done = None if native is None else native.around(c.x, c.y, c.angle, c.range, cs, sn, half_widths, _MARGIN)
     if done is not None:
@@ -213,12 +214,22 @@ def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bo
     """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point,
     of the points ``mask`` keeps (all by default): the same value (m; along is ``x``, across is ``y`` exactly at
     heading 0, where ``x cos h + y sin h`` is ``x`` and ``-x sin h + y cos h`` is ``y`` but for the sign of a
-    zero), without the headings' axis."""
+    zero), without the headings' axis. One width for all the points: :func:`free_travel_ahead_of`'s first value,
+    the same computation."""
+    native = kernels.KERNELS
+    if native is not None and mask is None and isinstance(half_width, float):
+        both: tuple[float, float] | None = native.ahead_of(c.x, c.y, half_width, _NO_POINT)
+        if both is not None:
+            return both[0]
     x, y = (c.x, c.y) if mask is None else (c.x[mask], c.y[mask])
     w = np.asarray(half_width, dtype=np.float64)
     if mask is not None and w.ndim:
         w = w[mask]
     return _least(x, w * w - y * y)
+
+
+_NO_POINT = np.empty(0, dtype=np.intp)
+_NO_POINT.flags.writeable = False  # a constant: no position left out
 
 
 def free_travel_ahead_of(c: Cloud, half_width: float, without: npt.NDArray[np.intp]) -> tuple[float, float]:
