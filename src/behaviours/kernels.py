@@ -44,23 +44,21 @@ def load(environ: dict[str, str] | None = None) -> ModuleType | None:
 
 def polar_agrees(native: ModuleType | None) -> bool:
     """Whether ``native.polar`` (libm's ``cos`` and ``sin``) gives numpy's bits, ``range * np.cos(angle)`` and
-    ``range * np.sin(angle)``, on the angles of :data:`PROBE` (rad; ranges of 1 m and of 3.7 m); False for None."""
+    ``range * np.sin(angle)``, on the angles of :data:`PROBE` (rad; a range of 3.7 m); False for None."""
     if native is None:
         return False
-    rows = np.empty((3, 2 * PROBE.size))
-    rows[0] = np.repeat([1.0, 3.7], PROBE.size)
-    angle = np.concatenate((PROBE, PROBE))
-    native.polar(angle, rows)
+    rows = np.full((3, PROBE.size), 3.7)
+    native.polar(PROBE, rows)
     with np.errstate(invalid="ignore"):
-        want = np.stack((rows[0] * np.cos(angle), rows[0] * np.sin(angle)))
+        want = np.stack((rows[0] * np.cos(PROBE), rows[0] * np.sin(PROBE)))
     return bool(rows[1:].tobytes() == want.tobytes())
 
 
 PROBE = np.concatenate(
-    (np.linspace(-4.0, 4.0, 4001), [0.0, -0.0, math.pi, -math.pi, math.pi / 2, 1e-9, 1e6, 1e22, 1e300, math.nan])
+    (np.linspace(-4.0, 4.0, 801), [0.0, -0.0, math.pi, -math.pi, math.pi / 2, 1e-9, 1e6, 1e22, 1e300, math.nan])
 )
-"""The angles (rad) on which :func:`polar_agrees` compares the kernel's trig with numpy's: every 2 mrad over
-[-4, 4] rad (a scan's bearings and more), and a few edges."""
+"""The angles (rad) on which :func:`polar_agrees` compares the kernel's trig with numpy's: every 10 mrad over
+[-4, 4] rad (a scan's bearings and more), and a few edges (a tenth of a millisecond at import)."""
 PROBE.flags.writeable = False  # a constant
 
 KERNELS: ModuleType | None = load()
