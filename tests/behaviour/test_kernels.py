@@ -360,6 +360,6 @@ def test_the_bin_width_is_the_same_bits_either_way(
             patch.setattr(kernels, "KERNELS", native)
             try:
                 outcomes.append(nominal_increment(a))
-            except (ValueError, OverflowError) as exc:  # the twin's, on a NaN or an infinity
+            except (ValueError, ArithmeticError) as exc:  # the twin's, on a NaN, an infinity or angles 2 pi apart
                 outcomes.append(type(exc))
     assert same(outcomes[1], outcomes[0])
