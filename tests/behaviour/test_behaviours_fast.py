@@ -244,9 +244,7 @@ def test_the_gate_skips_only_runs_beyond_it(c: object, tx: float, ty: float, vx:
         gap = math.hypot(mx - track.x, my - track.y)
         if gap <= params.track_gate:
             want.append((gap, j, i, mx, my))
-    assert (
-        track_module._gated(c, found, candidates, track, track_module._motion(command, params.latency), params) == want
-    )
+    assert track_module._gated(c, found, candidates, track, geometry.motion(command, params.latency), params) == want
 
 
 def test_a_cut_is_decided_as_hypot_decides_it_even_at_the_gap() -> None:
@@ -322,3 +320,23 @@ def test_the_tracker_is_the_one_with_a_track_per_measurement(seed: int, shape: s
         seen += len(members) > 0
         state = track_module.TargetState(obs.track, Twist(rng.uniform(-0.3, 0.5), rng.uniform(-1.5, 1.5)), now)
     assert seen > 0  # the target was measured, not only coasted on
+
+
+def test_a_runs_mean_is_each_rows_own_sum_whatever_its_length() -> None:
+    """A run's mean from one reduction over the cloud's rows (``Runs.mean``) is, to the bit, each coordinate's
+    slice summed alone (numpy's pairwise sum, whose blocks change at 8 and 128 values), for runs of 1 to 700
+    points anywhere in the cloud, and for a run that wraps past the last point."""
+    rng = np.random.default_rng(7)
+    rows = rng.normal(0.0, 3.0, (3, 1000)) * rng.choice([1e-6, 1.0, 1e6], (3, 1000))
+    c = geometry.Cloud(np.zeros(1000), rows[0], rows[1], rows[2], 0.0, rows)
+    for size in [*range(1, 300), 383, 512, 513, 700]:
+        first = int(rng.integers(0, 1000 - size + 1))
+        found = geometry.Runs([first], [size], [1.0], [0.0], [0.0], [0.0], [0.0], [0.0])
+        want = (
+            float(np.add.reduce(rows[1, first : first + size])) / size,
+            float(np.add.reduce(rows[2, first : first + size])) / size,
+        )
+        assert np.array(found.mean(c, 0)).tobytes() == np.array(want).tobytes()
+    wrap = geometry.Runs([990], [30], [1.0], [0.0], [0.0], [0.0], [0.0], [0.0])
+    x, y = np.concatenate((rows[1, 990:], rows[1, :20])), np.concatenate((rows[2, 990:], rows[2, :20]))
+    assert wrap.mean(c, 0) == (float(np.add.reduce(x)) / 30, float(np.add.reduce(y)) / 30)

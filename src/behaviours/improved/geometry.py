@@ -22,6 +22,7 @@ __all__ = [
     "Bearings",
     "Cloud",
     "Cluster",
+    "Motion",
     "Runs",
     "cloud",
     "clusters",
@@ -32,6 +33,7 @@ __all__ = [
     "free_travel_ahead_of",
     "free_travel_along",
     "free_travel_around",
+    "motion",
     "ramp",
     "runs",
     "shape",
@@ -317,8 +319,13 @@ class Runs(NamedTuple):
         return np.concatenate((np.arange(a, n), np.arange(b - n)))
 
     def mean(self, c: Cloud, i: int) -> tuple[float, float]:
-        """Run ``i``'s mean ``x``, ``y`` (m) in cloud ``c``, as ``mean`` sums them, one run at a time."""
+        """Run ``i``'s mean ``x``, ``y`` (m) in cloud ``c``, as ``mean`` sums them, one run at a time (a run that
+        does not wrap, in one reduction over the cloud's rows: each row's is the pairwise sum of its slice, as
+        alone)."""
         a, b, n = self.first[i], self.first[i] + self.size[i], c.x.size
+        if b <= n and c.rows is not None:
+            sx, sy = np.add.reduce(c.rows[1:, a:b], axis=1).tolist()
+            return sx / self.size[i], sy / self.size[i]
         x, y = (
             (c.x[a:b], c.y[a:b])
             if b <= n
@@ -428,20 +435,36 @@ def ramp(free: float, params: Params) -> float:
     return min(1.0, free / params.brake_distance)
 
 
-def ego(x: float, y: float, command: Twist, dt: float) -> tuple[float, float]:
-    """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after ``dt`` s at ``command``
-    (an arc: the chord at half the turn, then the turn)."""
+class Motion(NamedTuple):
+    """The robot's motion over ``dt`` s at a command (an arc: the chord at half the turn, then the turn), as
+    :func:`ego` takes it out of a point: the chord ``ax``, ``ay`` (m) and the turn's cosine and sine, computed
+    once for every point it is taken out of (:func:`motion`)."""
+
+    ax: float
+    ay: float
+    cos: float
+    sin: float
+
+    def ego(self, x: float, y: float) -> tuple[float, float]:
+        """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after the motion."""
+        px, py = x - self.ax, y - self.ay
+        return self.cos * px + self.sin * py, -self.sin * px + self.cos * py
+
+
+def motion(command: Twist, dt: float) -> Motion:
+    """The :class:`Motion` of ``dt`` s at ``command`` (m/s, rad/s)."""
     turn = command.angular_z * dt
     ahead = command.linear_x * dt
-    px, py = x - ahead * math.cos(turn / 2), y - ahead * math.sin(turn / 2)
-    c, s = math.cos(turn), math.sin(turn)
-    return c * px + s * py, -s * px + c * py
+    return Motion(ahead * math.cos(turn / 2), ahead * math.sin(turn / 2), math.cos(turn), math.sin(turn))
+
+
+def ego(x: float, y: float, command: Twist, dt: float) -> tuple[float, float]:
+    """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after ``dt`` s at ``command``
+    (an arc: the chord at half the turn, then the turn; :meth:`Motion.ego`)."""
+    return motion(command, dt).ego(x, y)
 
 
 def ego_all(points: Iterable[tuple[float, float]], command: Twist, dt: float) -> tuple[tuple[float, float], ...]:
     """:func:`ego` of each of ``points`` (x, y in m): the same values, the motion's sines and cosines taken once."""
-    turn = command.angular_z * dt
-    ahead = command.linear_x * dt
-    ax, ay = ahead * math.cos(turn / 2), ahead * math.sin(turn / 2)
-    c, s = math.cos(turn), math.sin(turn)
-    return tuple((c * (x - ax) + s * (y - ay), -s * (x - ax) + c * (y - ay)) for x, y in points)
+    m = motion(command, dt)
+    return tuple(m.ego(x, y) for x, y in points)

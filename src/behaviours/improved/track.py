@@ -15,7 +15,7 @@ import numpy.typing as npt
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import Bearings, Cloud, Runs, cloud, ego, runs, step_time, wrap_angle
+from .geometry import Bearings, Cloud, Motion, Runs, cloud, motion, runs, step_time, wrap_angle
 from .params import Params, checked_params
 
 __all__ = ["Observation", "TargetState", "Track", "face", "observe"]
@@ -106,8 +106,9 @@ class Observation(NamedTuple):
 
 def _predict(t: Track, dt: float, command: Twist) -> Track:
     """``t`` moved on by ``dt`` s at its velocity, in the robot frame the command will have moved to."""
-    x, y = ego(t.x + t.vx * dt, t.y + t.vy * dt, command, dt)
-    c, s = math.cos(command.angular_z * dt), math.sin(command.angular_z * dt)
+    moved = motion(command, dt)  # ego()'s, whose turn's cosine and sine turn the velocity too
+    x, y = moved.ego(t.x + t.vx * dt, t.y + t.vy * dt)
+    c, s = moved.cos, moved.sin
     offset = math.hypot(t.x, t.y) - t.nearest
     return Track(x, y, c * t.vx + s * t.vy, -s * t.vx + c * t.vy, math.hypot(x, y) - offset, t.seen)
 
@@ -123,27 +124,6 @@ def _update(t: Track, kx: float, ky: float, nearest: float, dt: float, now: floa
     if speed > MAX_TARGET_SPEED:
         vx, vy = vx * MAX_TARGET_SPEED / speed, vy * MAX_TARGET_SPEED / speed
     return Track(t.x + ALPHA * ix, t.y + ALPHA * iy, vx, vy, nearest, now)
-
-
-class _Motion(NamedTuple):
-    """The robot's motion over the returns' age at a command, as :func:`~behaviours.improved.geometry.ego` has it:
-    the chord ``ax``, ``ay`` (m) and the turn's cosine and sine, computed once for every cluster of a call."""
-
-    ax: float
-    ay: float
-    cos: float
-    sin: float
-
-    def ego(self, x: float, y: float) -> tuple[float, float]:
-        """:func:`~behaviours.improved.geometry.ego` of the point ``x``, ``y`` (m): the same operations."""
-        px, py = x - self.ax, y - self.ay
-        return self.cos * px + self.sin * py, -self.sin * px + self.cos * py
-
-
-def _motion(command: Twist, age: float) -> _Motion:
-    """The :class:`_Motion` of ``age`` s at ``command``."""
-    turn, ahead = command.angular_z * age, command.linear_x * age
-    return _Motion(ahead * math.cos(turn / 2), ahead * math.sin(turn / 2), math.cos(turn), math.sin(turn))
 
 
 def observe(scan: Any, state: TargetState | None, now: float, params: Params) -> tuple[TargetState, Observation]:
@@ -167,17 +147,17 @@ def observe(scan: Any, state: TargetState | None, now: float, params: Params) ->
     found = runs(c, params.cluster_gap)
     widest = params.target_max_width
     candidates = [i for i, w in enumerate(found.width) if w <= widest]
-    motion = _motion(st.command, params.latency)
+    moved = motion(st.command, params.latency)  # the robot's over the returns' age
     if st.track is None:
         near = [i for i in candidates if found.nearest[i] <= params.threshold]
         if not near:
             return st, Observation(c, None, _NONE, dt, now)
         best = min(near, key=found.nearest.__getitem__)
-        kx, ky = motion.ego(*found.mean(c, best))
+        kx, ky = moved.ego(*found.mean(c, best))
         track = Track(kx, ky, 0.0, 0.0, found.nearest[best], now)
         return st, Observation(c, track, found.members(c.x.size, best), dt, now)
     track = _predict(st.track, dt, st.command)
-    gated = _gated(c, found, candidates, track, motion, params)
+    gated = _gated(c, found, candidates, track, moved, params)
     if gated:
         _, _, best, kx, ky = min(gated)
         track = _update(track, kx, ky, found.nearest[best], dt, now, params.latency)
@@ -192,18 +172,18 @@ _NONE.flags.writeable = False  # a constant: no return is the target
 
 
 def _gated(
-    c: Cloud, found: Runs, candidates: list[int], track: Track, motion: _Motion, params: Params
+    c: Cloud, found: Runs, candidates: list[int], track: Track, moved: Motion, params: Params
 ) -> list[tuple[float, int, int, float, float]]:
     """``(distance, j, run, x, y)`` of each candidate run ``candidates[j]`` whose mean, carried over the robot's
-    ``motion`` during the returns' age (``x``, ``y`` in m), lies within ``track_gate`` (m, ``distance``) of the
+    motion ``moved`` during the returns' age (``x``, ``y`` in m), lies within ``track_gate`` (m, ``distance``) of the
     track.
 
     A run's mean lies in its bounding box, so a run whose box is further than the gate (and a micrometre, far
     beyond the rounding) from the track, carried back to the returns' time, is not one; the means of the others
     only are computed."""
-    co, si = motion.cos, motion.sin
-    qx = co * track.x - si * track.y + motion.ax  # the inverse of ego()
-    qy = si * track.x + co * track.y + motion.ay
+    co, si = moved.cos, moved.sin
+    qx = co * track.x - si * track.y + moved.ax  # the inverse of ego()
+    qy = si * track.x + co * track.y + moved.ay
     reach = params.track_gate + 1e-6
     reach2, gate = reach * reach, params.track_gate
     x0, x1, y0, y1 = found.x0, found.x1, found.y0, found.y1
@@ -213,7 +193,7 @@ def _gated(
         dy = max(y0[i] - qy, 0.0, qy - y1[i])
         if dx * dx + dy * dy > reach2:
             continue
-        kx, ky = motion.ego(*found.mean(c, i))  # where the cluster is now
+        kx, ky = moved.ego(*found.mean(c, i))  # where the cluster is now
         gap = math.hypot(kx - track.x, ky - track.y)
         if gap <= gate:
             gated.append((gap, j, i, kx, ky))  # (gap, j) are unique: the rest is never compared
