@@ -209,9 +209,10 @@ class _Replace(ast.NodeTransformer):
         return super().visit(node)
 
 
-def mutated_source(mutant: Mutant) -> str:
-    """The source of ``mutant.path`` with the one mutation applied."""
-    tree = ast.parse((ROOT / mutant.path).read_text())
+def mutated_source(mutant: Mutant, source: str | None = None) -> str:
+    """The source of ``mutant.path`` (``source``, the run's copy of it, else the checkout's) with the one mutation
+    applied."""
+    tree = ast.parse((ROOT / mutant.path).read_text() if source is None else source)
     target = list(ast.walk(tree))[mutant.node]
     tree = ast.fix_missing_locations(_Replace(target, mutant.variant).visit(tree))
     return ast.unparse(tree)
@@ -254,7 +255,7 @@ def run_group(name: str, work: Path, chosen: list[Mutant], log: bool) -> list[di
             print(f"  unmutated {baseline:.0f} s, limit {limits[tests]:.0f} s: {' '.join(tests)}", flush=True)
         target = work / mutant.path
         original = target.read_text()
-        target.write_text(mutated_source(mutant))
+        target.write_text(mutated_source(mutant, original))  # the copy's: the checkout may change meanwhile
         try:
             verdict, seconds = _pytest(work, tests, limits[tests], name)
         finally:
