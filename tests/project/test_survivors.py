@@ -245,3 +245,18 @@ def test_a_batch_of_laserscans_ends_one_increment_before_the_turn() -> None:
             turn = 2 * math.pi if direction == "ccw" else -2 * math.pi
             assert batch.angle_increment == pytest.approx(turn / bins, rel=1e-12)
             assert batch.angle_max == pytest.approx(-math.pi + turn * (bins - 1) / bins, rel=1e-12)
+
+
+def test_the_runs_twin_cuts_where_the_gaps_are() -> None:
+    # improved.geometry._runs (the numpy twin of the runs kernel, which the improved tests no longer reach now that
+    # the kernel takes zeros), line 369: ``cuts + 1`` or ``cuts[:-1] + 1`` -> ``- 1`` put the bounds a point early
+    from behaviours.improved.geometry import _runs
+
+    # a cut after the last point (x: 1.05 -> 0 closes the turn): runs [2, 3] then [0, 1]
+    after_last = _runs(np.array([[1.0, 2.0, 3.0, 4.0], [0.0, 0.05, 1.0, 1.05], [0.0] * 4]), 0.1)
+    assert (after_last.first, after_last.size) == ([2, 0], [2, 2])
+    assert (after_last.x0, after_last.x1, after_last.nearest) == ([1.0, 0.0], [1.05, 0.05], [3.0, 1.0])
+    # no cut after the last (0.05 -> 0 is within the gap): the last point runs on into the first, runs [1, 2], [3, 0]
+    wraps = _runs(np.array([[1.0, 2.0, 3.0, 4.0], [0.0, 1.0, 1.05, 0.05], [0.0] * 4]), 0.1)
+    assert (wraps.first, wraps.size) == ([1, 3], [2, 2])
+    assert (wraps.x0, wraps.x1, wraps.nearest) == ([1.0, 0.0], [1.05, 0.05], [2.0, 1.0])
