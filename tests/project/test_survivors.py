@@ -249,7 +249,8 @@ def test_a_batch_of_laserscans_ends_one_increment_before_the_turn() -> None:
 
 def test_the_runs_twin_cuts_where_the_gaps_are() -> None:
     # improved.geometry._runs (the numpy twin of the runs kernel, which the improved tests no longer reach now that
-    # the kernel takes zeros), line 369: ``cuts + 1`` or ``cuts[:-1] + 1`` -> ``- 1`` put the bounds a point early
+    # the kernel takes zeros), line 369: ``cuts + 1`` or ``cuts[:-1] + 1`` -> ``- 1`` put the bounds a point early,
+    # ``cuts[-1] == n - 1`` -> ``!=`` joined the wrong runs; line 366: a slice's 1 -> 2 measured the wrong steps
     from behaviours.improved.geometry import _runs
 
     # a cut after the last point (x: 1.05 -> 0 closes the turn): runs [2, 3] then [0, 1]
@@ -260,3 +261,61 @@ def test_the_runs_twin_cuts_where_the_gaps_are() -> None:
     wraps = _runs(np.array([[1.0, 2.0, 3.0, 4.0], [0.0, 1.0, 1.05, 0.05], [0.0] * 4]), 0.1)
     assert (wraps.first, wraps.size) == ([1, 3], [2, 2])
     assert (wraps.x0, wraps.x1, wraps.nearest) == ([1.0, 0.0], [1.05, 0.05], [2.0, 1.0])
+
+
+def test_the_seed_bin_width_of_one_angle_and_of_two() -> None:
+    # behaviours.window.nominal_increment, line 236: ``angle.size < 2`` -> ``<= 2`` gave two angles the whole
+    # circle; line 237: the whole circle 2 pi -> 3 pi for one angle
+    from behaviours.window import nominal_increment
+
+    assert nominal_increment(np.array([0.3])) == 2 * math.pi
+    assert nominal_increment(np.array([])) == 2 * math.pi
+    assert nominal_increment(np.array([-math.pi / 2, math.pi / 2])) == math.pi  # half a turn apart: two bins
+
+
+def test_the_median_of_an_even_count_is_the_mean_of_the_middle_two() -> None:
+    # behaviours.window._median, line 269: ``part[n // 2 - 1]`` -> ``part[n // 2 + 1]``
+    from behaviours.window import _median
+
+    assert _median(np.array([4.0, 1.0, 3.0, 2.0])) == 2.5
+    assert _median(np.array([0.2, 0.1])) == (0.1 + 0.2) / 2.0
+    assert _median(np.array([5.0, 1.0, 3.0])) == 3.0
+
+
+def test_seed_view_of_an_empty_laserscan_is_empty() -> None:
+    # behaviours.window.seed_view, line 141: ``n == 0`` -> ``n == -1`` turned no ray into a whole turn of them
+    from types import SimpleNamespace
+
+    from behaviours.window import seed_view
+
+    empty = SimpleNamespace(angle_min=0.5, angle_increment=2 * math.pi / 360, ranges=np.array([]))
+    assert seed_view(empty).ranges.size == 0
+
+
+def test_improved_goto_at_its_goal_stops_with_no_heading() -> None:
+    # behaviours.improved.goto, line 171: the state of a reached goal held heading 0.0 -> 1.0 rad
+    from types import SimpleNamespace
+
+    from behaviours.improved import goto
+
+    scan = SimpleNamespace(angle_min=-math.pi, angle_increment=2 * math.pi / 360, ranges=np.full(360, 3.0))
+    twist, state = goto(scan, None, now=1.0, goal=(0.01, 0.0))
+    assert twist == (0.0, 0.0) and state.reached and state.heading == 0.0
+
+
+def test_improved_goto_a_goal_deep_behind_a_wall_is_not_inside_it() -> None:
+    # behaviours.improved.goto._inside, line 63: GOAL_DEPTH 0.4 -> 1.4 m took a goal 0.6 m behind a wall's
+    # clearance for one inside the wall
+    from types import SimpleNamespace
+
+    from behaviours.improved import Params
+    from behaviours.improved.geometry import cloud
+    from behaviours.improved.goto import _inside
+
+    p = Params()
+    a = np.linspace(-math.pi, math.pi, 720, endpoint=False)
+    wall = np.where(np.abs(a) < 1.2, 0.6 / np.cos(np.clip(a, -1.2, 1.2)), np.inf)  # a wall at x = 0.6 m ahead
+    c = cloud(SimpleNamespace(angle=a, range=wall))
+    for depth, inside in ((0.2, True), (0.6, False)):  # beyond the clearance, the goal straight ahead
+        d = 0.6 + p.clearance + depth
+        assert _inside(c, d, 0.0, d, 0.0, p) is inside
