@@ -19,8 +19,10 @@ from ..twist import Twist
 from .params import Params
 
 __all__ = [
+    "Bearings",
     "Cloud",
     "Cluster",
+    "Motion",
     "Runs",
     "cloud",
     "clusters",
@@ -31,6 +33,7 @@ __all__ = [
     "free_travel_ahead_of",
     "free_travel_along",
     "free_travel_around",
+    "motion",
     "ramp",
     "runs",
     "shape",
@@ -46,11 +49,23 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+class Bearings(NamedTuple):
+    """The cosines and sines of a LaserScan's bearings (rad), in increasing angle, for its ``key``
+    (:attr:`behaviours.inputs.Sorted.key`: ``angle_min``, ``angle_increment`` in rad and the number of bins),
+    which alone fixes them: kept in a behaviour's state, so that the next scan of the same geometry takes them
+    instead of computing them again (read-only arrays; a scan of another geometry computes its own)."""
+
+    key: tuple[float, float, int]
+    cos: F64
+    sin: F64
+
+
 class Cloud(NamedTuple):
     """The scan's returns, in increasing angle: ``angle`` (rad), ``range`` (m), ``x``, ``y`` (m); ``scan_time`` is
     the scan's duration (s; its ``scan_time`` attribute, else 0), which bounds how skewed the points are.
     ``rows`` is ``range``, ``x`` and ``y`` as the rows of one ``(3, n)`` array (their storage: :func:`cloud` makes
-    the three as its rows, so one reduction covers them), or None."""
+    the three as its rows, so one reduction covers them), or None. ``bearings``: a LaserScan's
+    :class:`Bearings` (for the next call), None for a point scan."""
 
     angle: F64
     range: F64
@@ -58,30 +73,56 @@ class Cloud(NamedTuple):
     y: F64
     scan_time: float
     rows: F64 | None = None
+    bearings: Bearings | None = None
 
 
-def cloud(scan: Any) -> Cloud:
+def cloud(scan: Any, bearings: Bearings | None = None) -> Cloud:
     """The usable returns of ``scan`` (either shape; finite, > 0, within its ``range_min``/``range_max``), as points
-    in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres."""
+    in metres in the robot frame (REP-103: x forward, y left) with their bearings in radians and ranges in metres.
+
+    ``bearings``: those of the last LaserScan (:attr:`Cloud.bearings`), taken if this scan's key is theirs (the
+    same cosines and sines: the same angles), else computed; ``x`` and ``y`` are the same bits either way."""
     p = sorted_points(scan)  # sorted first, then the returns kept: the same order (the sort is stable)
     native = kernels.KERNELS
-    a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
-    r = rows[0]
-    x = np.multiply(r, np.cos(a), out=rows[1])
-    y = np.multiply(r, np.sin(a), out=rows[2])
     t = float(getattr(scan, "scan_time", 0.0) or 0.0)
-    return Cloud(a, r, x, y, t if math.isfinite(t) and t > 0 else 0.0, rows)
+    t = t if math.isfinite(t) and t > 0 else 0.0
+    if p.key is None:
+        a, rows = _returns(p) if native is None else native.returns(p.angle, p.order, p.range, p.range_min, p.range_max)
+        if native is not None and kernels.POLAR:  # libm's cos and sin, numpy's here (see behaviours.kernels)
+            native.polar(a, rows)
+        else:
+            np.multiply(rows[0], np.cos(a), out=rows[1])
+            np.multiply(rows[0], np.sin(a), out=rows[2])
+        return Cloud(a, rows[0], rows[1], rows[2], t, rows)
+    trig = bearings if bearings is not None and bearings.key == p.key else _bearings(p.key, p.angle)
+    if native is None:
+        a, rows = _returns(p, trig)
+    else:
+        a, rows = native.returns(p.angle, p.order, p.range, p.range_min, p.range_max, trig.cos, trig.sin)
+    return Cloud(a, rows[0], rows[1], rows[2], t, rows, trig)
 
 
-def _returns(p: Sorted) -> tuple[F64, F64]:
+def _bearings(key: tuple[float, float, int], angle: F64) -> Bearings:
+    """The :class:`Bearings` of ``angle`` (rad, a LaserScan's sorted angles, of ``key``), read-only."""
+    cos, sin = np.cos(angle), np.sin(angle)
+    cos.flags.writeable = False
+    sin.flags.writeable = False
+    return Bearings(key, cos, sin)
+
+
+def _returns(p: Sorted, trig: Bearings | None = None) -> tuple[F64, F64]:
     """The usable returns of the sorted points ``p``: their angles (rad, increasing) and a ``(3, n)`` array whose
-    first row holds their ranges (m) in that order, the other two left for ``x`` and ``y``. The numpy twin of
+    first row holds their ranges (m) in that order, the other two left for ``x`` and ``y``, or, given ``trig``
+    (the cosines and sines of ``p``'s angles), holding ``range * cos`` and ``range * sin`` (m). The numpy twin of
     ``behaviours._kernels.returns``."""
     r = p.range if p.order is None else p.range[p.order]
     ok = usable_ranges(r, p.range_min, p.range_max)
     a = p.angle[ok]
     rows = np.empty((3, a.size))
     np.compress(ok, r, out=rows[0])
+    if trig is not None:
+        np.multiply(rows[0], trig.cos[ok], out=rows[1])
+        np.multiply(rows[0], trig.sin[ok], out=rows[2])
     return a, rows
 
 
@@ -106,7 +147,7 @@ def free_travel(c: Cloud, headings: F64, half_width: F64 | float, mask: npt.NDAr
     return out
 
 
-def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64]:
+def free_travel_around(c: Cloud, headings: F64, *half_widths: float, table: tuple[F64, F64] | None = None) -> list[F64]:
     """:func:`free_travel` for ``headings`` (rad) that divide the whole circle evenly from -pi (``-pi + k * 2 pi /
     len(headings)``, as :data:`behaviours.improved.avoid.HEADINGS`), for each of ``half_widths`` (m, one for every
     point): the same values, one array per width, in time linear in the number of points.
@@ -116,23 +157,25 @@ def free_travel_around(c: Cloud, headings: F64, *half_widths: float) -> list[F64
     point is paired with the headings within that angle of its bearing for the widest ``w`` (plus
     :data:`_MARGIN`), every pair is computed as :func:`free_travel` computes it (``x cos h + y sin h`` along,
     ``-x sin h + y cos h`` across), and the minimum per heading is taken over the pairs:
-    the same minimum over the same values.
+    the same minimum over the same values. ``table``: ``np.cos(headings)`` and ``np.sin(headings)``, if the caller
+    keeps them (constant headings).
     """
     m, n = headings.size, c.x.size
     if n == 0 or m == 0:
         return [np.full(headings.shape, np.inf) for _ in half_widths]
+    cs, sn = (np.cos(headings), np.sin(headings)) if table is None else table
+    native = kernels.KERNELS
+    done = None if native is None else native.around(c.x, c.y, c.angle, c.range, cs, sn, half_widths, _MARGIN)
+    if done is not None:
+        return list(done)
     spacing = 2.0 * math.pi / m
     where = (c.angle + math.pi) / spacing  # the point's bearing, in headings from the first
     reach = np.arcsin(np.minimum(max(half_widths) / c.range, 1.0)) / spacing + _MARGIN
     lo = np.ceil(where - reach).astype(np.intp)
     count = np.minimum(np.floor(where + reach).astype(np.intp) - lo + 1, m)
     # Pair k of a point is heading lo + k, stored at lo + k + m in three turns of headings (-m/4 <= lo < 5m/4).
-    cs, sn = np.cos(headings), np.sin(headings)
     table = np.concatenate((cs, cs, cs)), np.concatenate((sn, sn, sn))
     best = np.full((len(half_widths), 3 * m), np.inf)
-    native = kernels.KERNELS
-    if native is not None and native.pairs(c.x, c.y, lo + m, count, *table, half_widths, best):
-        return list(best.reshape(len(half_widths), 3, m).min(axis=1))
     for a in range(0, n, _CHUNK):  # a chunk's pairs stay in the cache between the operations on them
         part = slice(a, a + _CHUNK)
         _pairs(c.x[part], c.y[part], lo[part] + m, count[part], table, half_widths, best)
@@ -173,7 +216,13 @@ def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bo
     """:func:`free_travel` straight ahead (heading 0), with one ``half_width`` (m) for all points or one per point,
     of the points ``mask`` keeps (all by default): the same value (m; along is ``x``, across is ``y`` exactly at
     heading 0, where ``x cos h + y sin h`` is ``x`` and ``-x sin h + y cos h`` is ``y`` but for the sign of a
-    zero), without the headings' axis."""
+    zero), without the headings' axis. One width for all the points: :func:`free_travel_ahead_of`'s first value,
+    the same computation."""
+    native = kernels.KERNELS
+    if native is not None and mask is None and isinstance(half_width, float):
+        both: tuple[float, float] | None = native.ahead_of(c.x, c.y, half_width, _NO_POINT)
+        if both is not None:
+            return both[0]
     x, y = (c.x, c.y) if mask is None else (c.x[mask], c.y[mask])
     w = np.asarray(half_width, dtype=np.float64)
     if mask is not None and w.ndim:
@@ -181,12 +230,16 @@ def free_travel_ahead(c: Cloud, half_width: F64 | float, mask: npt.NDArray[np.bo
     return _least(x, w * w - y * y)
 
 
+_NO_POINT = np.empty(0, dtype=np.intp)
+_NO_POINT.flags.writeable = False  # a constant: no position left out
+
+
 def free_travel_ahead_of(c: Cloud, half_width: float, without: npt.NDArray[np.intp]) -> tuple[float, float]:
     """:func:`free_travel_ahead` of a disc of ``half_width`` (m) among all the points and among all but those at
     positions ``without``: both values (m), from one computation of every point's."""
     native = kernels.KERNELS
-    if native is not None:
-        both: tuple[float, float] = native.ahead_of(c.x, c.y, half_width, without)
+    both: tuple[float, float] | None = None if native is None else native.ahead_of(c.x, c.y, half_width, without)
+    if both is not None:
         return both
     depth2 = half_width * half_width - c.y * c.y
     hit = depth2 > 0.0
@@ -265,22 +318,25 @@ class Runs(NamedTuple):
             return np.arange(a, b)
         return np.concatenate((np.arange(a, n), np.arange(b - n)))
 
-    def cluster(self, c: Cloud, i: int) -> Cluster:
-        """Run ``i`` as a :class:`Cluster`: its means (m) as ``mean`` sums them, one run at a time."""
+    def mean(self, c: Cloud, i: int) -> tuple[float, float]:
+        """Run ``i``'s mean ``x``, ``y`` (m) in cloud ``c``, as ``mean`` sums them, one run at a time (a run that
+        does not wrap, in one reduction over the cloud's rows: each row's is the pairwise sum of its slice, as
+        alone)."""
         a, b, n = self.first[i], self.first[i] + self.size[i], c.x.size
+        if b <= n and c.rows is not None:
+            sx, sy = np.add.reduce(c.rows[1:, a:b], axis=1).tolist()
+            return sx / self.size[i], sy / self.size[i]
         x, y = (
             (c.x[a:b], c.y[a:b])
             if b <= n
             else (np.concatenate((c.x[a:], c.x[: b - n])), np.concatenate((c.y[a:], c.y[: b - n])))
         )
         size = self.size[i]
-        return Cluster(
-            float(np.add.reduce(x)) / size,
-            float(np.add.reduce(y)) / size,
-            self.nearest[i],
-            self.width[i],
-            self.members(n, i),
-        )
+        return float(np.add.reduce(x)) / size, float(np.add.reduce(y)) / size
+
+    def cluster(self, c: Cloud, i: int) -> Cluster:
+        """Run ``i`` as a :class:`Cluster`: its means (m, :meth:`mean`), figures and members."""
+        return Cluster(*self.mean(c, i), self.nearest[i], self.width[i], self.members(c.x.size, i))
 
 
 def runs(c: Cloud, gap: float) -> Runs:
@@ -303,8 +359,8 @@ def runs(c: Cloud, gap: float) -> Runs:
 
 def _runs(rows: F64, gap: float) -> Runs:
     """:func:`runs` of a cloud of at least one point given as its ``rows`` (range, x, y in m): the numpy twin of
-    ``behaviours._kernels.runs`` (which leaves a value zero or not finite, and a distance at the gap's edge, to
-    it)."""
+    ``behaviours._kernels.runs`` (which leaves a value not finite, and a distance at the gap's edge, to it). A
+    figure of zero is +0.0 in both."""
     n = rows.shape[1]
     to_next = np.empty((2, n))  # from point i to point i+1 (mod n), in x and in y
     np.subtract(rows[1:, 1:], rows[1:, :-1], out=to_next[:, :-1])
@@ -312,8 +368,11 @@ def _runs(rows: F64, gap: float) -> Runs:
     cuts = np.flatnonzero(_beyond(to_next[0], to_next[1], gap))
     bounds = cuts[:-1] + 1 if cuts.size and cuts[-1] == n - 1 else cuts + 1  # a cut after the last: none wraps
     bounds = np.concatenate(([0], bounds))
-    near, x0, y0 = np.minimum.reduceat(rows, bounds, axis=1).tolist()
-    x1, y1 = np.maximum.reduceat(rows[1:], bounds, axis=1).tolist()
+    least, most = np.minimum.reduceat(rows, bounds, axis=1), np.maximum.reduceat(rows[1:], bounds, axis=1)
+    least += 0.0  # a zero as +0.0: which of two signed zeros a reduction keeps is its order's, not the data's
+    most += 0.0
+    near, x0, y0 = least.tolist()
+    x1, y1 = most.tolist()
     first = bounds.tolist()
     size = [b - a for a, b in zip(first, [*first[1:], n], strict=True)]
     if first[-1] != first[0] and cuts[-1] != n - 1:  # the last segment runs on into the first: one run
@@ -376,20 +435,36 @@ def ramp(free: float, params: Params) -> float:
     return min(1.0, free / params.brake_distance)
 
 
-def ego(x: float, y: float, command: Twist, dt: float) -> tuple[float, float]:
-    """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after ``dt`` s at ``command``
-    (an arc: the chord at half the turn, then the turn)."""
+class Motion(NamedTuple):
+    """The robot's motion over ``dt`` s at a command (an arc: the chord at half the turn, then the turn), as
+    :func:`ego` takes it out of a point: the chord ``ax``, ``ay`` (m) and the turn's cosine and sine, computed
+    once for every point it is taken out of (:func:`motion`)."""
+
+    ax: float
+    ay: float
+    cos: float
+    sin: float
+
+    def ego(self, x: float, y: float) -> tuple[float, float]:
+        """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after the motion."""
+        px, py = x - self.ax, y - self.ay
+        return self.cos * px + self.sin * py, -self.sin * px + self.cos * py
+
+
+def motion(command: Twist, dt: float) -> Motion:
+    """The :class:`Motion` of ``dt`` s at ``command`` (m/s, rad/s)."""
     turn = command.angular_z * dt
     ahead = command.linear_x * dt
-    px, py = x - ahead * math.cos(turn / 2), y - ahead * math.sin(turn / 2)
-    c, s = math.cos(turn), math.sin(turn)
-    return c * px + s * py, -s * px + c * py
+    return Motion(ahead * math.cos(turn / 2), ahead * math.sin(turn / 2), math.cos(turn), math.sin(turn))
+
+
+def ego(x: float, y: float, command: Twist, dt: float) -> tuple[float, float]:
+    """The point (``x``, ``y``) m of the robot frame, in the frame the robot reaches after ``dt`` s at ``command``
+    (an arc: the chord at half the turn, then the turn; :meth:`Motion.ego`)."""
+    return motion(command, dt).ego(x, y)
 
 
 def ego_all(points: Iterable[tuple[float, float]], command: Twist, dt: float) -> tuple[tuple[float, float], ...]:
     """:func:`ego` of each of ``points`` (x, y in m): the same values, the motion's sines and cosines taken once."""
-    turn = command.angular_z * dt
-    ahead = command.linear_x * dt
-    ax, ay = ahead * math.cos(turn / 2), ahead * math.sin(turn / 2)
-    c, s = math.cos(turn), math.sin(turn)
-    return tuple((c * (x - ax) + s * (y - ay), -s * (x - ax) + c * (y - ay)) for x, y in points)
+    m = motion(command, dt)
+    return tuple(m.ego(x, y) for x, y in points)
