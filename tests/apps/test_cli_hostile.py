@@ -18,7 +18,8 @@ from ld19.apps.cli import build_parser, main
 from ld19.sim import VirtualLD19, room
 
 HOSTILE = ["nan", "inf", "-inf", "-1", "1e308", "9" * 30, "-" + "9" * 30, "", "1e3x", "0x10"]
-NOT_NUMERIC = {"_model_name", "_direction", "_scenario_names", "_behaviour_names"}  # names and a direction: no numbers
+#: names and a direction: no numbers
+NOT_NUMERIC = {"_model_name", "_direction", "_scenario_names", "_behaviour_names", "_course_kinds"}
 
 
 def commands() -> Iterator[tuple[str, argparse.ArgumentParser]]:

@@ -63,3 +63,35 @@ def test_goto_beside_another_behaviour_and_both_families(tmp_path: Path, capsys:
     assert "#### Named scenarios" in text and "#### Goal courses: 1 courses" in text
     with pytest.raises(LD19ValueError, match=r"^course 'behind-x': expected FAMILY-SEED"):
         run_evaluation(0, 0, None, behaviour_names=["goto"], course_names=["behind-x"])
+
+
+def test_worker_processes_give_the_serial_report(tmp_path: Path) -> None:
+    from ld19.apps.goal_evaluation import goal_report
+    from ld19.sim.registry import behaviour_registry
+
+    entries = [e for e in behaviour_registry().entries("goto") if e.family == "improved"]
+    chosen = chosen_courses(["behind-0", "inside-0", "behind-1"])
+    ticks: list[list[str]] = [[], []]
+    serial = goal_report(entries, chosen, lambda s, label: ticks[0].append(label), jobs=1)
+    parallel = goal_report(entries, chosen, lambda s, label: ticks[1].append(label), jobs=2)
+    assert [r["course"] for r in serial["runs"]] == ["behind-0", "inside-0", "behind-1"]
+    assert parallel == serial and ticks[0] == ticks[1] and len(ticks[0]) == 3
+    assert any(r["success"] for r in serial["runs"]) and len({r["seconds"] for r in serial["runs"]}) == 3
+    with pytest.raises(LD19ValueError, match=r"^jobs=0 is out of range"):
+        goal_report(entries, chosen, lambda s, label: None, jobs=0)
+
+
+def test_kinds_pick_the_courses_of_a_kind(tmp_path: Path) -> None:
+    from ld19.apps.goal_evaluation import kind_courses
+
+    assert kind_courses(["utrap", "inside"], quick=True) == ("utrap-0", "inside-0")
+    assert kind_courses(["inside"]) == tuple(f"inside-{s}" for s in range(courses.FAMILIES["inside"]))
+    with pytest.raises(LD19ValueError, match=r"^course kinds \['maze'\]"):
+        kind_courses(["maze"])
+    out = tmp_path / "one.json"
+    argv = ["evaluate", "--behaviours", "goto", "--family", "improved", "--kinds", "inside", "--quick"]
+    assert main([*argv, "--jobs", "1", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["goals"]["courses"] == ["inside-0"]
+    with pytest.raises(SystemExit) as stop:
+        main([*argv, "--kinds", "maze"])
+    assert stop.value.code == 2

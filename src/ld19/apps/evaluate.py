@@ -202,6 +202,7 @@ def run_evaluation(
     seconds_scale: float = 1.0,
     behaviour_names: Sequence[str | BehaviourEntry] | None = None,
     course_names: Sequence[str] | None = None,
+    jobs: int = 1,
 ) -> int:
     """Evaluate ``family`` (``seed``, ``improved`` or ``both``) in ``rooms`` random rooms, :func:`pole_rooms` thin-pole
     rooms and the named :data:`~ld19.sim.scenarios.SCENARIOS` of the behaviours evaluated (only those in
@@ -211,7 +212,8 @@ def run_evaluation(
     ``seconds_scale`` (> 0) multiplies every run's simulated seconds (``--quick``: :data:`QUICK_SCALE`). An existing
     ``out_json`` is refused before the run unless ``force``; the file is published whole (the command line's output
     rule). A behaviour that steers to a goal runs on the goal courses ``course_names`` (``FAMILY-SEED``; ``None``:
-    all), at their full time limits, listed under the report's ``goals``.
+    all), at their full time limits, listed under the report's ``goals``, driven by ``jobs`` worker processes (1: in
+    this process; the same report either way, see :func:`~ld19.apps.goal_evaluation.goal_report`).
     """
     from .cli.safety import refuse_existing, safe_output
 
@@ -248,7 +250,7 @@ def run_evaluation(
     for i in range(pole_rooms(in_rooms)):
         records += _room_runs("poles", pole_room(seed + i), i, seed, entries, tick, seconds_scale)
     scenario_records = _scenario_runs(scenarios, entries, tick, seed, seconds_scale)
-    goal_part = goal_report(steering, chosen, lambda secs, label: tick(None, secs, label)) if steering else None
+    goal_part = goal_report(steering, chosen, lambda secs, label: tick(None, secs, label), jobs) if steering else None
     head = _header(entries, families, seconds_scale)
     report = {"families": head.pop("families"), "rooms": in_rooms, "pole_rooms": pole_rooms(in_rooms), "seed": seed}
     report |= head | {

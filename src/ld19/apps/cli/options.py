@@ -145,6 +145,7 @@ LIMITS: Final[dict[str, Limit]] = {
     "--max-clients": Limit(1, 10_000, "clients", integer=True),
     "--max-backlog": Limit(0.1, 4096, "MB"),  # at least the guard's 64 kB read
     "--workers": Limit(1, 1024, "workers", integer=True),
+    "--jobs": Limit(1, 1024, "worker processes", integer=True),
     "--goal": Limit(-10_000, 10_000, "m"),  # each of x and y
 }
 

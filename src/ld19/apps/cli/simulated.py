@@ -124,7 +124,44 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
         help="behaviour family: seed (the seed robot's exact behaviours), improved (behaviours.improved), or both "
         "side by side (default: seed)",
     )
+    p.add_argument(
+        "--kinds",
+        type=_course_kinds,
+        default=None,
+        metavar="KIND[,KIND...]",
+        help="goto: only the goal courses of these kinds, separated by commas (poles, office, utrap, forest, behind, "
+        "inside; default: all; with --quick the first of each)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=number("--jobs"),
+        default=None,
+        metavar="N",
+        help="goto: drive the goal courses in N worker processes, the same results as one (default: the cores this "
+        "process may use)",
+    )
     add_force(p)
+
+
+def _course_kinds(text: str) -> tuple[str, ...]:
+    """``--kinds``: names of :data:`ld19.sim.courses.FAMILIES`, separated by commas (a wrong one lists them)."""
+    from ...sim.courses import FAMILIES
+
+    kinds = tuple(k.strip() for k in text.split(","))
+    unknown = [k for k in kinds if k not in FAMILIES]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, unknown))}: expected kinds among {', '.join(FAMILIES)}")
+    return kinds
+
+
+def _jobs(args: argparse.Namespace) -> int:
+    """``--jobs``, or the cores this process may use (all the machine's where that is not known)."""
+    import os
+
+    if args.jobs is not None:
+        return int(args.jobs)
+    affinity = getattr(os, "sched_getaffinity", None)
+    return len(affinity(0)) if affinity is not None else os.cpu_count() or 1
 
 
 def _scenario_names(text: str) -> tuple[str, ...] | None:
@@ -156,8 +193,12 @@ def _behaviour_names(text: str) -> tuple[str, ...]:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from ..evaluate import QUICK_ROOMS, QUICK_SCALE, QUICK_SCENARIOS, run_evaluation
-    from ..goal_evaluation import QUICK_COURSES
+    from ..goal_evaluation import QUICK_COURSES, kind_courses
 
+    if args.kinds is not None:
+        course_names: tuple[str, ...] | None = kind_courses(args.kinds, quick=args.quick)
+    else:
+        course_names = QUICK_COURSES if args.quick else None
     rooms = args.rooms if args.rooms is not None else QUICK_ROOMS if args.quick else 100
     scenarios = args.scenarios if args.scenarios is not None or not args.quick else QUICK_SCENARIOS
     return run_evaluation(
@@ -170,7 +211,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         scenario_names=scenarios,
         seconds_scale=QUICK_SCALE if args.quick else 1.0,
         behaviour_names=args.behaviours,
-        course_names=QUICK_COURSES if args.quick else None,
+        course_names=course_names,
+        jobs=_jobs(args),
     )
 
 
