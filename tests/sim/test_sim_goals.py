@@ -3,6 +3,7 @@ short closed-loop runs of the improved goto: to a goal in the open, and to one i
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -72,7 +73,10 @@ def test_the_table_per_family_and_all() -> None:
     assert (a["runs"], a["success_pct"], a["contacts"], a["median_time_ratio"]) == (3, 66.7, 2, 1.6)
     assert (b["runs"], b["success_pct"], b["median_time_ratio"]) == (1, 100.0, 3.0)
     assert (both["runs"], both["success_pct"], both["contacts"], both["median_time_ratio"]) == (4, 75.0, 2, 2.0)
-    assert both["worst_oscillation_s"] == 4.0 and both["min_clearance_m"] == 0.05
+    assert both["worst_oscillation_s"] == 4.0 and both["min_clearance_m"] == 0.05 and both["circling_runs"] == 0
+    circling = dataclasses.replace(run("a", "a-3", True, 30.0), oscillation_s=goals.CIRCLING + 0.5)
+    edge = dataclasses.replace(run("a", "a-4", True, 30.0), oscillation_s=goals.CIRCLING)  # not more than the bound
+    assert goals.table([circling, edge, *a_runs])[0]["circling_runs"] == 1
 
 
 def _hall(name: str) -> World:

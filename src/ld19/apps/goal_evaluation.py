@@ -97,12 +97,14 @@ def _runs(entry: BehaviourEntry, chosen: Sequence[Course], params: Any, jobs: in
 def goal_report(
     entries: Sequence[BehaviourEntry], chosen: Sequence[Course], tick: Callable[[float, str], None], jobs: int = 1
 ) -> Record:
-    """Every entry of ``entries`` on every course of ``chosen``: the courses, each family's parameters, the runs
-    and per family its :func:`~ld19.sim.goals.table`; ``tick(seconds, label)`` after each run with the course's time
-    limit (s). ``jobs`` (>= 1) worker processes drive the courses (1: this process; the same report either way)."""
+    """Every entry of ``entries`` on every course of ``chosen``: the courses, the base, the circling bound (s),
+    each family's parameters, the runs and per family its :func:`~ld19.sim.goals.table`; ``tick(seconds, label)``
+    after each run with the course's time limit (s). ``jobs`` (>= 1) worker processes drive the courses (1: this
+    process; the same report either way)."""
     jobs = integer("jobs", jobs, 1, int(LIMITS["--jobs"].hi), "worker processes")
     limit = {c.name: c.seconds for c in chosen}
-    report: Record = {"courses": list(limit), "robot": _robot(), "params": {}, "runs": [], "tables": {}}
+    report: Record = {"courses": list(limit), "robot": _robot(), "circling_s": goals.CIRCLING, "params": {}}
+    report |= {"runs": [], "tables": {}}
     for entry in entries:
         params, runs = _params(entry), []
         for run in _runs(entry, chosen, params, jobs):

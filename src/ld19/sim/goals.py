@@ -37,12 +37,15 @@ from .robot import Robot, RobotConfig
 from .sensor import VirtualLD19
 from .sensor_config import SensorConfig
 
-__all__ = ["GOTO", "NEAREST_TOLERANCE", "ROBOT", "GoalRun", "drive_to", "evaluate", "goal_params", "table"]
+__all__ = ["CIRCLING", "GOTO", "NEAREST_TOLERANCE", "ROBOT", "GoalRun", "drive_to", "evaluate", "goal_params", "table"]
 
 ROBOT: Final = RobotConfig(footprint_radius=0.2, max_linear=0.3)
 """The base of the goal courses: a 0.2 m footprint radius, 0.3 m/s top speed."""
 NEAREST_TOLERANCE: Final = 0.3
 """m: a goal inside an obstacle is handled when the robot stops within this of the nearest safe point."""
+CIRCLING: Final = 10.0
+"""s: a run that stays longer than this inside one circle of 0.5 m radius is counted as circling (the table's
+``circling_runs``; issue 27 asks for none)."""
 GOTO: Final[Mapping[str, Callable[..., tuple[Any, Any]]]] = MappingProxyType(
     {"seed": behaviours.goto, "improved": behaviours.improved.goto}
 )
@@ -158,7 +161,7 @@ def _measure(
 
 def table(runs: Iterable[GoalRun]) -> list[dict[str, Any]]:
     """Per course family, then all together: runs, successes (%), contacts, median time ratio (reached runs),
-    median path (m), least clearance (m) and the worst oscillation (s)."""
+    median path (m), least clearance (m), the worst oscillation (s) and how many runs circled (:data:`CIRCLING`)."""
     groups: dict[str, list[GoalRun]] = {}
     for r in runs:
         groups.setdefault(r.family, []).append(r)
@@ -176,6 +179,7 @@ def table(runs: Iterable[GoalRun]) -> list[dict[str, Any]]:
                 "median_path_m": round(float(np.median([r.path_m for r in rs])), 2),
                 "min_clearance_m": round(min(r.min_clearance_m for r in rs), 3),
                 "worst_oscillation_s": round(max(r.oscillation_s for r in rs), 1),
+                "circling_runs": sum(r.oscillation_s > CIRCLING for r in rs),
             }
         )
     return out

@@ -244,7 +244,8 @@ def generic_outcome(r: Record) -> str:
 def goal_tables(goals: Record) -> str:
     """The goal courses' section (the report's ``goals``, :mod:`ld19.apps.goal_evaluation`): per behaviour family
     and course family, the runs, successes, contacts, the median time over the straight-line time at top speed, the
-    median path (m), the least clearance (m) and the worst stretch inside one 0.5 m circle (s)."""
+    median path (m), the least clearance (m), the worst stretch inside one 0.5 m circle (s) and the runs that
+    stayed in one longer than the report's ``circling_s`` (:data:`ld19.sim.goals.CIRCLING`)."""
     robot = goals["robot"]
     head = (
         f"#### Goal courses: {len(goals['courses'])} courses, footprint {robot['footprint_radius_m']:g} m, top speed "
@@ -252,7 +253,7 @@ def goal_tables(goals: Record) -> str:
         "obstacle: stopped near the nearest safe point and said unreachable)"
     )
     header = ["family", "courses", "runs", "success", "contacts", "median time / straight", "median path (m)"]
-    header += ["least clearance (m)", "worst oscillation (s)"]
+    header += ["least clearance (m)", "worst oscillation (s)", f"runs > {goals['circling_s']:g} s in one circle"]
     rows = [_goal_row(family, r) for family, rows in goals["tables"].items() for r in rows]
     return head + "\n" + table(header, rows)
 
@@ -262,5 +263,5 @@ def _goal_row(family: str, r: Record) -> list[str]:
     return [
         family, r["family"], str(r["runs"]), f"{r['success_pct']:g}%", str(r["contacts"]),
         _fmt(r["median_time_ratio"], 2), f"{r['median_path_m']:.2f}", f"{r['min_clearance_m']:.3f}",
-        f"{r['worst_oscillation_s']:.1f}",
+        f"{r['worst_oscillation_s']:.1f}", str(r["circling_runs"]),
     ]  # fmt: skip
