@@ -174,6 +174,17 @@ def test_behaviour_window_and_twist_are_drawn(browser: Browser) -> None:
     assert tuple(image[round(y), round(x)]) == (0x10, 0x14, 0x18)
 
 
+def test_the_goal_of_goto_is_drawn(browser: Browser) -> None:
+    with view_process("--virtual", "--behaviour", "goto", "--goal", "1.0,0.5") as url:
+        page = open_page(browser, url, 10)
+        state, image = snapshot(page)
+        page.close()
+    x, y = to_pixel(state, math.atan2(0.5, 1.0), math.hypot(1.0, 0.5))  # the centre of the cross, in gold
+    assert tuple(image[round(y), round(x)]) == (0xFF, 0xC1, 0x07)
+    x, y = to_pixel(state, math.atan2(-0.5, 1.0), math.hypot(1.0, 0.5))  # mirrored: no goal there
+    assert tuple(image[round(y), round(x)]) != (0xFF, 0xC1, 0x07)
+
+
 def test_a_stalled_page_skips_to_the_newest_scan(browser: Browser) -> None:
     with view_process("--virtual") as url:
         page = open_page(browser, url, 20)

@@ -182,6 +182,22 @@ function drawTwist(ctx, twist) {
   ctx.lineWidth = 1;
 }
 
+/** The goal of a behaviour that steers to one (x forward, y left, m, robot frame): a gold ring with a cross. */
+function drawGoal(ctx, goal) {
+  const { cx, cy, scale } = view;
+  const gx = cx - goal[1] * scale, gy = cy - goal[0] * scale;
+  ctx.strokeStyle = "#ffc107";
+  ctx.lineWidth = 3;
+  ctx.beginPath();
+  ctx.arc(gx, gy, 8, 0, 2 * Math.PI);
+  ctx.moveTo(gx - 12, gy);
+  ctx.lineTo(gx + 12, gy);
+  ctx.moveTo(gx, gy - 12);
+  ctx.lineTo(gx, gy + 12);
+  ctx.stroke();
+  ctx.lineWidth = 1;
+}
+
 function arrowHead(ctx, x, y, dir) {
   ctx.beginPath();
   ctx.moveTo(x + 9 * Math.cos(dir), y + 9 * Math.sin(dir));
@@ -231,6 +247,7 @@ function draw(scan) {
   const behaviour = view.hello && view.hello.behaviour;
   if (behaviour && behaviour.threshold !== undefined) drawWindow(ctx, scan, behaviour); // a sector only if it has one
   drawPoints(ctx, scan);
+  if (behaviour && behaviour.goal) drawGoal(ctx, behaviour.goal);
   if (scan.twist) drawTwist(ctx, scan.twist);
   drawRobot(ctx);
 }
