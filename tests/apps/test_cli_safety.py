@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from ld19.apps.cli import main
+from ld19.apps.cli.safety import stop_on_signals
 from ld19.io import LogWriter
 from ld19.io.logs import LogFormatError, read_log, read_log_bytes
 from ld19.io.pty import PtyLidar
@@ -244,6 +245,25 @@ def test_emulate_stopped_by_sigterm_removes_its_link(tmp_path: Path) -> None:
     finally:
         proc.kill()
     assert proc.returncode == 0 and not os.path.lexists(link)
+
+
+class _Finalized:
+    """An object whose finalizer is where the stop signal lands: the garbage collector may run one at any moment."""
+
+    def __del__(self) -> None:
+        os.kill(os.getpid(), signal.SIGTERM)  # the handler runs at the finalizer's next instruction
+        time.sleep(0.001)
+
+
+def test_a_stop_signal_that_lands_in_a_finalizer_still_stops(capsys: pytest.CaptureFixture[str]) -> None:
+    """Python drops an exception raised in a finalizer (it prints "Exception ignored in ..."): a SIGTERM caught
+    there was once lost, and ``ld19 serve`` went on until its --seconds ran out. It is delivered again."""
+    end = time.monotonic() + DEADLINE
+    with pytest.raises(KeyboardInterrupt, match="SIGTERM"), stop_on_signals():
+        _Finalized()  # finalized at once: no name holds it
+        while time.monotonic() < end:  # until the signal, delivered again, interrupts the wait
+            time.sleep(0.01)
+    assert "Exception ignored" not in capsys.readouterr().err
 
 
 def test_emulate_never_replaces_a_file_that_is_not_a_link(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -56,11 +56,33 @@ def stop_on_signals() -> Iterator[None]:
         if hasattr(signal, name):
             sig = getattr(signal, name)
             previous[sig] = signal.signal(sig, interrupt)
+    hook = sys.unraisablehook
+    sys.unraisablehook = _redeliver_stops(hook)
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+def _redeliver_stops(hook: Callable[[sys.UnraisableHookArgs], object]) -> Callable[[sys.UnraisableHookArgs], None]:
+    """An unraisable hook that delivers a stop signal again when its ``KeyboardInterrupt`` was raised inside a
+    finalizer (``__del__``, a weakref callback: the garbage collector ran there when the signal came), where Python
+    can only print and drop it and the command would go on as if never told to stop. Other reports go to ``hook``."""
+
+    def unraisable(args: sys.UnraisableHookArgs) -> None:
+        exc = args.exc_value
+        name = exc.args[0] if isinstance(exc, KeyboardInterrupt) and exc.args else None
+        if name not in _STOP_SIGNALS:
+            hook(args)
+            return
+        # from another thread a moment later, once the finalizer has returned
+        again = threading.Timer(0.05, signal.pthread_kill, (threading.main_thread().ident, getattr(signal, name)))
+        again.daemon = True
+        again.start()
+
+    return unraisable
 
 
 def partial_name(path: Path) -> Path:
