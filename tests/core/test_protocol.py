@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import ld19
 from ld19.crc import CRC_TABLE
-from support.oracle import bitwise_crc8, parse_packet
+from support.oracle import bitwise_crc8, crc8, parse_packet
 from support.strategies import packet_fields
 
 MANUAL_PACKET = bytes.fromhex(
@@ -32,7 +32,7 @@ def test_crc_table_matches_crcmod() -> None:
 @given(st.binary(max_size=200))
 def test_crc_matches_bitwise_and_crcmod(data: bytes) -> None:
     reference = crcmod.mkCrcFun(0x14D, initCrc=0, rev=False, xorOut=0)
-    assert ld19.crc8(data) == bitwise_crc8(data) == reference(data)
+    assert ld19.crc8(data) == bitwise_crc8(data) == crc8(data) == reference(data)
 
 
 def test_manual_packet_crc() -> None:

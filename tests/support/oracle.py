@@ -1,7 +1,8 @@
 """An independent reference decoder for the tests: naive, slow and written differently on purpose.
 
-It walks the stream one index at a time, checks CRCs bit by bit and parses fields with ``struct``; it shares no
-code with ``ld19`` (not even the CRC table), so agreement with it is evidence, not tautology.
+It walks the stream one index at a time, checks CRCs with a table it derives from the bit-by-bit definition, and
+parses fields with ``struct``; it shares no code with ``ld19`` (not even the CRC table), so agreement with it is
+evidence, not tautology.
 """
 
 from __future__ import annotations
@@ -21,6 +22,19 @@ def bitwise_crc8(data: bytes) -> int:
             crc = (crc << 1) & 0xFF
             if top:
                 crc ^= 0x4D
+    return crc
+
+
+# The remainder of each byte value alone, from the definition above: then one look-up per byte (a stream's every
+# candidate frame is checked, and the stateful tests decode the whole stream again after each step).
+_REMAINDER = tuple(bitwise_crc8(bytes((b,))) for b in range(256))
+
+
+def crc8(data: bytes) -> int:
+    """:func:`bitwise_crc8`, a byte at a time: the same value for any ``data`` (tests/core/test_protocol.py)."""
+    crc = 0
+    for byte in data:
+        crc = _REMAINDER[crc ^ byte]
     return crc
 
 
@@ -75,7 +89,7 @@ def oracle_decode(stream: bytes, max_speed: int = 9360, sps: int = 4500) -> Orac
         if i + length > len(stream):
             break
         frame = stream[i : i + length]
-        if bitwise_crc8(frame) != 0:
+        if crc8(frame) != 0:
             res.crc_errors += 1
             res.bytes_skipped += 1
             i += 1
