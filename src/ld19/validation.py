@@ -64,6 +64,8 @@ def real(
 
 def integer(name: str, value: object, lo: int, hi: int, what: str = "") -> int:
     """``value`` as an int within ``lo..hi`` (Python or numpy integer; not a bool, not a float)."""
+    if type(value) is int and lo <= value <= hi:  # the common case, first: encoders check every field of a packet
+        return value
     if _is_bool(value) or not isinstance(value, numbers.Integral):
         raise LD19TypeError(f"{name} must be an integer {lo}..{hi}{_unit(what)}, got {type(value).__name__}")
     v = int(value)
