@@ -267,6 +267,8 @@ def _check_points(name: str, values: Sequence[int] | np.ndarray, hi: int, what: 
     seq = list(values)
     if len(seq) != POINTS_PER_PACKET:
         raise LD19ValueError(f"{name} must hold exactly {POINTS_PER_PACKET} values, got {len(seq)}")
+    if all(type(v) is int and 0 <= v <= hi for v in seq):  # the common case, without a name made for each value
+        return seq
     return [_check_int(f"{name}[{i}]", v, 0, hi, what) for i, v in enumerate(seq)]
 
 
