@@ -4,6 +4,7 @@ twin (``LD19_PURE_PYTHON``)."""
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 from types import SimpleNamespace
@@ -94,6 +95,20 @@ def test_the_returns_are_the_masked_selection(scan: SimpleNamespace) -> None:
     assert same(got[0], want[0])
     assert same(got[1][0], want[1][0])
     assert got[1].shape == want[1].shape
+    tables = np.cos(p.angle), np.sin(p.angle)  # given them (a LaserScan's Bearings): x and y too
+    want = geometry._returns(p, geometry.Bearings((0.0, 1.0, p.angle.size), *tables))
+    assert same(NATIVE.returns(p.angle, p.order, p.range, p.range_min, p.range_max, *tables), want)
+
+
+@compiled
+def test_the_returns_refuse_tables_not_one_per_angle() -> None:
+    """cos and sin go together, one value per angle: else a ValueError or TypeError, not a read past the end."""
+    assert NATIVE is not None
+    a, r = np.zeros(3), np.ones(3)
+    with pytest.raises(ValueError, match="one value per angle"):
+        NATIVE.returns(a, None, r, 0.0, math.inf, np.zeros(2), np.zeros(3))
+    with pytest.raises(TypeError, match="go together"):
+        NATIVE.returns(a, None, r, 0.0, math.inf, np.zeros(3))
 
 
 def rows_of(r: list[float], x: list[float], y: list[float]) -> np.ndarray:
@@ -121,7 +136,7 @@ def test_the_runs_are_the_twins_or_left_to_it(r: list[float], x: list[float], y:
 @given(point_scans(), gaps)
 def test_the_cloud_and_runs_are_the_same_bits_either_way(scan: SimpleNamespace, gap: float) -> None:
     """The cloud and its runs of a scan, with the kernels and with the twins: the same bits (the runs declined
-    only where a value is zero or a distance at the gap's edge)."""
+    only where a value is not finite or a distance at the gap's edge)."""
     assert NATIVE is not None
     with pytest.MonkeyPatch.context() as m:
         try:
@@ -152,15 +167,90 @@ def test_a_revolution_is_sorted_by_the_kernel(step: int) -> None:
 
 
 @compiled
-def test_the_runs_decline_at_the_gaps_edge_and_on_a_zero() -> None:
-    """A step whose squared length is the gap's to within 1e-12, or a coordinate of zero: None (the twin decides)."""
+def test_the_runs_decline_at_the_gaps_edge_and_give_a_zero_as_plus_zero() -> None:
+    """A step whose squared length is the gap's to within 1e-12: None (the twin decides). A coordinate of zero, of
+    either sign, is taken (a LaserScan's bin straight ahead has y == 0): every zero figure is +0.0, as the twin's."""
     assert NATIVE is not None
     rows = np.array([[1.0, 1.0, 1.0], [1.0, 1.05, 2.0], [0.5, 0.5, 0.5]])
     gap = math.hypot(0.05000000000000004, 0.0)
     assert NATIVE.runs(rows, gap) is None
     assert NATIVE.runs(rows, 0.2) is not None
-    rows[2, 1] = -0.0
-    assert NATIVE.runs(rows, 0.2) is None
+    rows[2] = [-0.0, 0.0, -0.0]
+    for gap in (0.2, 0.06):  # one run of three, then runs of two and one
+        got = NATIVE.runs(rows, gap)
+        assert got is not None
+        twin = geometry._runs(rows, gap)
+        assert same(list(got), [twin.first, twin.size, twin.nearest, twin.x0, twin.x1, twin.y0, twin.y1])
+        assert [math.copysign(1.0, v) for v in got[5] + got[6]] == [1.0] * (2 * len(got[0]))
+
+
+@compiled
+@given(
+    st.lists(angles.filter(math.isfinite), min_size=0, max_size=80),
+    st.lists(ranges.filter(math.isfinite), min_size=80, max_size=80),
+)
+def test_polar_is_numpys_trig_where_it_is_taken(a: list[float], r: list[float]) -> None:
+    """Where the cloud takes the kernel's x and y (``POLAR``: libm's cos and sin agree with numpy's on the probe,
+    as on this machine), they are numpy's ``range * cos``, ``range * sin``, to the bit, on any finite angle and
+    range (the cloud's: a scan's angles are refused unless finite, its returns are finite)."""
+    assert NATIVE is not None
+    angle = np.array(a, dtype=np.float64)
+    rows = np.empty((3, angle.size))
+    rows[0] = r[: angle.size]
+    NATIVE.polar(angle, rows)
+    with np.errstate(invalid="ignore"):
+        want = np.stack((rows[0] * np.cos(angle), rows[0] * np.sin(angle)))
+    assert same(rows[1:].copy(), want) or not kernels.POLAR
+
+
+def test_the_probe_refuses_trig_that_is_not_numpys() -> None:
+    """``polar_agrees``: False without kernels, and for a polar one bit off numpy's on a single probe angle."""
+
+    def numpys(angle: np.ndarray, rows: np.ndarray) -> None:
+        rows[1], rows[2] = rows[0] * np.cos(angle), rows[0] * np.sin(angle)
+
+    def off(angle: np.ndarray, rows: np.ndarray) -> None:
+        numpys(angle, rows)
+        rows[1, 7] = np.nextafter(rows[1, 7], math.inf)
+
+    assert not kernels.polar_agrees(None)
+    assert kernels.polar_agrees(SimpleNamespace(polar=numpys))  # type: ignore[arg-type]
+    assert not kernels.polar_agrees(SimpleNamespace(polar=off))  # type: ignore[arg-type]
+
+
+@compiled
+def test_polar_refuses_rows_it_cannot_fill() -> None:
+    """rows a writable C-contiguous (3, n) float64 array and one angle per column: else a ValueError."""
+    assert NATIVE is not None
+    for rows, a in (
+        (np.empty((2, 3)), np.zeros(3)),
+        (np.empty((3, 3)).T, np.zeros(3)),
+        (np.empty((3, 3)), np.zeros(2)),
+    ):
+        with pytest.raises(ValueError):
+            NATIVE.polar(a, rows)
+    frozen = np.empty((3, 3))
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError):
+        NATIVE.polar(np.zeros(3), frozen)
+
+
+@compiled
+@given(st.one_of(values, st.floats(-20.0, 20.0)), st.integers(1, 400))
+def test_the_offsets_are_the_twins(heading: float, m: int) -> None:
+    """avoid's offsets of ``m`` headings round the circle from a heading (rad; any, NaN and infinities too):
+    the same bits with the kernel and with the twin (numpy's remainder)."""
+    assert NATIVE is not None
+    avoid = importlib.import_module("behaviours.improved.avoid")
+    headings = -math.pi + np.arange(m) * (2.0 * math.pi / m)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(avoid, "HEADINGS", headings)
+        patch.setattr(kernels, "KERNELS", None)
+        with np.errstate(invalid="ignore"):
+            want = avoid._off(heading)
+        patch.setattr(kernels, "KERNELS", NATIVE)
+        got = avoid._off(heading)
+    assert same(got, want)
 
 
 def test_the_kernels_are_built_where_c_is_required() -> None:
@@ -175,7 +265,7 @@ def test_the_kernels_are_built_where_c_is_required() -> None:
 @compiled
 @given(point_scans(), st.sampled_from([0.0, 1e-9, 0.05, 0.3, 2.0, 1e200]), st.sampled_from([1, 7, 120, 360]))
 def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, width: float, m: int) -> None:
-    """The free travel around of two disc widths over ``m`` headings, with the pairs kernel and with the twin."""
+    """The free travel around of two disc widths over ``m`` headings, with the kernel and with the twin."""
     assert NATIVE is not None
     headings = -math.pi + np.arange(m) * (2.0 * math.pi / m)
     try:
@@ -191,21 +281,28 @@ def test_free_travel_around_is_the_same_bits_either_way(scan: SimpleNamespace, w
 
 
 @compiled
-def test_the_pairs_decline_beyond_their_bound_and_outside_the_tables() -> None:
-    """A coordinate or a width not finite or beyond 1e150 m, or a pair past the tables: False, ``best`` untouched."""
+def test_around_declines_beyond_its_bound_and_takes_a_point_where_the_twin_does() -> None:
+    """A coordinate or a width not finite or beyond 1e150 m, or more than 8 widths: None (the twin's). Else one
+    point 1 m ahead stops a disc of 0.1 m at 1 - sqrt(0.01) m on the heading straight ahead, as the twin has it."""
     assert NATIVE is not None
-    table = np.ones(6), np.zeros(6)
-    one = np.array([1], dtype=np.intp)
-    for x, first in ((1e151, 0), (math.nan, 0), (1.0, 6), (1.0, -1)):
-        best = np.full((1, 6), math.inf)
-        assert not NATIVE.pairs(np.array([x]), np.zeros(1), np.array([first]), one, *table, (0.1,), best)
-        assert np.all(best == math.inf)
+    m = 6
+    h = -math.pi + np.arange(m) * (2.0 * math.pi / m)
+    cs, sn = np.cos(h), np.sin(h)
+    one = np.ones(1)
+    for x in (1e151, math.nan, -math.inf):
+        assert NATIVE.around(np.array([x]), np.zeros(1), np.zeros(1), one, cs, sn, (0.1,), 1e-3) is None
     for w in (1e151, math.nan, math.inf):
-        best = np.full((2, 6), math.inf)
-        assert not NATIVE.pairs(np.ones(1), np.zeros(1), np.array([2]), one, *table, (0.1, w), best)
-    best = np.full((1, 6), math.inf)
-    assert NATIVE.pairs(np.array([1.0]), np.zeros(1), np.array([2]), one, *table, (0.1,), best)
-    assert best[0, 2] == 1.0 - math.sqrt(0.1 * 0.1)
+        assert NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1, w), 1e-3) is None
+    assert NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1,) * 9, 1e-3) is None
+    got = NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (0.1,), 1e-3)
+    assert got is not None and got.shape == (1, m)
+    assert got[0, 3] == 1.0 - math.sqrt(0.1 * 0.1) and np.all(np.delete(got[0], 3) == math.inf)
+    c = geometry.Cloud(np.zeros(1), one, one, np.zeros(1), 0.0)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kernels, "KERNELS", None)
+        assert same(list(got), geometry.free_travel_around(c, h, 0.1))
+    with pytest.raises(ValueError, match="no width"):
+        NATIVE.around(one, np.zeros(1), np.zeros(1), one, cs, sn, (), 1e-3)
 
 
 @compiled
@@ -263,6 +360,6 @@ def test_the_bin_width_is_the_same_bits_either_way(
             patch.setattr(kernels, "KERNELS", native)
             try:
                 outcomes.append(nominal_increment(a))
-            except (ValueError, OverflowError) as exc:  # the twin's, on a NaN or an infinity
+            except (ValueError, ArithmeticError) as exc:  # the twin's, on a NaN, an infinity or angles 2 pi apart
                 outcomes.append(type(exc))
     assert same(outcomes[1], outcomes[0])

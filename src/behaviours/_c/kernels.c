@@ -3,7 +3,8 @@
  * roots (correctly rounded in C as in numpy) and comparisons, in the twin's order (built with -ffp-contract=off: no
  * fused multiply-add); no other libm call. Where the twin's result would hang on something these cannot reproduce
  * (a tie of signed zeros in a reduction, a hypot at the gap's edge, an overflow to NaN), the kernel declines (None
- * or False) and the caller runs the twin. No state between calls. */
+ * or False) and the caller runs the twin; runs() and its twin instead give every zero figure as +0.0. No state
+ * between calls. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #define NPY_NO_DEPRECATED_API NPY_2_0_API_VERSION
@@ -105,20 +106,31 @@ done:
     return out;
 }
 
-/* returns(angle, order, range, range_min, range_max) -> (angle of the returns, rows): geometry.cloud's selection.
- * order: None or the sort's permutation (intp, each in range); a return is a range >= range_min (> 0 when
+/* returns(angle, order, range, range_min, range_max[, cos, sin]) -> (angle of the returns, rows): geometry.cloud's
+ * selection. order: None or the sort's permutation (intp, each in range); a return is a range >= range_min (> 0 when
  * range_min <= 0) and <= range_max (< inf when range_max is inf). rows is (3, returns): row 0 their ranges in angle
- * order, rows 1 and 2 left for x and y. */
+ * order, rows 1 and 2 left for x and y, or, given the cosines and sines of the angles (one per angle), filled with
+ * range * cos and range * sin (geometry._returns' products). */
 static PyObject *returns(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *ao, *oo, *ro;
+    PyObject *ao, *oo, *ro, *co = NULL, *so = NULL;
     double lo, hi;
-    if (!PyArg_ParseTuple(args, "OOOdd", &ao, &oo, &ro, &lo, &hi)) return NULL;
-    PyArrayObject *a = as_f64(ao), *r = as_f64(ro), *o = NULL;
+    if (!PyArg_ParseTuple(args, "OOOdd|OO", &ao, &oo, &ro, &lo, &hi, &co, &so)) return NULL;
+    PyArrayObject *a = as_f64(ao), *r = as_f64(ro), *o = NULL, *ct = NULL, *st = NULL;
     PyArrayObject *angle = NULL, *rows = NULL;
     PyObject *out = NULL;
     if (a == NULL || r == NULL) goto done;
     npy_intp n = PyArray_SIZE(a), m = PyArray_SIZE(r), kept = 0;
+    if (co != NULL || so != NULL) {
+        if (co == NULL || so == NULL || (ct = as_f64(co)) == NULL || (st = as_f64(so)) == NULL) {
+            if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "cos and sin go together");
+            goto done;
+        }
+        if (PyArray_SIZE(ct) != n || PyArray_SIZE(st) != n) {
+            PyErr_SetString(PyExc_ValueError, "cos and sin must have one value per angle");
+            goto done;
+        }
+    }
     const npy_intp *idx = NULL;
     if (oo != Py_None) {
         o = (PyArrayObject *)PyArray_FROMANY(oo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
@@ -149,9 +161,14 @@ static PyObject *returns(PyObject *self, PyObject *args) {
     rows = (PyArrayObject *)PyArray_SimpleNew(2, two, NPY_FLOAT64);
     if (angle == NULL || rows == NULL) goto done;
     double *ak = PyArray_DATA(angle), *rk = PyArray_DATA(rows);
+    const double *cv = ct ? PyArray_DATA(ct) : NULL, *sv = st ? PyArray_DATA(st) : NULL;
     for (npy_intp i = 0, k = 0; i < n; i++) {
         double x = rv[idx ? idx[i] : i];
         if ((low_zero ? x > 0.0 : x >= lo) && (high_inf ? x < INFINITY : x <= hi)) {
+            if (cv) {
+                rk[kept + k] = x * cv[i];
+                rk[2 * kept + k] = x * sv[i];
+            }
             ak[k] = av[i];
             rk[k++] = x;
         }
@@ -161,13 +178,16 @@ done:
     Py_XDECREF(a);
     Py_XDECREF(r);
     Py_XDECREF(o);
+    Py_XDECREF(ct);
+    Py_XDECREF(st);
     Py_XDECREF(angle);
     Py_XDECREF(rows);
     return out;
 }
 
-/* One run's figures over points [a, b): the least range, the box. Values finite and non-zero (checked), so the
- * least and the greatest are unique in bits whatever the order of comparison. */
+/* One run's figures over points [a, b): the least range, the box. Values finite (checked), so the least and the
+ * greatest are unique in bits whatever the order of comparison, but for the sign of a zero, which append() and the
+ * twin both drop (+0.0). */
 typedef struct {
     double near, x0, x1, y0, y1;
 } figures;
@@ -183,9 +203,10 @@ static void span(const double *r, const double *x, const double *y, npy_intp a, 
 }
 
 static int append(PyObject **lists, npy_intp first, npy_intp size, const figures *f) {
-    PyObject *items[7] = {PyLong_FromSsize_t(first), PyLong_FromSsize_t(size), PyFloat_FromDouble(f->near),
-                          PyFloat_FromDouble(f->x0), PyFloat_FromDouble(f->x1), PyFloat_FromDouble(f->y0),
-                          PyFloat_FromDouble(f->y1)};
+    PyObject *items[7] = {PyLong_FromSsize_t(first),         PyLong_FromSsize_t(size),
+                          PyFloat_FromDouble(f->near + 0.0), PyFloat_FromDouble(f->x0 + 0.0),
+                          PyFloat_FromDouble(f->x1 + 0.0),   PyFloat_FromDouble(f->y0 + 0.0),
+                          PyFloat_FromDouble(f->y1 + 0.0)};
     int bad = 0;
     for (int k = 0; k < 7; k++) {
         bad = bad || items[k] == NULL || PyList_Append(lists[k], items[k]) < 0;
@@ -211,8 +232,8 @@ static int cuts_of(const double *x, const double *y, npy_intp n, double gap, npy
 
 /* runs(rows, gap) -> (first, size, nearest, x0, x1, y0, y1) lists, or None: geometry.runs' figures but the widths
  * (math.hypot is Python's own: the caller takes them), in its order (from the run after the first cut; the run
- * that wraps past the last point joined to the first). None when a value is zero or not finite, or a distance
- * lies at the gap's edge: the caller runs geometry.runs' numpy twin. */
+ * that wraps past the last point joined to the first; a zero as +0.0). None when a value is not finite, or a
+ * distance lies at the gap's edge: the caller runs geometry.runs' numpy twin. */
 static PyObject *runs(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *ro, *out = NULL, *lists[7] = {NULL};
@@ -232,7 +253,7 @@ static PyObject *runs(PyObject *self, PyObject *args) {
     }
     const double *r = PyArray_DATA(rows), *x = r + n, *y = r + 2 * n;
     for (npy_intp i = 0; i < 3 * n; i++)
-        if (!isfinite(r[i]) || r[i] == 0.0) {
+        if (!isfinite(r[i])) {
             out = Py_NewRef(Py_None);
             goto done;
         }
@@ -278,80 +299,105 @@ static const double PAIR_BOUND = 1e150;
 /* Lower best[row][h] to the free travel of one pair: point (x, y), heading h (cosine c, sine s), in the twin's
  * order: along = x c + y s; across^2 = (y c - x s)^2; per width w: w^2 - across^2 > 0 ? along - sqrt(.) : inf
  * (s > 0 only; sqrt is correctly rounded in C as in numpy). The twin's values are never NaN or -0 here, so its
- * np.minimum is the plain comparison. */
-static void pair(double x, double y, double c, double s, const double *w2, Py_ssize_t rows, double *best,
-                 npy_intp stride, npy_intp h) {
-    double sv = x * c + y * s, across = y * c - x * s, lat2 = across * across;
-    double along = sv > 0.0 ? sv : INFINITY;
+ * np.minimum is the plain comparison. A pair behind the point (along <= 0) is inf for every width; and w2 - across^2
+ * <= w2, so its square root is at most sqrt(w2) (roundings are monotonic) and along - sqrt(w2[k]) bounds the figure
+ * from below: when that bound is not below best, the figure would not be either, and its square root is skipped. */
+static void pair(double x, double y, double c, double s, const double *w2, const double *w, Py_ssize_t rows,
+                 double *best, npy_intp stride, npy_intp h) {
+    double along = x * c + y * s, across = y * c - x * s, lat2 = across * across;
+    if (!(along > 0.0)) return;
     for (Py_ssize_t k = 0; k < rows; k++) {
-        double depth2 = w2[k] - lat2, v = depth2 > 0.0 ? along - sqrt(depth2) : INFINITY;
-        double *b = best + k * stride + h;
-        if (v < *b) *b = v;
+        double *b = best + k * stride + h, depth2 = w2[k] - lat2;
+        if (depth2 > 0.0 && along - w[k] < *b) {
+            double v = along - sqrt(depth2);
+            if (v < *b) *b = v;
+        }
     }
 }
 
-/* pairs(x, y, first, count, cos3, sin3, widths, best) -> bool: geometry._pairs for all the points at once. Point
- * i's pairs are the headings first[i] .. first[i] + count[i] - 1 of the tables (three turns, cos3 and sin3 of
- * length 3m); best is (len(widths), 3m), C-contiguous, lowered in place. False (best untouched) when a point is
- * or a width not finite or beyond PAIR_BOUND, a pair outside the tables or more than 8 widths: the caller runs the
- * twin. */
-static PyObject *pairs(PyObject *self, PyObject *args) {
+/* around(x, y, angle, range, cos, sin, widths, margin) -> (len(widths), m) array or None: geometry.free_travel_around
+ * of a cloud of at least one point over the m headings -pi + k 2pi/m (their cosines, sines): each point paired with
+ * the headings within asin(min(max(widths) / range, 1)) / spacing + margin (in headings) of its bearing, as the
+ * twin pairs them (the same bounds, by the same operations), each pair's figure as pair() has it, the least per
+ * heading. None when a point or a width is not finite or beyond PAIR_BOUND, or more than 8 widths: the caller runs
+ * the twin. (A pair that the twin's np.arcsin would bound differently by a rounding lies margin beyond a disc's
+ * reach: it passes beside it, inf, whichever takes it.) */
+static PyObject *around(PyObject *self, PyObject *args) {
     (void)self;
-    PyObject *xo, *yo, *fo, *co, *cso, *sno, *wo, *bo, *out = NULL;
-    if (!PyArg_ParseTuple(args, "OOOOOOO!O!", &xo, &yo, &fo, &co, &cso, &sno, &PyTuple_Type, &wo, &PyArray_Type, &bo))
-        return NULL;
-    PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *cs = as_f64(cso), *sn = as_f64(sno), *best = (PyArrayObject *)bo;
-    PyArrayObject *first = (PyArrayObject *)PyArray_FROMANY(fo, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
-    PyArrayObject *count = (PyArrayObject *)PyArray_FROMANY(co, NPY_INTP, 1, 1, NPY_ARRAY_IN_ARRAY);
+    PyObject *xo, *yo, *ao, *ro, *cso, *sno, *wo, *out = NULL;
+    double margin;
+    if (!PyArg_ParseTuple(args, "OOOOOOO!d", &xo, &yo, &ao, &ro, &cso, &sno, &PyTuple_Type, &wo, &margin)) return NULL;
+    PyArrayObject *x = as_f64(xo), *y = as_f64(yo), *a = as_f64(ao), *r = as_f64(ro), *cs = as_f64(cso),
+                  *sn = as_f64(sno), *best = NULL;
     Py_ssize_t rows = PyTuple_GET_SIZE(wo);
-    double w2[8];
-    if (x == NULL || y == NULL || cs == NULL || sn == NULL || first == NULL || count == NULL) goto done;
-    npy_intp n = PyArray_SIZE(x), t = PyArray_SIZE(cs);
-    if (rows > 8) { /* more widths than a call holds: the twin's */
-        out = Py_NewRef(Py_False);
+    double w2[8], ww[8], widest = -INFINITY;
+    if (x == NULL || y == NULL || a == NULL || r == NULL || cs == NULL || sn == NULL) goto done;
+    npy_intp n = PyArray_SIZE(x), m = PyArray_SIZE(cs);
+    if (rows < 1 || n < 1 || m < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(a) != n || PyArray_SIZE(r) != n ||
+        PyArray_SIZE(sn) != m) {
+        PyErr_SetString(PyExc_ValueError, "around: arrays of the wrong shape, or no width");
         goto done;
     }
-    if (rows < 1 || PyArray_SIZE(y) != n || PyArray_SIZE(first) != n || PyArray_SIZE(count) != n ||
-        PyArray_SIZE(sn) != t || PyArray_TYPE(best) != NPY_FLOAT64 || PyArray_NDIM(best) != 2 ||
-        !PyArray_IS_C_CONTIGUOUS(best) || !PyArray_ISWRITEABLE(best) || PyArray_DIM(best, 0) != rows ||
-        PyArray_DIM(best, 1) != t) {
-        PyErr_SetString(PyExc_ValueError, "pairs: arrays of the wrong shape or kind");
+    if (rows > 8) { /* more widths than a call holds: the twin's */
+        out = Py_NewRef(Py_None);
         goto done;
     }
     for (Py_ssize_t k = 0; k < rows; k++) {
         double w = PyFloat_AsDouble(PyTuple_GET_ITEM(wo, k));
         if (w == -1.0 && PyErr_Occurred()) goto done;
         if (!(fabs(w) < PAIR_BOUND)) { /* w^2 would overflow (the twin's inf - inf is NaN): the twin's */
-            out = Py_NewRef(Py_False);
+            out = Py_NewRef(Py_None);
             goto done;
         }
         w2[k] = w * w;
+        ww[k] = sqrt(w2[k]);
+        if (w > widest) widest = w; /* Python's max(): the same value (a tie is the same bits but a zero's sign) */
     }
-    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn);
-    const npy_intp *fv = PyArray_DATA(first), *nv = PyArray_DATA(count);
+    const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y), *av = PyArray_DATA(a), *rv = PyArray_DATA(r);
+    const double *cv = PyArray_DATA(cs), *sv = PyArray_DATA(sn), spacing = 2.0 * PI / (double)m;
     for (npy_intp i = 0; i < n; i++)
-        if (!(fabs(xv[i]) < PAIR_BOUND && fabs(yv[i]) < PAIR_BOUND) || fv[i] < 0 || nv[i] < 0 || fv[i] > t - nv[i]) {
-            out = Py_NewRef(Py_False);
+        if (!(fabs(xv[i]) < PAIR_BOUND && fabs(yv[i]) < PAIR_BOUND && isfinite(av[i]) && rv[i] > 0.0)) {
+            out = Py_NewRef(Py_None);
             goto done;
         }
+    npy_intp dims[2] = {rows, m};
+    best = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_FLOAT64);
+    if (best == NULL) goto done;
     double *bv = PyArray_DATA(best);
-    for (npy_intp i = 0; i < n; i++)
-        for (npy_intp h = fv[i]; h < fv[i] + nv[i]; h++) pair(xv[i], yv[i], cv[h], sv[h], w2, rows, bv, t, h);
-    out = Py_NewRef(Py_True);
+    for (npy_intp k = 0; k < rows * m; k++) bv[k] = INFINITY;
+    for (npy_intp i = 0; i < n; i++) {
+        double where = (av[i] + PI) / spacing, ratio = widest / rv[i];
+        double reach = asin(ratio < 1.0 ? ratio : 1.0) / spacing + margin;
+        double lo = ceil(where - reach), hi = floor(where + reach);
+        if (!(lo >= (double)-m && hi < (double)(2 * m))) { /* outside the twin's three turns of headings */
+            Py_CLEAR(best);
+            out = Py_NewRef(Py_None);
+            goto done;
+        }
+        npy_intp j = (npy_intp)lo, count = (npy_intp)hi - j + 1;
+        j = j < 0 ? j + m : j >= m ? j - m : j; /* the heading lo, on the circle: -m <= lo < 2m */
+        for (count = count < m ? count : m; count > 0; count--) {
+            pair(xv[i], yv[i], cv[j], sv[j], w2, ww, rows, bv, m, j);
+            j = j + 1 < m ? j + 1 : 0;
+        }
+    }
+    out = Py_NewRef((PyObject *)best);
 done:
     Py_XDECREF(x);
     Py_XDECREF(y);
+    Py_XDECREF(a);
+    Py_XDECREF(r);
     Py_XDECREF(cs);
     Py_XDECREF(sn);
-    Py_XDECREF(first);
-    Py_XDECREF(count);
+    Py_XDECREF(best);
     return out;
 }
 
 /* ahead_of(x, y, half_width, without) -> (every, rest): geometry.free_travel_ahead_of. A point's travel is
- * x - sqrt(w^2 - y^2) where w^2 - y^2 > 0 and x > 0, else inf (so never NaN, whatever the values: the least is
+ * x - sqrt(w^2 - y^2) where w^2 - y^2 > 0 and x > 0, else inf (so never NaN while w^2 is finite: the least is
  * the plain comparison's); every: the least over all points, rest: over all but the positions without (numpy's
- * indexing: a negative one counts from the end, one outside is an IndexError). */
+ * indexing: a negative one counts from the end, one outside is an IndexError). None when w^2 is not finite (an
+ * infinite x would give inf - inf, whose NaN the twin's np.min has with another sign): the caller runs the twin. */
 static PyObject *ahead_of(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *xo, *yo, *wo, *out = NULL;
@@ -381,6 +427,10 @@ static PyObject *ahead_of(PyObject *self, PyObject *args) {
     }
     const double *xv = PyArray_DATA(x), *yv = PyArray_DATA(y);
     double w2 = w * w, every = INFINITY, rest = INFINITY;
+    if (!isfinite(w2)) {
+        out = Py_NewRef(Py_None);
+        goto done;
+    }
     for (npy_intp i = 0; i < n; i++) {
         double depth2 = w2 - yv[i] * yv[i];
         double v = depth2 > 0.0 && xv[i] > 0.0 ? xv[i] - sqrt(depth2) : INFINITY;
@@ -437,13 +487,77 @@ static PyObject *bin_count(PyObject *self, PyObject *args) {
     return PyLong_FromLong(count);
 }
 
+/* polar(angle, rows): geometry.cloud's x and y of a point scan, in place: rows[1] = rows[0] * cos(angle), rows[2] =
+ * rows[0] * sin(angle) (rows: (3, n) float64, C-contiguous, writable; angle: n; the cloud's values, finite: of
+ * an infinite angle, libm's NaN and numpy's may differ in sign). The one kernel that calls libm's
+ * cos and sin: numpy's float64 cos and sin are libm's on most builds, and behaviours/kernels.py uses this kernel
+ * only where they agree on its probe angles (else numpy's run). */
+static PyObject *polar(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ao, *ro;
+    if (!PyArg_ParseTuple(args, "OO", &ao, &ro)) return NULL;
+    if (!PyArray_Check(ro) || PyArray_TYPE((PyArrayObject *)ro) != NPY_FLOAT64 || PyArray_NDIM((PyArrayObject *)ro) != 2 ||
+        !PyArray_ISCARRAY((PyArrayObject *)ro) || PyArray_DIM((PyArrayObject *)ro, 0) != 3) {
+        PyErr_SetString(PyExc_ValueError, "rows must be a writable C-contiguous (3, n) float64 array");
+        return NULL;
+    }
+    PyArrayObject *rows = (PyArrayObject *)ro, *a = as_f64(ao);
+    if (a == NULL) return NULL;
+    npy_intp n = PyArray_DIM(rows, 1);
+    if (PyArray_SIZE(a) != n) {
+        Py_DECREF(a);
+        PyErr_SetString(PyExc_ValueError, "angle must have one value per column of rows");
+        return NULL;
+    }
+    const double *av = PyArray_DATA(a);
+    double *r = PyArray_DATA(rows), *x = r + n, *y = r + 2 * n;
+    for (npy_intp i = 0; i < n; i++) {
+        x[i] = r[i] * cos(av[i]);
+        y[i] = r[i] * sin(av[i]);
+    }
+    Py_DECREF(a);
+    Py_RETURN_NONE;
+}
+
+/* offsets(headings, heading) -> array: avoid._off, |(h - heading + pi) mod 2pi - pi| for each heading h (rad), in
+ * the twin's operations: np.remainder is numpy's npy_divmod (fmod, then + 2pi when the sign differs from 2pi's,
+ * and +0 for a zero), which fmod, an exact operation, gives here to the bit. */
+static PyObject *offsets(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *ho;
+    double heading;
+    if (!PyArg_ParseTuple(args, "Od", &ho, &heading)) return NULL;
+    PyArrayObject *h = as_f64(ho);
+    if (h == NULL) return NULL;
+    npy_intp n = PyArray_SIZE(h);
+    PyArrayObject *out = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_FLOAT64);
+    if (out != NULL) {
+        const double *hv = PyArray_DATA(h), turn = 2.0 * PI;
+        double *ov = PyArray_DATA(out);
+        for (npy_intp i = 0; i < n; i++) {
+            double v = hv[i] - heading;
+            v += PI;
+            double mod = fmod(v, turn);
+            if (mod != 0.0) {
+                if (mod < 0.0) mod += turn; /* 2pi > 0: a remainder of the other sign is moved up */
+            } else
+                mod = 0.0; /* copysign(0, 2pi) */
+            ov[i] = fabs(mod - PI);
+        }
+    }
+    Py_DECREF(h);
+    return (PyObject *)out;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
     {"runs", runs, METH_VARARGS, "geometry.runs' figures but the widths (m), or None where the twin must decide."},
     {"ahead_of", ahead_of, METH_VARARGS, "geometry.free_travel_ahead_of: (among all, among all but without) in m."},
     {"bin_count", bin_count, METH_VARARGS, "window.nominal_increment's bins when none is a hole; -1: one; 0: the twin's."},
-    {"pairs", pairs, METH_VARARGS, "geometry._pairs of all the points: best lowered in place; False: the twin's."},
+    {"offsets", offsets, METH_VARARGS, "avoid._off: |each heading - heading| (rad), the short way round."},
+    {"polar", polar, METH_VARARGS, "geometry.cloud's x, y (m) of a point scan, in place, by libm's cos and sin."},
+    {"around", around, METH_VARARGS, "geometry.free_travel_around's free travels (m) per width, or None: the twin's."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -6,16 +6,28 @@ Frames and units: robot frame REP-103 (x forward, y left, rad CCW); m, m/s, rad/
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from .. import kernels
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import cloud, ego, ego_all, free_travel_ahead, free_travel_around, ramp, shape, step_time, wrap_angle
+from .geometry import (
+    Bearings,
+    cloud,
+    ego,
+    ego_all,
+    free_travel_ahead,
+    free_travel_around,
+    ramp,
+    shape,
+    step_time,
+    wrap_angle,
+)
 from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "AvoidState", "avoid"]
@@ -53,6 +65,15 @@ _TURN = np.abs(HEADINGS)
 _TURN.flags.writeable = False  # a constant: |each heading| (rad), the turn it asks for
 
 
+def _constant(values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``values`` made read-only: a module's constant array."""
+    values.flags.writeable = False
+    return values
+
+
+_TABLE = _constant(np.cos(HEADINGS)), _constant(np.sin(HEADINGS))  # the headings' cosines, sines (free_travel_around)
+
+
 @dataclass(frozen=True, slots=True)
 class AvoidState:
     """Avoid's memory; ``AvoidState()`` (or ``None``) is the state on entering.
@@ -66,6 +87,8 @@ class AvoidState:
         sampled: ``now`` of the trail's newest sample (s), ``None`` before the first.
         escape: while escaping, ``(heading, x, y)``: the committed escape heading (rad) and the centre of the area
             being left (m), robot frame at ``time``; ``None`` otherwise.
+        bearings: the last LaserScan's :class:`~behaviours.improved.geometry.Bearings` (a cache: the next scan of
+            the same geometry takes its cosines and sines; not compared, nothing the behaviour decides hangs on it).
     """
 
     heading: float = 0.0
@@ -74,6 +97,7 @@ class AvoidState:
     trail: tuple[tuple[float, float], ...] = ()
     sampled: float | None = None
     escape: tuple[float, float, float] | None = None
+    bearings: Bearings | None = field(default=None, compare=False, repr=False)
 
 
 def avoid(
@@ -121,13 +145,13 @@ def avoid(
     params = checked_params(params)
     st = checked_state(state, AvoidState)
     dt = step_time(st.time, now, params)
-    c = cloud(scan)
+    c = cloud(scan, st.bearings)
     trail, sampled = _trail(st, now, dt)
     escape = _carried(st.escape, st.command, dt)
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
-        return twist, AvoidState(0.0, twist, now, trail, sampled, escape)
-    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
+        return twist, AvoidState(0.0, twist, now, trail, sampled, escape, c.bearings)
+    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance, table=_TABLE)
     if escape is not None and math.hypot(escape[1], escape[2]) >= ESCAPE_DISTANCE:
         escape, trail = None, trail[-1:]
     if escape is None and _confined(trail):
@@ -157,11 +181,16 @@ def avoid(
     cruise = params.speed if escape is None else params.max_speed  # an escape leaves at the limit
     want = Twist(cruise * ramp(ahead, params) * max(0.0, math.cos(goal)), params.heading_gain * goal)
     twist = shape(st.command, want, dt, params)
-    return twist, AvoidState(goal, twist, now, trail, sampled, escape)
+    return twist, AvoidState(goal, twist, now, trail, sampled, escape, c.bearings)
 
 
 def _off(heading: float) -> npt.NDArray[np.float64]:
-    """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round."""
+    """|each of :data:`HEADINGS` - ``heading``| (rad), the short way round (``behaviours._kernels.offsets`` is the
+    compiled twin)."""
+    native = kernels.KERNELS
+    if native is not None:
+        done: npt.NDArray[np.float64] = native.offsets(HEADINGS, heading)
+        return done
     out: npt.NDArray[np.float64] = np.subtract(HEADINGS, heading)  # the same operations, in one array
     out += math.pi
     np.remainder(out, 2 * math.pi, out=out)
