@@ -83,7 +83,7 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
     },
 }
 #: The environment of each group's test runs: the pure backend's mutants are run with it as the default backend (as
-#: ``.ci/run`` reruns the suite), so that every test of the list exercises them, not only the differential ones.
+#: ``.ci/run`` reruns the layers' tests), so that every test of the list exercises them, not only the differential ones.
 ENVIRONMENT: dict[str, dict[str, str]] = {"pure": {"LD19_PURE_PYTHON": "1"}}
 for _path in ("src/behaviours/checks.py", "src/behaviours/inputs.py", "src/behaviours/registry.py"):
     GROUPS["behaviours"][_path] = _SEED + _IMPROVED[1:] + _SEED_MORE  # shared by both families
