@@ -319,3 +319,28 @@ def test_improved_goto_a_goal_deep_behind_a_wall_is_not_inside_it() -> None:
     for depth, inside in ((0.2, True), (0.6, False)):  # beyond the clearance, the goal straight ahead
         d = 0.6 + p.clearance + depth
         assert _inside(c, d, 0.0, d, 0.0, p) is inside
+
+
+def test_improved_goto_a_heading_open_just_to_the_goal_counts_as_open() -> None:
+    # behaviours.improved.goto._side: `free >= min(HORIZON, d)` -> `>` took a heading whose free travel reaches the
+    # goal exactly for a closed one, and went round on the seeking heading's side instead
+    from behaviours.improved.goto import HEADINGS, _side
+
+    d, b = 2.0, 0.0
+    free = np.full(HEADINGS.size, 1.0)
+    free[np.argmin(np.abs(HEADINGS - 0.3))] = d  # open to the goal exactly, on its left
+    assert _side(free, d, b, seeking=-0.5) == 1
+    free[:] = 1.0
+    assert _side(free, d, b, seeking=-0.5) == -1  # nothing open: the seeking heading's side
+
+
+def test_improved_goto_a_heading_exactly_dead_end_nearer_is_a_dead_end() -> None:
+    # behaviours.improved.goto._dead_end: `value < d - DEAD_END` -> `<=` took a heading that leads exactly DEAD_END
+    # nearer for a way on (the rule: more than DEAD_END nearer)
+    from behaviours.improved.goto import DEAD_END, MOVING, _dead_end
+
+    d = 1.0
+    free = np.array([MOVING * 2, MOVING * 2])
+    assert _dead_end(free, np.array([d, d - DEAD_END]), d)
+    assert not _dead_end(free, np.array([d, np.nextafter(d - DEAD_END, 0.0)]), d)
+    assert _dead_end(np.array([MOVING, MOVING]), np.array([0.0, 0.0]), d)  # no heading with free travel

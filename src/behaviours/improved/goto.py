@@ -181,7 +181,7 @@ def goto(
     free = np.where(off <= HOLD_BAND, tight, wide) if st.command.linear_x >= params.max_speed / 2 else wide
     value = _estimates(free, d, b)
     seeking = _seek(free, value, off, params)
-    new = _mode(st, now, d, b, _side(free, d, b, seeking), not np.any((free > MOVING) & (value < d - DEAD_END)))
+    new = _mode(st, now, d, b, _side(free, d, b, seeking), _dead_end(free, value, d))
     wall = None
     if new.mode == "seek":
         heading = seeking
@@ -209,6 +209,12 @@ def _estimates(free: F64, d: float, b: float) -> F64:
     reach = np.minimum(np.minimum(free, HORIZON), np.maximum(along, 0.0))
     out: F64 = np.sqrt(np.maximum(d * d - 2.0 * reach * along + reach * reach, 0.0))
     return out
+
+
+def _dead_end(free: F64, value: F64, d: float) -> bool:
+    """Whether no heading with more than :data:`MOVING` of free travel ``free`` (m) leads more than
+    :data:`DEAD_END` nearer a goal ``d`` m away (``value``: :func:`_estimates`)."""
+    return not np.any((free > MOVING) & (value < d - DEAD_END))
 
 
 def _mode(st: GotoState, now: float, d: float, b: float, way: int, dead: bool) -> GotoState:
