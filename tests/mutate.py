@@ -87,6 +87,13 @@ GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
 ENVIRONMENT: dict[str, dict[str, str]] = {"pure": {"LD19_PURE_PYTHON": "1"}}
 for _path in ("src/behaviours/checks.py", "src/behaviours/inputs.py", "src/behaviours/registry.py"):
     GROUPS["behaviours"][_path] = _SEED + _IMPROVED[1:] + _SEED_MORE  # shared by both families
+# goto's own tests, and the tests that hold the numpy twins to the kernels (the others mostly run the kernels)
+_GOTO = ("tests/behaviour/test_goto.py", "tests/behaviour/test_goto_properties.py")
+_TWINS = ("tests/behaviour/test_kernels.py", "tests/behaviour/test_behaviours_fast.py")
+GROUPS["behaviours"]["src/behaviours/goto.py"] = _GOTO + GROUPS["behaviours"]["src/behaviours/goto.py"]
+GROUPS["behaviours"]["src/behaviours/improved/goto.py"] = _GOTO + _IMPROVED
+for _path in ("src/behaviours/kernels.py", "src/behaviours/improved/geometry.py"):
+    GROUPS["behaviours"][_path] = _TWINS + GROUPS["behaviours"][_path]
 
 
 _FLIP: dict[type, tuple[type, ...]] = {
