@@ -229,7 +229,9 @@ def test_laserscans_mix_in_nan_zero_and_inf() -> None:
 
 # -- shrinking: a failing user property reduces to a small example -------------------------------------------------
 
-QUIET = settings(database=None, suppress_health_check=list(HealthCheck), max_examples=500)
+# Derandomized: the shrinker stops at a local minimum now and then (a stream with two damages where one would do,
+# seen in one of several runs of the whole suite), and a test of the README's command must not fail by chance.
+QUIET = settings(database=None, suppress_health_check=list(HealthCheck), max_examples=500, derandomize=True)
 
 
 @pytest.mark.slow
