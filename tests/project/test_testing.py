@@ -349,7 +349,7 @@ def test_plugin_registers_the_profiles_for_the_command_line(tmp_path: object) ->
             "from hypothesis import settings\n"
             "def test_profile():\n"
             "    assert settings.get_current_profile_name() == 'ld19-ci'\n"
-            "    assert settings.default.max_examples == 300 and settings.default.derandomize\n"
+            "    assert settings.default.max_examples == 200 and settings.default.derandomize\n"
         )
     out = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--hypothesis-profile=ld19-ci", test],

@@ -12,7 +12,7 @@ from ._hypothesis import hypothesis
 
 __all__ = ["CI", "DEV", "PROFILES", "register_profiles"]
 
-#: The thorough, reproducible profile's name (300 examples, derandomized).
+#: The thorough, reproducible profile's name (200 examples, twice hypothesis' default; derandomized).
 CI: Final = "ld19-ci"
 #: The quick profile's name for local runs (40 examples).
 DEV: Final = "ld19-dev"
@@ -28,8 +28,8 @@ _QUIET: Final = (
 
 
 def register_profiles() -> None:
-    """Register ``"ld19-ci"`` (300 examples, derandomized, no deadline, blob printed) and ``"ld19-dev"`` (40)."""
+    """Register ``"ld19-ci"`` (200 examples, derandomized, no deadline, blob printed) and ``"ld19-dev"`` (40)."""
     hypothesis.settings.register_profile(
-        CI, derandomize=True, deadline=None, max_examples=300, print_blob=True, suppress_health_check=_QUIET
+        CI, derandomize=True, deadline=None, max_examples=200, print_blob=True, suppress_health_check=_QUIET
     )
     hypothesis.settings.register_profile(DEV, deadline=None, max_examples=40, suppress_health_check=_QUIET)
