@@ -11,6 +11,7 @@ import math
 import signal
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -143,15 +144,20 @@ def _evaluate_options(p: argparse.ArgumentParser) -> None:
     add_force(p)
 
 
+def _listed(text: str, known: Sequence[str], what: str) -> tuple[str, ...]:
+    """Names separated by commas, each one of ``known``; a wrong one is refused, listing ``what`` is expected."""
+    names = tuple(n.strip() for n in text.split(","))
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, unknown))}: expected {what} among {', '.join(known)}")
+    return names
+
+
 def _course_kinds(text: str) -> tuple[str, ...]:
     """``--kinds``: names of :data:`ld19.sim.courses.FAMILIES`, separated by commas (a wrong one lists them)."""
     from ...sim.courses import FAMILIES
 
-    kinds = tuple(k.strip() for k in text.split(","))
-    unknown = [k for k in kinds if k not in FAMILIES]
-    if unknown:
-        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, unknown))}: expected kinds among {', '.join(FAMILIES)}")
-    return kinds
+    return _listed(text, tuple(FAMILIES), "kinds")
 
 
 def _jobs(args: argparse.Namespace) -> int:
@@ -170,25 +176,14 @@ def _scenario_names(text: str) -> tuple[str, ...] | None:
 
     if text in ("all", "none"):
         return None if text == "all" else ()
-    names = tuple(n.strip() for n in text.split(","))
-    unknown = [n for n in names if n not in {s.name for s in SCENARIOS}]
-    if unknown:
-        raise argparse.ArgumentTypeError(
-            f"{', '.join(map(repr, unknown))}: expected all, none or names among {', '.join(s.name for s in SCENARIOS)}"
-        )
-    return names
+    return _listed(text, tuple(s.name for s in SCENARIOS), "all, none or names")
 
 
 def _behaviour_names(text: str) -> tuple[str, ...]:
     """``--behaviours``: names of the registry's behaviours, separated by commas (a wrong one lists them)."""
     from ...sim.registry import behaviour_registry
 
-    known = behaviour_registry().names
-    names = tuple(n.strip() for n in text.split(","))
-    unknown = [n for n in names if n not in known]
-    if unknown:
-        raise argparse.ArgumentTypeError(f"{', '.join(map(repr, unknown))}: expected names among {', '.join(known)}")
-    return names
+    return _listed(text, tuple(behaviour_registry().names), "names")
 
 
 def _evaluate(args: argparse.Namespace) -> int:
