@@ -67,7 +67,11 @@ def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
 
     Much of the suite waits in real time (the virtual LD19 streams its pty at the real baud rate; servers and their
     clients), so one worker per core leaves the cores idle half the time: on 2 cores the suite took about 300 s
-    with 2 workers and 173 s with 4."""
+    with 2 workers and 173 s with 4. The tests are shared out by work stealing unless ``--dist`` says otherwise."""
+    if config.option.dist == "no":
+        # xdist's default ("load") hands each worker a queue of tests ahead; near the end one worker was left
+        # running its queue of about 120 s alone while the others idled. Idle workers steal from busy ones here.
+        config.option.dist = "worksteal"
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return None  # xdist's own reading of the variable
     return 2 * (os.cpu_count() or 1)
