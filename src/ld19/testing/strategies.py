@@ -54,12 +54,25 @@ def _sync_biased_byte() -> st.SearchStrategy[int]:
     return st.one_of(st.integers(0, 255), st.sampled_from(SYNC_BYTES))
 
 
+def _biased(raw: bytes, selectors: bytes) -> bytes:
+    """``raw``, each byte whose selector has its top bit set replaced by the sync byte the selector's low bits pick."""
+    return bytes(SYNC_BYTES[s & 3] if s & 0x80 else b for b, s in zip(raw, selectors, strict=True))
+
+
+@st.composite
+def _garbage(draw: st.DrawFn, min_size: int, max_size: int) -> bytes:
+    # Two draws of bytes for the whole burst, not three choices per byte (a list of one_of): hypothesis' cost is
+    # per choice, and such bursts were the slowest part of generating and shrinking damaged streams.
+    raw = draw(st.binary(min_size=min_size, max_size=max_size))
+    return _biased(raw, draw(st.binary(min_size=len(raw), max_size=len(raw))))
+
+
 def garbage(*, min_size: int = 0, max_size: int = 64) -> st.SearchStrategy[bytes]:
     """Random bytes of ``min_size..max_size``, about half of them sync bytes (0x54, 0x2C, 0xE0, 0x0F).
 
     Such bursts start false frames far more often than uniform noise. Shrinks toward shorter bursts of 0x00.
     """
-    return st.lists(_sync_biased_byte(), min_size=min_size, max_size=max_size).map(bytes)
+    return _garbage(min_size, max_size)
 
 
 def other_frames() -> st.SearchStrategy[bytes]:
