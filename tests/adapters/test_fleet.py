@@ -15,21 +15,22 @@ import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import dask.dataframe as dd
 import numpy as np
 import pyarrow as pa
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 import pytest
-from distributed import Client, LocalCluster
 
 import ld19
 import ld19.fleet as fleet
 from ld19.apps.cli import main
 from ld19.io import read_log
 from support.fleet_logs import MIDNIGHT, FleetLog, make_fleet
+
+if TYPE_CHECKING:  # dask and distributed take over a second to import: only the workers that run these tests pay it
+    from distributed import Client
 
 
 @pytest.fixture(scope="module")
@@ -47,6 +48,8 @@ def local(logs: list[FleetLog], tmp_path_factory: pytest.TempPathFactory) -> tup
 @pytest.fixture(scope="module")
 def client() -> Iterator[Client]:
     """Two worker processes (one thread each) on loopback; closed after the module, also on failure."""
+    from distributed import Client, LocalCluster
+
     cluster = LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0"
     )
@@ -163,6 +166,8 @@ def test_schema_is_documented_and_read_back_by_pyarrow_and_dask(local: tuple[Pat
             assert field.name in (fleet.schema.__doc__ or "") + str(schema) and field.name.isidentifier()
     assert all(b"doc" in (f.metadata or {}) for f in fleet.SCAN_SCHEMA)
     by_arrow = _scans(out)
+    import dask.dataframe as dd
+
     by_dask = dd.read_parquet(str(out / "scans")).compute()
     by_dask = by_dask.astype({"robot": str, "log": str}).sort_values(["robot", "log", "scan"])
     assert len(by_dask) == by_arrow.num_rows
