@@ -156,8 +156,11 @@ def test_cancelling_a_read_closes_nothing_and_loses_no_bytes(
                     pass
         assert not lidar.closed and (await lidar.next_scan(timeout=10.0)).complete
         assert lidar.stream.stats.lost_packets == 0 and lidar.stats.reconnects == 0
+        assert lidar.stats.dropped_scans == 0
 
-    async_virtual_lidar.run(main, reader=reader)
+    # Room for scans to wait: on a busy machine this coroutine can be kept from running for longer than a turn, and
+    # with the default (one waiting scan) the turn it expects next would then be dropped for the newer one.
+    async_virtual_lidar.run(main, reader=reader, keep=100)
 
 
 @pytest.mark.parametrize("reader", READERS)
