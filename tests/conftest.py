@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
 import pytest
 from hypothesis import settings
@@ -88,3 +90,28 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 def pytest_configure(config: pytest.Config) -> None:
     if os.environ.get("LD19_NO_SKIPS", "") not in ("", "0"):
         config.pluginmanager.register(NoSkips(), "ld19-no-skips")
+    if not hasattr(config, "workerinput"):  # the run itself, or xdist's controller: once, not in every worker
+        config.stash[_WARM_UP] = _warm_numba_cache()
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    warm_up = config.stash.get(_WARM_UP, None)
+    if warm_up is not None and warm_up.poll() is None:
+        warm_up.kill()
+    if warm_up is not None:
+        warm_up.wait()
+
+
+_WARM_UP = pytest.StashKey["subprocess.Popen[bytes] | None"]()
+
+
+def _warm_numba_cache() -> subprocess.Popen[bytes] | None:
+    """Compile the virtual LD19's ray caster into numba's on-disk cache, in a process of its own while the workers
+    start and collect. On a fresh clone every process that drives the virtual LD19 (the workers, and the commands
+    and programs the tests start) would otherwise compile it itself, about 2 s each, until one had written the
+    cache. Nothing is checked here: a test that needs the kernel loads or compiles it as before."""
+    code = "from ld19.sim.raycast import warm_up; warm_up()"
+    try:
+        return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
