@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import compileall
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from hypothesis import settings
 
+import behaviours
 import ld19
 from ld19.testing import register_profiles
 
@@ -91,6 +94,7 @@ def pytest_configure(config: pytest.Config) -> None:
     if os.environ.get("LD19_NO_SKIPS", "") not in ("", "0"):
         config.pluginmanager.register(NoSkips(), "ld19-no-skips")
     if not hasattr(config, "workerinput"):  # the run itself, or xdist's controller: once, not in every worker
+        _compile_sources()
         config.stash[_WARM_UP] = _warm_numba_cache()
 
 
@@ -100,6 +104,17 @@ def pytest_unconfigure(config: pytest.Config) -> None:
         warm_up.kill()
     if warm_up is not None:
         warm_up.wait()
+
+
+def _compile_sources() -> None:
+    """Byte-compile the ld19 and behaviours packages where they are imported from (only what is out of date).
+
+    With ``PYTHONDONTWRITEBYTECODE`` set (as on this project's machines) a checkout's editable install never gets
+    bytecode, and each of the several hundred commands and programs the tests run in child processes compiled the
+    modules it imports from source: about 85 CPU-s of a run on 2 cores, a third of its time. pip compiles an
+    installed package the same way when it installs it."""
+    for package in (ld19, behaviours):
+        compileall.compile_dir(Path(str(package.__file__)).parent, quiet=1)
 
 
 _WARM_UP = pytest.StashKey["subprocess.Popen[bytes] | None"]()
