@@ -15,6 +15,8 @@ if TYPE_CHECKING:
     from ..io.sources import Watch
     from ..scan import Scan
     from ..scan_config import ScanConfig
+    from ..sim import VirtualLD19
+    from ..stream import Stream
 
 __all__ = ["virtual_scans"]
 
@@ -32,7 +34,8 @@ def virtual_scans(
 ) -> Iterator[tuple[float, Scan]]:
     """Complete scans of the virtual ``model`` standing in built-in ``room``, turning at ``scan_hz`` (Hz; default
     the model's own), its noise drawn from random seed ``seed``, produced in real time (a read every ``step`` s)
-    until the ``time.monotonic`` deadline ``until`` (``None``: forever). Stamped on the wall clock (s since the
+    until the ``time.monotonic`` deadline ``until`` (``None``: forever). The simulator is built (its compiled ray
+    caster loaded) by this call, the scans come as the iterator is read. Stamped on the wall clock (s since the
     epoch) through the assembler's clock estimate; ``watch`` and ``config`` (a :class:`ld19.ScanConfig`) as for
     :func:`ld19.io.sources.log_scans`. Points are in the robot frame (REP-103)."""
     from ..sim import SensorConfig, VirtualLD19
@@ -47,8 +50,19 @@ def virtual_scans(
         watch(stream)
     if sensor.config.caster == "numba":
         from ..sim.raycast import warm_up
+        from .cli.safety import stops_held
 
-        warm_up()  # now, not in the first read: that read would bring the whole warm-up's scans at once, stale
+        # now, not in the first read (which would bring the whole load's scans at once, stale), and with the stop
+        # signals held: before the caller starts a server's threads, and a Ctrl-C meanwhile stops it just after
+        with stops_held():
+            warm_up()
+    return _in_real_time(sensor, stream, until, step)
+
+
+def _in_real_time(
+    sensor: VirtualLD19, stream: Stream, until: float | None, step: float
+) -> Iterator[tuple[float, Scan]]:
+    """The scans of ``sensor`` through ``stream``, a read every ``step`` s until the ``time.monotonic`` deadline."""
     last = time.monotonic()
     while until is None or time.monotonic() < until:
         time.sleep(step)

@@ -32,6 +32,7 @@ __all__ = [
     "run_guarded",
     "safe_output",
     "stop_on_signals",
+    "stops_held",
 ]
 
 _STOP_SIGNALS = ("SIGTERM", "SIGHUP")
@@ -64,6 +65,21 @@ def stop_on_signals() -> Iterator[None]:
         sys.unraisablehook = hook
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def stops_held() -> Iterator[None]:
+    """Ctrl-C, SIGTERM and SIGHUP held back from the calling thread while inside, and delivered as it ends (a stop
+    that came meanwhile is then the normal stop just after it). For loading the virtual LD19's compiled ray caster:
+    the compiler's runtime can take these signals over while it loads, and a signal taken there ended the process at
+    once (no message, outputs left behind) or after its clean stop, killed by the signal. Enter it before the command
+    starts its threads (they inherit the mask), as the signal then finds no thread to go to."""
+    held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 def _redeliver_stops(hook: Callable[[sys.UnraisableHookArgs], object]) -> Callable[[sys.UnraisableHookArgs], None]:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -29,6 +28,7 @@ from .options import (
 )
 from .parser import Command
 from .progress import ProgressBar
+from .safety import stops_held
 
 if TYPE_CHECKING:
     from ...io.pty import PtyLidar
@@ -253,7 +253,8 @@ def _emulate(args: argparse.Namespace) -> int:
     pty = PtyLidar(lambda: _emulated_sensor(args), link=args.link, baud=get_model(args.model).baud)
     try:  # from the first line on, a stop (Ctrl-C, SIGTERM, SIGHUP) is the normal end, link removed
         print(pty.open(), flush=True)
-        _start_holding_stops(pty)
+        with stops_held():  # pty.start() loads the compiled ray caster
+            pty.start()
         moving = "" if args.drive is None else f", robot driven by {args.drive}"
         print(
             f"virtual {args.model} in room {args.room!r} at {pty.sensor.scan_hz:g} Hz{moving} on {pty.path} -> "
@@ -266,19 +267,6 @@ def _emulate(args: argparse.Namespace) -> int:
     finally:
         pty.stop()
     return 0
-
-
-def _start_holding_stops(pty: PtyLidar) -> None:
-    """``pty.start()`` (build the simulator, load its compiled ray caster) with Ctrl-C, SIGTERM and SIGHUP held
-    until it returns: a stop that comes during the start is then the normal stop just after it. (The compiler's
-    runtime can take these signals over while it loads, and a signal taken there ended the process at once, with
-    no message and the link left behind.)"""
-    held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        pty.start()
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
 
 
 def _emulated_sensor(args: argparse.Namespace) -> VirtualLD19:
