@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from ld19.apps.cli import main
-from ld19.apps.cli.safety import stop_on_signals
+from ld19.apps.cli.safety import stop_on_signals, stops_held
 from ld19.io import LogWriter
 from ld19.io.logs import LogFormatError, read_log, read_log_bytes
 from ld19.io.pty import PtyLidar
@@ -285,3 +285,15 @@ def test_replay_into_a_closed_pipe_ends_quietly(good_log: Path) -> None:
     finally:
         os.close(write)
     assert proc.returncode == 141 and proc.stderr == b"", proc.stderr
+
+
+def test_stops_held_while_the_ray_caster_loads_are_delivered_after() -> None:
+    # the mechanism that keeps a Ctrl-C from the compiler's runtime while the virtual LD19 loads (view, serve,
+    # emulate): inside, the signal waits; as the block ends it is the ordinary KeyboardInterrupt
+    reached = []
+    with pytest.raises(KeyboardInterrupt), stops_held():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        reached.append("the rest of the block")
+    assert reached == ["the rest of the block"]
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())  # the mask as it was

@@ -69,17 +69,29 @@ def stop_on_signals() -> Iterator[None]:
 
 @contextlib.contextmanager
 def stops_held() -> Iterator[None]:
-    """Ctrl-C, SIGTERM and SIGHUP held back from the calling thread while inside, and delivered as it ends (a stop
-    that came meanwhile is then the normal stop just after it). For loading the virtual LD19's compiled ray caster:
-    the compiler's runtime can take these signals over while it loads, and a signal taken there ended the process at
-    once (no message, outputs left behind) or after its clean stop, killed by the signal. Enter it before the command
-    starts its threads (they inherit the mask), as the signal then finds no thread to go to."""
-    held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    """Ctrl-C, SIGTERM and SIGHUP noted but not acted on while inside, then delivered again as it ends (a stop that
+    came meanwhile is the normal stop just after it). For loading the virtual LD19's compiled ray caster: a
+    ``KeyboardInterrupt`` raised inside the compiler while it loads left the process, which then stopped cleanly,
+    to be killed by the signal as it exited (exit status -2). The handlers are swapped, not the signal mask: a mask
+    holds only the calling thread, and numpy's threads would take the signal instead. Only in the main thread;
+    elsewhere it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    came: list[int] = []
+
+    def note(signum: int, frame: FrameType | None) -> None:
+        came.append(signum)
+
+    stops = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    previous = {sig: signal.signal(sig, note) for sig in stops if signal.getsignal(sig) is not None}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in dict.fromkeys(came):
+            signal.raise_signal(signum)
 
 
 def _redeliver_stops(hook: Callable[[sys.UnraisableHookArgs], object]) -> Callable[[sys.UnraisableHookArgs], None]:
