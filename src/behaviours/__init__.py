@@ -36,16 +36,43 @@ A robot loop::
     base.drive(0.0, 0.0)
 """
 
-from . import improved, inputs, pid, registry, window
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+from . import inputs, pid, window
 from .avoid import AvoidState, avoid
 from .follow import FollowState, follow
 from .goto import GotoState, goto
 from .guard import GuardState, guard
 from .params import Params
 from .pid import Gains, PIDState
-from .registry import FAMILIES
 from .twist import STOP, Twist
 from .window import LaserScanLike, PointScanLike, ScanLike, SeedScan, seed_view
+
+if TYPE_CHECKING:
+    from . import improved as improved
+    from . import registry as registry
+    from .registry import FAMILIES as FAMILIES
+
+# The improved family and the registry of both load on first use: a robot program that drives the seed family
+# (``from behaviours import avoid``) does not pay for the other family at its start.
+_LATER = {"improved": None, "registry": None, "FAMILIES": "registry"}
+
+
+def __getattr__(name: str) -> Any:
+    """The improved family, the registry and ``FAMILIES``, imported on first access."""
+    if name not in _LATER:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module = import_module(f".{_LATER[name] or name}", __name__)
+    value = module if _LATER[name] is None else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """The public names (``__all__``) and the module's dunders, not what this ``__init__`` imports to work."""
+    return sorted({*__all__, *(n for n in globals() if n.startswith("__") and n.endswith("__"))})
+
 
 __all__ = [
     "FAMILIES",
