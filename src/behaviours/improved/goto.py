@@ -17,6 +17,8 @@ from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
 from .geometry import Cloud, cloud, free_travel_ahead, free_travel_along, free_travel_around, ramp, shape, step_time
+from .goto_gaps import detours
+from .goto_memory import TRAPS, Spot, Traps, held, place, trap_cost, turned
 from .params import Params, checked_params
 
 __all__ = ["HEADINGS", "GotoState", "goto"]
@@ -45,11 +47,6 @@ FOLLOW_AWAY: Final = 2.5
 LEAVE: Final = 0.3
 """m: boundary following ends when the robot is this much nearer the goal than it was before it began
 (``GotoState.best``)."""
-SLACK: Final = 0.02
-"""m: headings are chosen for a disc this much wider than ``clearance``, except near the last choice while
-driving on (hysteresis: a gap that noise narrows in one scan is not given up)."""
-HOLD_BAND: Final = math.radians(6.0)
-"""rad: the headings within this of the last choice are judged without :data:`SLACK` while driving on."""
 HUG: Final = 0.35
 """m: boundary following takes the first heading, from the wanted one round away from the obstacle, with this
 much free travel."""
@@ -74,8 +71,13 @@ at most this: the robot is at the safe point nearest the goal along its approach
 
 MOVING: Final = 0.1
 """m: a heading with no more free travel than this is not driven along (seeking turns to the freest one)."""
+ESCAPE_LOOK: Final = 1.5
+"""m: escaping, the robot drives along the heading nearest straight on (``turn_cost`` per rad) among the freest,
+free travel counted up to this."""
+ESCAPE_MAX: Final = 5.0
+"""s: escaping ends when the robot has left the spot it was trapped in, or after this long."""
 
-Mode = Literal["seek", "follow"]
+Mode = Literal["seek", "follow", "escape"]
 
 _DEFAULT = Params()
 
@@ -93,7 +95,8 @@ class GotoState:
     time
         ``now`` of the last call (s), ``None`` before the first.
     mode
-        ``"seek"`` (toward the goal through the best gap) or ``"follow"`` (round an obstacle's boundary).
+        ``"seek"`` (toward the goal through the best gap), ``"follow"`` (round an obstacle's boundary) or
+        ``"escape"`` (out of a spot it was trapped in, along the freest way).
     side
         the way boundary following goes round, ``+1`` counter-clockwise (the obstacle on the right), ``-1``
         clockwise; when not following, the next one's (after one that gave up), or 0: the way seeking turns.
@@ -112,6 +115,16 @@ class GotoState:
         the goal was within ``goal_tolerance`` at the last call (the twist was zero).
     unreachable
         the goal is inside an obstacle and the robot stopped at the safe point nearest it.
+    yaw
+        the base's turn since the first call (rad; the commands' turn rates over time): with the goal it places
+        the robot in a frame fixed to the ground at the goal (:mod:`~behaviours.improved.goto_memory`).
+    turn
+        the base's turn rate at the last call (rad/s): it follows the commands within ``angular_accel``.
+    spot
+        where (x, y m in that frame) and when (s) the robot came to the spot it is held in, ``None`` before.
+    traps
+        the spots it was trapped in (x, y m in that frame), at most :data:`~behaviours.improved.goto_memory.TRAPS`,
+        the most recent last.
     """
 
     heading: float = 0.0
@@ -126,6 +139,10 @@ class GotoState:
     distance: float = math.inf
     reached: bool = False
     unreachable: bool = False
+    yaw: float = 0.0
+    turn: float = 0.0
+    spot: Spot | None = None
+    traps: Traps = ()
 
 
 def goto(
@@ -134,17 +151,27 @@ def goto(
     """One step toward ``goal`` (x, y m, robot frame at this scan): return ``(twist, new_state)``; pure.
 
     Algorithm (a bug algorithm over a free-travel histogram): for every heading of :data:`HEADINGS` the free
-    travel of a disc of radius ``clearance + SLACK`` (``footprint_radius + margin``; without :data:`SLACK` within
-    :data:`HOLD_BAND` of the last choice while driving on) is computed as for improved avoid. Seeking, each heading
-    is worth the distance from the goal of its free travel's point nearest the goal (at most :data:`HORIZON`
-    along it): the robot turns to the heading of least worth plus ``turn_cost * |h|`` and
-    ``hold_cost`` per rad from the last choice. When no heading leads :data:`DEAD_END` nearer the goal, or it
-    has not come :data:`PROGRESS` nearer for :data:`STALL` s (a local minimum: a dead end, a U-trap, a wall
-    across the way), it follows the boundary, round the side nearer an open heading: along the tangent of the nearest
-    return on that side at ``clearance + HUG_GAP``, or the first heading from there away from the obstacle with
-    :data:`HUG` m of free travel. It seeks again once it is :data:`LEAVE` nearer the goal than it had been before
-    (as Bug2 leaves an obstacle), or gives up after :data:`FOLLOW_MAX` s without progress or
-    :data:`FOLLOW_AWAY` m farther (the next time round the other way).
+    travel of a disc of radius ``clearance`` (``footprint_radius + margin``, exactly: a gap with a centimetre to
+    spare is open) is computed as for improved avoid. Seeking, each heading is worth the distance from the goal of
+    its free travel's point nearest the goal (at most :data:`HORIZON` along it), plus, when its free travel ends
+    short of that point, the sideways detour round what blocks it (about a pole's width, a pocket's or a U's
+    depth: :func:`~behaviours.improved.goto_gaps.detours`) and what the spots it was trapped in cost
+    (:func:`~behaviours.improved.goto_memory.trap_cost`): the robot turns to the heading of least worth plus
+    ``turn_cost * |h|`` and ``hold_cost`` per rad
+    from the last choice. When no heading leads :data:`DEAD_END` nearer the goal, or it has not come
+    :data:`PROGRESS` nearer for :data:`STALL` s (a local minimum: a dead end, a U-trap, a wall across the way), it
+    follows the boundary, round the side nearer an open heading: along the tangent of the nearest return on that
+    side at ``clearance + HUG_GAP``, or the first heading from there away from the obstacle with :data:`HUG` m of
+    free travel. It seeks again once it is :data:`LEAVE` nearer the goal than it had been before (as Bug2 leaves
+    an obstacle), or gives up after :data:`FOLLOW_MAX` s without progress or :data:`FOLLOW_AWAY` m farther (the
+    next time round the other way).
+
+    Memory (:mod:`~behaviours.improved.goto_memory`): the robot is placed in a frame fixed at the goal by the yaw
+    its commands turned it; held within :data:`~behaviours.improved.goto_memory.SPOT` of one spot for
+    :data:`~behaviours.improved.goto_memory.HOLD` s (a pocket it turns in, a gap it keeps trying), it marks the
+    spot (at most :data:`~behaviours.improved.goto_memory.TRAPS`), gives up its way (a boundary following: the
+    next goes round the other way) and escapes along the freest heading until it has left the spot, or for
+    :data:`ESCAPE_MAX` s; then it seeks again, the marked spots costing the headings that lead back to them.
 
     Goal: within ``goal_tolerance`` the twist is zero and ``reached`` is set. A goal inside an obstacle (judged
     from :data:`INSIDE_RANGE` m: hidden behind returns within ``clearance + GOAL_DEPTH`` of it, or within
@@ -159,7 +186,7 @@ def goto(
 
     Guarantees: ``0 <= linear_x <= max_speed``, ``|angular_z| <= max_turn_rate``; no forward command when a return
     lies within ``clearance`` straight ahead; a zero twist at the goal. ``params`` ``None`` means the defaults;
-    ``goal`` must be two finite numbers, ``now`` finite; the state is frozen and of fixed size.
+    ``goal`` must be two finite numbers, ``now`` finite; the state is frozen and of bounded size.
     """
     now = check_now(now)
     params = _DEFAULT if params is None else checked_params(params)
@@ -167,48 +194,75 @@ def goto(
     gx, gy = point("goal", goal)
     dt = step_time(st.time, now, params)
     d, b = math.hypot(gx, gy), math.atan2(gy, gx)
+    memory, trapped = _remember(st, gx, gy, now, params.angular_accel)
     if d <= params.goal_tolerance:
-        return STOP, GotoState(0.0, STOP, now, "seek", st.side, distance=d, reached=True)
+        return STOP, GotoState(0.0, STOP, now, "seek", st.side, distance=d, reached=True, yaw=memory[0])
     c = cloud(scan)
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
-        return twist, _state(st, 0.0, twist, now, d, st.wall)
-    held = _wrap(st.heading - st.command.angular_z * dt)
-    wide, tight = free_travel_around(c, HEADINGS, params.clearance + SLACK, params.clearance)
+        return twist, _state(st, 0.0, twist, now, d, st.wall, memory)
+    held_heading = _wrap(st.heading - st.command.angular_z * dt)
+    free = free_travel_around(c, HEADINGS, params.clearance, table=(_COS, _SIN))[0]
     if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
-        return STOP, _state(st, b, STOP, now, d, st.wall, unreachable=True)
-    off = np.abs(np.mod(HEADINGS - held + math.pi, 2.0 * math.pi) - math.pi)  # from the held heading (rad)
-    free = np.where(off <= HOLD_BAND, tight, wide) if st.command.linear_x >= params.max_speed / 2 else wide
-    value = _estimates(free, d, b)
-    seeking = _seek(free, value, off, params)
-    new = _mode(st, now, d, b, _side(free, d, b, seeking), _dead_end(free, value, d))
+        return STOP, _state(st, b, STOP, now, d, st.wall, memory, unreachable=True)
+    off = np.abs(np.mod(HEADINGS - held_heading + math.pi, 2.0 * math.pi) - math.pi)  # from the held heading (rad)
+    along = d * (_COS * math.cos(b) + _SIN * math.sin(b))  # the goal's distance along each heading (m)
+    value, reach = _estimates(free, d, along)
+    cost = trap_cost(memory[3], memory[0], gx, gy, reach * _COS, reach * _SIN)
+    worth = value + detours(free, along, HORIZON)
+    seeking = _seek(free, worth if cost is None else worth + cost, off, params)
+    new = _mode(st, now, d, b, _side(free, d, b, seeking), _dead_end(free, value, d), memory[2], trapped)
     wall = None
     if new.mode == "seek":
         heading = seeking
+    elif new.mode == "escape":
+        heading = _escape(free, off, params)
     else:
         carried = None if st.wall is None or st.mode != "follow" else _wrap(st.wall - st.command.angular_z * dt)
         heading, wall = _hug(c, free, new.side, carried, params)
-    twist = shape(st.command, _command(c, tight, heading, d, st.command, params), dt, params)
-    return twist, _state(new, heading, twist, now, d, wall)
+    twist = shape(st.command, _command(c, free, heading, d, st.command, params), dt, params)
+    return twist, _state(new, heading, twist, now, d, wall, memory)
+
+
+Memory = tuple[float, float, Spot, Traps]
+"""What :class:`GotoState` keeps of the robot's way: its ``yaw``, ``turn``, ``spot`` and ``traps``."""
+
+
+def _remember(st: GotoState, gx: float, gy: float, now: float, accel: float) -> tuple[Memory, bool]:
+    """The yaw (rad), turn rate (rad/s; the base's, ``accel`` rad/s^2 its rate limit), spot and traps after this
+    call at ``now`` (s), the goal at (``gx``, ``gy``) m, and whether the robot is trapped in its spot now
+    (:func:`~behaviours.improved.goto_memory.held`; the spot is then marked)."""
+    yaw, turn = turned(st.yaw, st.turn, st.time, now, st.command.angular_z, accel)
+    x, y = place(yaw, gx, gy)
+    spot, trapped = held(st.spot, x, y, now)
+    traps = (*st.traps[1 - TRAPS :], (x, y)) if trapped else st.traps
+    return (yaw, turn, spot, traps), trapped
 
 
 def _state(
-    st: GotoState, heading: float, command: Twist, now: float, d: float, wall: float | None, unreachable: bool = False
+    st: GotoState,
+    heading: float,
+    command: Twist,
+    now: float,
+    d: float,
+    wall: float | None,
+    memory: Memory,
+    unreachable: bool = False,
 ) -> GotoState:
-    """``st`` with this call's heading (rad), command, time (s), distance (m) and followed return's bearing (rad)
-    (not :func:`dataclasses.replace`, which costs more than the rest of the state's handling)."""
+    """``st`` with this call's heading (rad), command, time (s), distance (m), followed return's bearing (rad) and
+    ``memory`` (not :func:`dataclasses.replace`, which costs more than the rest of the state's handling)."""
     return GotoState(
-        heading, command, now, st.mode, st.side, st.best, st.closest, st.since, wall, d, False, unreachable
+        heading, command, now, st.mode, st.side, st.best, st.closest, st.since, wall, d, False, unreachable, *memory
     )
 
 
-def _estimates(free: F64, d: float, b: float) -> F64:
-    """Per heading: how far from the goal (m; ``d`` m away at bearing ``b`` rad) the robot would get along it,
-    at the point of its free travel (at most :data:`HORIZON`) nearest the goal."""
-    along = d * (_COS * math.cos(b) + _SIN * math.sin(b))
-    reach = np.minimum(np.minimum(free, HORIZON), np.maximum(along, 0.0))
+def _estimates(free: F64, d: float, along: F64) -> tuple[F64, F64]:
+    """Per heading: how far from the goal (m; ``d`` m away, ``along`` m along each heading) the robot would get
+    along it, at the point of its free travel (at most :data:`HORIZON`) nearest the goal; and that point's
+    distance along it (m)."""
+    reach: F64 = np.minimum(np.minimum(free, HORIZON), np.maximum(along, 0.0))
     out: F64 = np.sqrt(np.maximum(d * d - 2.0 * reach * along + reach * reach, 0.0))
-    return out
+    return out, reach
 
 
 def _dead_end(free: F64, value: F64, d: float) -> bool:
@@ -217,10 +271,20 @@ def _dead_end(free: F64, value: F64, d: float) -> bool:
     return not np.any((free > MOVING) & (value < d - DEAD_END))
 
 
-def _mode(st: GotoState, now: float, d: float, b: float, way: int, dead: bool) -> GotoState:
+def _mode(st: GotoState, now: float, d: float, b: float, way: int, dead: bool, spot: Spot, trapped: bool) -> GotoState:
     """A state with this call's mode, side, best, closest and since (:class:`GotoState`; :func:`_state` fills in
     the rest), for a goal ``d`` m away at bearing ``b`` rad, ``way`` the side a boundary following begun now
-    would take (:func:`_side`), ``dead`` whether no heading leads :data:`DEAD_END` nearer the goal."""
+    would take (:func:`_side`), ``dead`` whether no heading leads :data:`DEAD_END` nearer the goal, ``spot`` the
+    robot's (:class:`GotoState`) and ``trapped`` whether it is trapped in it now: then it escapes (a boundary
+    following given up, the next the other way) until it has left that spot (the spot began after the escape did)
+    or for :data:`ESCAPE_MAX` s."""
+    if trapped:
+        side = -st.side if st.mode == "follow" else st.side
+        return GotoState(mode="escape", side=side, best=min(st.best, d), closest=d, since=now)
+    if st.mode == "escape":
+        if st.since is not None and st.since <= now <= st.since + ESCAPE_MAX and spot[2] <= st.since:
+            return GotoState(mode="escape", side=st.side, best=st.best, closest=min(st.closest, d), since=st.since)
+        return GotoState(mode="seek", side=st.side, best=st.best, closest=d, since=now)
     since = now if st.since is None or d < st.closest - PROGRESS else st.since
     closest = d if since == now else st.closest
     if st.mode == "follow":
@@ -258,6 +322,13 @@ def _seek(free: F64, value: F64, off: F64, params: Params) -> float:
         return float(HEADINGS[int(np.argmax(free))])
     score = value + params.turn_cost * _ABS + params.hold_cost * off
     return float(HEADINGS[int(np.argmin(np.where(moving, score, math.inf)))])
+
+
+def _escape(free: F64, off: F64, params: Params) -> float:
+    """The escaping heading (rad): the most free travel ``free`` (m, counted up to :data:`ESCAPE_LOOK`) less
+    ``turn_cost`` per rad of turn and ``hold_cost`` per rad ``off`` the held heading."""
+    score = np.minimum(free, ESCAPE_LOOK) - params.turn_cost * _ABS - params.hold_cost * off
+    return float(HEADINGS[int(np.argmax(score))])
 
 
 def _hug(c: Cloud, free: F64, side: int, wall: float | None, params: Params) -> tuple[float, float]:
