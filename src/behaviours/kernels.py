@@ -1,12 +1,13 @@
 """The compiled kernels of the behaviours (``behaviours._kernels``, C: ``src/behaviours/_c/kernels.c``) or None.
 
-Six numpy steps have a compiled twin that gives the same bits (IEEE additions, subtractions, multiplications,
+Seven numpy steps have a compiled twin that gives the same bits (IEEE additions, subtractions, multiplications,
 square roots and comparisons in the same order; no other libm call, so every cosine, sine, arcsine and hypot stays
 numpy's or Python's): the sort of a point scan's angles (:func:`behaviours.inputs.sorted_points`), the cloud's
 returns (:func:`behaviours.improved.geometry.cloud`), the runs' figures (:func:`behaviours.improved.geometry.runs`),
 the pairs of points and headings of :func:`behaviours.improved.geometry.free_travel_around` and the two free
-travels ahead of :func:`behaviours.improved.geometry.free_travel_ahead_of`, and the seed's bin width of a point
-scan when no gap is a hole (:func:`behaviours.window.nominal_increment`).
+travels ahead of :func:`behaviours.improved.geometry.free_travel_ahead_of`, the improved goto's detours
+(:func:`behaviours.improved.goto_gaps.detours`), and the seed's bin width of a point scan when no gap is a hole
+(:func:`behaviours.window.nominal_increment`).
 Where a twin's result hangs on what the kernel does not reproduce, the kernel returns None and the numpy code
 runs. One kernel more calls libm: ``polar``, a point scan's ``x`` and ``y`` (``range * cos``, ``range * sin``) by
 libm's ``cos`` and ``sin``, which are numpy's float64 ones on most builds; it is used only where :data:`POLAR`

@@ -363,3 +363,32 @@ def test_the_bin_width_is_the_same_bits_either_way(
             except (ValueError, ArithmeticError) as exc:  # the twin's, on a NaN, an infinity or angles 2 pi apart
                 outcomes.append(type(exc))
     assert same(outcomes[1], outcomes[0])
+
+
+@compiled
+@given(
+    st.lists(st.one_of(values, st.floats(0.0, 6.0)), min_size=120, max_size=120),
+    st.lists(st.one_of(values, st.floats(-6.0, 6.0)), min_size=120, max_size=120),
+    st.sampled_from([4.0, 0.5, math.inf]),
+)
+def test_the_detours_are_the_twins(free: list[float], along: list[float], horizon: float) -> None:
+    """goto's detours over its 120 headings (free travels and the goal's distances along them, m; any, NaN and
+    infinities too): the same bits with the kernel and with the twin."""
+    assert NATIVE is not None
+    gaps = importlib.import_module("behaviours.improved.goto_gaps")
+    f, a = np.array(free), np.array(along)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kernels, "KERNELS", None)
+        with np.errstate(invalid="ignore"):
+            want = gaps.detours(f, a, horizon)
+        patch.setattr(kernels, "KERNELS", NATIVE)
+        got = gaps.detours(f, a, horizon)
+    assert same(got, want)
+
+
+@compiled
+def test_the_detours_kernel_refuses_mismatched_arrays() -> None:
+    assert NATIVE is not None
+    for free, along, sideways in ((np.zeros(4), np.zeros(3), np.zeros(2)), (np.zeros(4), np.zeros(4), np.zeros(3))):
+        with pytest.raises(ValueError):
+            NATIVE.detours(free, along, 4.0, 0.5, sideways)

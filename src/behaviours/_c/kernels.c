@@ -549,6 +549,57 @@ static PyObject *offsets(PyObject *self, PyObject *args) {
     return (PyObject *)out;
 }
 
+/* detours(free, along, horizon, depth, sideways) -> array: goto_gaps.detours over n = len(free) headings round
+ * the circle, the way past looked for at +1, -1, +2, -2, ... up to len(sideways) / 2 headings, sideways[k] the sine
+ * of the k-th step's angle. The twin's operations: np.minimum (NaN kept), one addition, comparisons and one
+ * multiplication per heading, in the same order. */
+static PyObject *detours(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *fo, *ao, *so;
+    double horizon, depth;
+    if (!PyArg_ParseTuple(args, "OOddO", &fo, &ao, &horizon, &depth, &so)) return NULL;
+    PyArrayObject *f = as_f64(fo), *a = as_f64(ao), *s = as_f64(so), *out = NULL;
+    if (f == NULL || a == NULL || s == NULL) goto done;
+    npy_intp n = PyArray_SIZE(f), span = PyArray_SIZE(s) / 2;
+    if (PyArray_SIZE(a) != n || PyArray_SIZE(s) != 2 * span || span > n) {
+        PyErr_SetString(PyExc_ValueError, "along must match free, sideways hold two steps per heading of the span");
+        goto done;
+    }
+    double *capped = malloc((size_t)(n ? n : 1) * sizeof(double));
+    if (capped == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    const double *fv = PyArray_DATA(f), *av = PyArray_DATA(a), *sv = PyArray_DATA(s);
+    for (npy_intp i = 0; i < n; i++) capped[i] = (isnan(fv[i]) || fv[i] < horizon) ? fv[i] : horizon;
+    out = (PyArrayObject *)PyArray_SimpleNew(1, &n, NPY_FLOAT64);
+    if (out != NULL) {
+        double *ov = PyArray_DATA(out);
+        for (npy_intp i = 0; i < n; i++) {
+            double reach = (isnan(av[i]) || av[i] < horizon) ? av[i] : horizon, c = capped[i];
+            if (!(c < reach)) {
+                ov[i] = 0.0;
+                continue;
+            }
+            double past = c + depth, side = 1.0;
+            for (npy_intp k = 0; k < 2 * span; k++) {
+                npy_intp step = k / 2 + 1, j = (k % 2 == 0) ? (i + step) % n : ((i - step) % n + n) % n;
+                if (capped[j] > past) {
+                    side = sv[k];
+                    break;
+                }
+            }
+            ov[i] = c * side;
+        }
+    }
+    free(capped);
+done:
+    Py_XDECREF(f);
+    Py_XDECREF(a);
+    Py_XDECREF(s);
+    return (PyObject *)out;
+}
+
 static PyMethodDef METHODS[] = {
     {"sort_wrapped", sort_wrapped, METH_O, "inputs.sorted_points' sort of a point scan's angles (rad), or None."},
     {"returns", returns, METH_VARARGS, "geometry.cloud's returns: (angle in rad, rows: range in m, x, y left)."},
@@ -558,6 +609,7 @@ static PyMethodDef METHODS[] = {
     {"offsets", offsets, METH_VARARGS, "avoid._off: |each heading - heading| (rad), the short way round."},
     {"polar", polar, METH_VARARGS, "geometry.cloud's x, y (m) of a point scan, in place, by libm's cos and sin."},
     {"around", around, METH_VARARGS, "geometry.free_travel_around's free travels (m) per width, or None: the twin's."},
+    {"detours", detours, METH_VARARGS, "goto_gaps.detours: per heading the sideways way round what blocks it (m)."},
     {NULL, NULL, 0, NULL},
 };
 

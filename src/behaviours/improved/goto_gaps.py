@@ -13,6 +13,8 @@ from typing import Final
 import numpy as np
 import numpy.typing as npt
 
+from .. import kernels
+
 __all__ = ["DEPTH", "SPAN", "detours"]
 
 F64 = npt.NDArray[np.float64]
@@ -35,7 +37,11 @@ def detours(free: F64, along: F64, horizon: float) -> F64:
     it (m), its free travel times the sine of the angle to the nearest heading within :data:`SPAN` whose free
     travel is :data:`DEPTH` longer (1 when none is): a pole costs about its width and the clearance, a pocket
     between obstacles or the bottom of a U about its depth, a wall across the way the most. 0 for the headings
-    not blocked so."""
+    not blocked so. ``behaviours._kernels.detours`` is the compiled twin (the same bits)."""
+    native = kernels.KERNELS
+    if native is not None:
+        done: F64 = native.detours(free, along, horizon, DEPTH, _SIDEWAYS)
+        return done
     capped = np.minimum(free, horizon)
     blocked = capped < np.minimum(along, horizon)
     past = capped[_AROUND] > capped[:, None] + DEPTH
