@@ -111,8 +111,8 @@ def _compile_sources() -> None:
 
     With ``PYTHONDONTWRITEBYTECODE`` set (as on this project's machines) a checkout's editable install never gets
     bytecode, and each of the several hundred commands and programs the tests run in child processes compiled the
-    modules it imports from source: about 85 CPU-s of a run on 2 cores, a third of its time. pip compiles an
-    installed package the same way when it installs it."""
+    modules it imports from source again (a few hundredths of a second of CPU each). pip compiles an installed
+    package the same way when it installs it."""
     for package in (ld19, behaviours):
         compileall.compile_dir(Path(str(package.__file__)).parent, quiet=1)
 
