@@ -70,11 +70,10 @@ def stop_on_signals() -> Iterator[None]:
 @contextlib.contextmanager
 def stops_held() -> Iterator[None]:
     """Ctrl-C, SIGTERM and SIGHUP noted but not acted on while inside, then delivered again as it ends (a stop that
-    came meanwhile is the normal stop just after it). For loading the virtual LD19's compiled ray caster: a
-    ``KeyboardInterrupt`` raised inside the compiler while it loads left the process, which then stopped cleanly,
-    to be killed by the signal as it exited (exit status -2). The handlers are swapped, not the signal mask: a mask
-    holds only the calling thread, and numpy's threads would take the signal instead. Only in the main thread;
-    elsewhere it does nothing."""
+    came meanwhile is the normal stop just after it). For loading the virtual LD19's compiled ray caster: a Ctrl-C
+    that came while it loaded was seen to leave the process, after its clean stop, killed by the signal (exit status
+    -2). The handlers are swapped, not the signal mask: a mask holds only the calling thread, and numpy's threads
+    would take the signal instead. Only in the main thread; elsewhere it does nothing."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -83,7 +82,7 @@ def stops_held() -> Iterator[None]:
     def note(signum: int, frame: FrameType | None) -> None:
         came.append(signum)
 
-    stops = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+    stops = [signal.SIGINT, *(getattr(signal, name) for name in _STOP_SIGNALS if hasattr(signal, name))]
     previous = {sig: signal.signal(sig, note) for sig in stops if signal.getsignal(sig) is not None}
     try:
         yield
