@@ -95,7 +95,8 @@ def pytest_configure(config: pytest.Config) -> None:
         config.pluginmanager.register(NoSkips(), "ld19-no-skips")
     if not hasattr(config, "workerinput"):  # the run itself, or xdist's controller: once, not in every worker
         _compile_sources()
-        config.stash[_WARM_UP] = _warm_numba_cache()
+        if config.getoption("numprocesses", None):  # only workers running at once would each compile it
+            config.stash[_WARM_UP] = _warm_numba_cache()
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -124,7 +125,8 @@ def _warm_numba_cache() -> subprocess.Popen[bytes] | None:
     """Compile the virtual LD19's ray caster into numba's on-disk cache, in a process of its own while the workers
     start and collect. On a fresh clone every process that drives the virtual LD19 (the workers, and the commands
     and programs the tests start) would otherwise compile it itself, about 2 s each, until one had written the
-    cache. Nothing is checked here: a test that needs the kernel loads or compiles it as before."""
+    cache. A run in one process (a single file, a mutant's run) does without: its tests come one after another.
+    Nothing is checked here: a test that needs the kernel loads or compiles it as before."""
     code = "from ld19.sim.raycast import warm_up; warm_up()"
     try:
         return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
