@@ -16,7 +16,17 @@ from ..checks import point
 from ..checks import state as checked_state
 from ..inputs import check_now
 from ..twist import STOP, Twist
-from .geometry import Cloud, cloud, free_travel_ahead, free_travel_along, free_travel_around, ramp, shape, step_time
+from .geometry import (
+    Cloud,
+    cloud,
+    free_travel_ahead,
+    free_travel_along,
+    free_travel_around,
+    ramp,
+    shape,
+    step_time,
+    wrap_angle,
+)
 from .goto_gaps import detours
 from .goto_memory import TRAPS, Spot, Traps, held, place, trap_cost, turned
 from .params import Params, checked_params
@@ -201,7 +211,7 @@ def goto(
     if c.x.size == 0:
         twist = shape(st.command, STOP, dt, params)
         return twist, _state(st, 0.0, twist, now, d, st.wall, memory)
-    held_heading = _wrap(st.heading - st.command.angular_z * dt)
+    held_heading = wrap_angle(st.heading - st.command.angular_z * dt)
     free = free_travel_around(c, HEADINGS, params.clearance, table=(_COS, _SIN))[0]
     if _inside(c, gx, gy, d, b, params) and free_travel_along(c, gx / d, gy / d, params.clearance) <= STOP_NEAR:
         return STOP, _state(st, b, STOP, now, d, st.wall, memory, unreachable=True)
@@ -218,7 +228,7 @@ def goto(
     elif new.mode == "escape":
         heading = _escape(free, off, params)
     else:
-        carried = None if st.wall is None or st.mode != "follow" else _wrap(st.wall - st.command.angular_z * dt)
+        carried = None if st.wall is None or st.mode != "follow" else wrap_angle(st.wall - st.command.angular_z * dt)
         heading, wall = _hug(c, free, new.side, carried, params)
     twist = shape(st.command, _command(c, free, heading, d, st.command, params), dt, params)
     return twist, _state(new, heading, twist, now, d, wall, memory)
@@ -307,7 +317,7 @@ def _side(free: F64, d: float, b: float, seeking: float) -> int:
     rel = np.mod(HEADINGS - b + math.pi, 2.0 * math.pi) - math.pi
     open_ = free >= min(HORIZON, d)
     if not open_.any():
-        return 1 if _wrap(seeking - b) >= 0 else -1
+        return 1 if wrap_angle(seeking - b) >= 0 else -1
     left = float(np.min(np.where(open_ & (rel >= 0), rel, math.inf)))
     right = float(np.min(np.where(open_ & (rel <= 0), -rel, math.inf)))
     return 1 if left <= right else -1
@@ -378,11 +388,6 @@ def _inside(c: Cloud, gx: float, gy: float, d: float, b: float, params: Params) 
         return False
     edges = np.concatenate(([-spread], np.sort(rel[toward]), [spread]))
     return bool(np.max(np.diff(edges)) <= HOLE)  # covered: no hole the goal could be seen through
-
-
-def _wrap(a: float) -> float:
-    """``a`` (rad) wrapped to ``[-pi, pi)``."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _wrap_all(a: F64) -> F64:
